@@ -1,0 +1,43 @@
+//! Pure geometry: the design document, the arc-length axis built from elements or
+//! CAD points, section frames and nearest-point projection.
+
+/// The axis laid out along s, its frames and projection.
+pub mod axis;
+/// Elements laid end to end, or the spline fitted, and geometric checks.
+mod build;
+/// The design document read and validated.
+pub mod design;
+/// Documented size limits.
+pub mod limits;
+/// The axis sampled for drawing.
+pub mod sample;
+/// One straight, arc or cubic piece and its exact local queries.
+mod segment;
+/// The C2 spline through CAD points.
+mod spline;
+
+pub use axis::{Axis, AxisPoint, Frame, Hint};
+pub use design::{AxisSpec, Design, Element, ElementKind, Overrides, SectionSpan, Start};
+pub use sample::AxisSample;
+
+/// A point or direction in the world frame (x east, y north, z up; m).
+pub type Vec3 = nalgebra::Vector3<f64>;
+
+/// The cross-section at some chute length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Section {
+    /// Tube radius (m).
+    pub tube_radius_m: f64,
+    /// Half-angle of wall measured from the lowest point of the cross-section
+    /// (radians); π is a closed tube.
+    pub open_angle_rad: f64,
+    /// Coulomb friction coefficient.
+    pub friction: f64,
+}
+
+impl Section {
+    /// Whether the section has a rim, i.e. is not a closed tube.
+    pub fn is_open(&self) -> bool {
+        self.open_angle_rad < std::f64::consts::PI - 1e-9
+    }
+}

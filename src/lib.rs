@@ -1,0 +1,18 @@
+//! slidecheck: design checks for recreational water slides by simulating the ride.
+//!
+//! Data flows one way: design JSON -> validated [`geometry::Design`] ->
+//! [`geometry::Axis`] -> ride loop ([`sim`]) -> series -> [`safety`] (zones,
+//! verdict) -> result JSON ([`report`]).
+
+/// Pure geometry: design document, axis, frames, projection.
+pub mod geometry;
+/// Reading user JSON with the path of every field in every error.
+pub mod input;
+/// The result document: summary, verdict, zones, series.
+pub mod report;
+/// Rider presets and custom riders.
+pub mod rider;
+/// Pure safety judgement: filtering, rules, zones, verdict.
+pub mod safety;
+/// Pure ride simulation.
+pub mod sim;

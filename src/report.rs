@@ -1,0 +1,245 @@
+//! The result document (contract.md, "The result"): one ride judged against a
+//! rule set, with its summary, verdict, danger zones and series.
+
+use crate::geometry::Design;
+use crate::safety::filter::zero_phase_lowpass;
+use crate::safety::{DangerZone, RuleSet, Verdict, zones};
+use crate::sim::{self, Observer, Ride, RunError, Series, SimOptions};
+use serde::{Serialize, Serializer};
+
+/// The headline numbers of one ride.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// `exited`, `stalled`, `ejected`, `time_limit` (or `diverged`).
+    pub outcome: &'static str,
+    #[serde(serialize_with = "round6")]
+    pub ride_time_s: f64,
+    /// Null unless the outcome is `exited`.
+    #[serde(serialize_with = "round6_opt")]
+    pub exit_speed_mps: Option<f64>,
+    #[serde(serialize_with = "round6")]
+    pub max_speed_mps: f64,
+    /// Maximum of the filtered G over every step.
+    #[serde(serialize_with = "round6")]
+    pub max_g: f64,
+    #[serde(serialize_with = "round6")]
+    pub max_g_at_m: f64,
+    /// Maximum of the raw G over every step.
+    #[serde(serialize_with = "round6")]
+    pub max_g_raw: f64,
+    #[serde(serialize_with = "round6")]
+    pub max_g_raw_at_m: f64,
+    #[serde(serialize_with = "round6")]
+    pub slide_length_m: f64,
+    /// Height of the start above the end (m).
+    #[serde(serialize_with = "round6")]
+    pub drop_m: f64,
+    /// Total time with no contact at all (s).
+    #[serde(serialize_with = "round6")]
+    pub airborne_time_s: f64,
+    /// Highest the centre of mass climbed the wall, from the bottom (degrees).
+    #[serde(serialize_with = "round6")]
+    pub max_wall_angle_deg: f64,
+    /// Farthest chute position reached (m).
+    #[serde(serialize_with = "round6")]
+    pub max_s_m: f64,
+    pub rider: String,
+    pub steps: usize,
+    pub dt_s: f64,
+    pub g_filter_hz: f64,
+}
+
+/// One ride's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimulationResult {
+    pub summary: Summary,
+    pub verdict: Verdict,
+    pub danger_zones: Vec<ZoneOut>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub series: Option<SeriesOut>,
+}
+
+/// Filtered G at every step, then the result. The pure core of `simulate`.
+pub fn judge(
+    ride: &Ride,
+    opts: &SimOptions,
+    rules: &RuleSet,
+) -> (Vec<f64>, Vec<DangerZone>, Verdict) {
+    let fs = 1.0 / ride.dt_s;
+    let gf = zero_phase_lowpass(&ride.steps.g, fs, opts.g_filter_hz);
+    let zones = zones::find(ride, &gf, rules);
+    let verdict = Verdict::from_zones(&zones, rules);
+    (gf, zones, verdict)
+}
+
+/// Rides and judges; the series keeps `g_filtered` sampled like the rest.
+pub fn simulate(
+    design: &Design,
+    opts: &SimOptions,
+    rules: &RuleSet,
+    obs: &mut dyn Observer,
+) -> Result<(Ride, SimulationResult), RunError> {
+    let mut ride = sim::run(&design.axis, opts, obs)?;
+    let (gf, zones, verdict) = judge(&ride, opts, rules);
+    fill_filtered(&mut ride.series, &gf, ride.dt_s);
+    let summary = summarise(&ride, &gf, opts);
+    let result = SimulationResult {
+        summary,
+        verdict,
+        danger_zones: zones.iter().map(ZoneOut::from).collect(),
+        series: Some(SeriesOut(ride.series.clone())),
+    };
+    Ok((ride, result))
+}
+
+/// Samples the per-step filtered G at the series' times (linear interpolation).
+pub fn fill_filtered(series: &mut Series, gf: &[f64], dt: f64) {
+    series.g_filtered.clear();
+    let last = gf.len().saturating_sub(1);
+    for &t in &series.t_s {
+        let x = t / dt;
+        let i = (x.floor() as usize).min(last);
+        let j = (i + 1).min(last);
+        let lam = (x - i as f64).clamp(0.0, 1.0);
+        series.g_filtered.push(gf[i] + (gf[j] - gf[i]) * lam);
+    }
+}
+
+fn summarise(ride: &Ride, gf: &[f64], opts: &SimOptions) -> Summary {
+    let s = &ride.steps.s_m;
+    let argmax = |v: &[f64]| {
+        v.iter().enumerate().fold(
+            (0usize, f64::MIN),
+            |m, (i, &x)| if x > m.1 { (i, x) } else { m },
+        )
+    };
+    let (i_f, max_g) = argmax(gf);
+    let (i_r, max_g_raw) = argmax(&ride.steps.g);
+    let airborne = ride.steps.contacts.iter().filter(|&&c| c == 0).count() as f64 * ride.dt_s;
+    let max_wall = ride
+        .series
+        .wall_angle_deg
+        .iter()
+        .fold(0.0f64, |m, a| m.max(a.abs()));
+    Summary {
+        outcome: ride.outcome.as_str(),
+        ride_time_s: ride.end_t_s,
+        exit_speed_mps: ride.exit_speed_mps,
+        max_speed_mps: ride.max_speed_mps,
+        max_g,
+        max_g_at_m: s[i_f],
+        max_g_raw,
+        max_g_raw_at_m: s[i_r],
+        slide_length_m: ride.slide_length_m,
+        drop_m: ride.drop_m,
+        airborne_time_s: airborne,
+        max_wall_angle_deg: max_wall,
+        max_s_m: s.iter().copied().fold(f64::MIN, f64::max),
+        rider: opts.rider.name.clone(),
+        steps: ride.steps.len() - 1,
+        dt_s: ride.dt_s,
+        g_filter_hz: opts.g_filter_hz,
+    }
+}
+
+/// A danger zone as written out (numbers rounded to 6 decimals).
+#[derive(Debug, Clone, Serialize)]
+pub struct ZoneOut {
+    pub kind: &'static str,
+    pub severity: crate::safety::Severity,
+    #[serde(serialize_with = "round6")]
+    pub from_m: f64,
+    #[serde(serialize_with = "round6")]
+    pub to_m: f64,
+    #[serde(serialize_with = "round6")]
+    pub t_from_s: f64,
+    #[serde(serialize_with = "round6")]
+    pub t_to_s: f64,
+    #[serde(serialize_with = "round6")]
+    pub peak_g: f64,
+    #[serde(serialize_with = "round6")]
+    pub peak_at_m: f64,
+    #[serde(serialize_with = "round6")]
+    pub duration_s: f64,
+    pub rule: &'static str,
+    pub reason: String,
+}
+
+impl From<&DangerZone> for ZoneOut {
+    fn from(z: &DangerZone) -> Self {
+        ZoneOut {
+            kind: z.kind.as_str(),
+            severity: z.severity,
+            from_m: z.from_m,
+            to_m: z.to_m,
+            t_from_s: z.t_from_s,
+            t_to_s: z.t_to_s,
+            peak_g: z.peak_g,
+            peak_at_m: z.peak_at_m,
+            duration_s: z.duration_s,
+            rule: z.rule,
+            reason: z.reason.clone(),
+        }
+    }
+}
+
+/// The series as written out: every number rounded to 4 decimals (0.1 mm,
+/// 0.1 ms, 10⁻⁴ g), which keeps a 60 s ride's JSON small and exact to read.
+#[derive(Debug, Clone)]
+pub struct SeriesOut(pub Series);
+
+impl Serialize for SeriesOut {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let s = &self.0;
+        let cols: [(&str, &Vec<f64>); 16] = [
+            ("t_s", &s.t_s),
+            ("s_m", &s.s_m),
+            ("x_m", &s.x_m),
+            ("y_m", &s.y_m),
+            ("z_m", &s.z_m),
+            ("speed_mps", &s.speed_mps),
+            ("g", &s.g),
+            ("g_filtered", &s.g_filtered),
+            ("roll_deg", &s.roll_deg),
+            ("pitch_deg", &s.pitch_deg),
+            ("yaw_deg", &s.yaw_deg),
+            ("wall_angle_deg", &s.wall_angle_deg),
+            ("body_tilt_deg", &s.body_tilt_deg),
+            ("gx", &s.gx),
+            ("gy", &s.gy),
+            ("gz", &s.gz),
+        ];
+        let mut m = ser.serialize_map(Some(cols.len() + 1))?;
+        for (name, v) in cols.iter().take(8) {
+            m.serialize_entry(name, &Rounded(v, 1e4))?;
+        }
+        m.serialize_entry("contacts", &s.contacts)?;
+        for (name, v) in cols.iter().skip(8) {
+            m.serialize_entry(name, &Rounded(v, 1e4))?;
+        }
+        m.end()
+    }
+}
+
+struct Rounded<'a>(&'a [f64], f64);
+
+impl Serialize for Rounded<'_> {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        ser.collect_seq(self.0.iter().map(|x| round_to(*x, self.1)))
+    }
+}
+
+/// `x` rounded to the nearest multiple of `1/scale`; non-finite values (which
+/// the model never produces) become null rather than invalid JSON.
+pub fn round_to(x: f64, scale: f64) -> Option<f64> {
+    x.is_finite().then(|| (x * scale).round() / scale + 0.0)
+}
+
+fn round6<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    round_to(*x, 1e6).serialize(s)
+}
+
+fn round6_opt<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    x.and_then(|v| round_to(v, 1e6)).serialize(s)
+}

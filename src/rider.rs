@@ -1,0 +1,310 @@
+//! Riders: the presets of domain.md and custom riders, as rigid bodies touching
+//! the wall with contact spheres (heels, shoulder blades).
+//!
+//! Body frame: x forward (feet first), y left, z up out of the belly; sphere
+//! centres are relative to the centre of mass.
+//!
+//! # Contact stiffness and damping
+//! No published values exist (domain.md). We choose them from two targets:
+//! - **Stiffness** `k` (N/m per contact): the static penetration
+//!   `δ = m g / (n k)` should be about 1 cm. For the adult, `k = 2·10⁴ N/m` with
+//!   three contacts gives `δ = 75·9.81 / (3·2·10⁴) = 1.23 cm`. `k` scales with
+//!   mass so every preset sinks the same 1.23 cm.
+//! - **Damping** `c` (N·s/m², the seed's `c·u·du/dt`): linearised about the
+//!   static penetration the damping coefficient is `c·δ`. We set it to a damping
+//!   ratio `ζ = 0.3` for one contact carrying `m/n`:
+//!   `c = 2 ζ sqrt(k m / n) / δ`, so a landing decays by `exp(-2πζ/sqrt(1-ζ²))`
+//!   ≈ 0.14 per oscillation: gone within a few oscillations. For the adult,
+//!   `c ≈ 3.46·10⁴ N·s/m²`. With `k ∝ m`, `sqrt(k m) ∝ m` and `δ` is the same
+//!   for every preset, so `c ∝ m` and every preset has the same ζ.
+//!
+//! # The body hull
+//! Three points carry a rider lying on its back, but nothing stops a rigid
+//! triangle from tipping over its heel-to-shoulder line and turning face down,
+//! with the centre of mass then outside the tube. A real body would meet the wall
+//! with its side or belly. The hull is one more sphere, centred at the centre of
+//! mass, with the same contact law: by default two thirds of the depth of the
+//! back below the centre of mass (0.10 m for the adult), so it touches only when
+//! the rider is turned far over or pressed some 5 cm deeper than at rest (beyond
+//! 5 g). When it touches it counts in `contacts` like any contact zone (so a
+//! turned-over rider lying on the wall is not airborne). `hull_radius_m: 0`
+//! removes it.
+
+use crate::geometry::Vec3;
+use crate::input::{InputError, Num, Reader, index};
+use serde::Serialize;
+use serde_json::Value;
+
+/// Gravitational acceleration (m/s²), contract.md.
+pub const G: f64 = 9.81;
+/// Adult contact stiffness per contact (N/m); see the module docs.
+pub const ADULT_STIFFNESS_N_PER_M: f64 = 2.0e4;
+/// Damping ratio at static load that fixes the default damping; see the module docs.
+pub const DAMPING_RATIO: f64 = 0.3;
+/// Most contact spheres on a custom rider.
+pub const MAX_CONTACT_SPHERES: usize = 7;
+/// Slots in the hot loop's fixed arrays: the contact spheres and the hull.
+pub const MAX_SPHERES: usize = MAX_CONTACT_SPHERES + 1;
+
+/// A rider: a rigid body with contact spheres.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Rider {
+    /// Preset name, or the custom rider's `name` (default "custom").
+    pub name: String,
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Principal moments of inertia about body x, y, z (kg·m²).
+    pub inertia_kgm2: [f64; 3],
+    /// Contact sphere centres in the body frame, relative to the centre of mass (m).
+    pub spheres_m: Vec<[f64; 3]>,
+    /// Radius of every contact sphere (m).
+    pub sphere_radius_m: f64,
+    /// Radius of the body hull at the centre of mass (m), 0 = none (module docs).
+    pub hull_radius_m: f64,
+    /// Normal stiffness per contact (N/m).
+    pub stiffness_n_per_m: f64,
+    /// Normal damping per contact, the seed's `c` in `k·u + c·u·du/dt` (N·s/m²).
+    pub damping_ns_per_m2: f64,
+}
+
+/// The preset names accepted by `--rider` and `options.rider`.
+pub const PRESETS: &[&str] = &["adult", "child", "heavy"];
+
+impl Rider {
+    /// `adult`, `child` or `heavy` (domain.md's table).
+    pub fn preset(name: &str) -> Option<Rider> {
+        let (mass, inertia, scale) = match name {
+            "adult" => (75.0, [1.39, 19.5, 20.1], 1.0),
+            "child" => (25.0, [0.167, 2.34, 2.41], 0.6),
+            "heavy" => (120.0, [2.22, 31.2, 32.2], 1.05),
+            _ => return None,
+        };
+        let spheres = [
+            [0.95, 0.0, -0.10],
+            [-0.45, 0.15, -0.10],
+            [-0.45, -0.15, -0.10],
+        ]
+        .map(|p| p.map(|c| c * scale))
+        .to_vec();
+        Some(Rider::with_default_contact(
+            name.to_string(),
+            mass,
+            inertia,
+            spheres,
+            0.05 * scale,
+        ))
+    }
+
+    /// A rider whose stiffness and damping follow the module docs' rule.
+    pub fn with_default_contact(
+        name: String,
+        mass_kg: f64,
+        inertia_kgm2: [f64; 3],
+        spheres_m: Vec<[f64; 3]>,
+        sphere_radius_m: f64,
+    ) -> Rider {
+        let n = spheres_m.len().max(1) as f64;
+        let k = default_stiffness(mass_kg);
+        let c = default_damping(mass_kg, k, n);
+        let hull_radius_m = default_hull_radius(&spheres_m, sphere_radius_m);
+        Rider {
+            name,
+            mass_kg,
+            inertia_kgm2,
+            spheres_m,
+            sphere_radius_m,
+            hull_radius_m,
+            stiffness_n_per_m: k,
+            damping_ns_per_m2: c,
+        }
+    }
+
+    /// Reads `"adult"`, `"child"`, `"heavy"` or a custom rider object at `path`.
+    pub fn from_json(v: &Value, path: &str) -> Result<Rider, InputError> {
+        if let Value::String(name) = v {
+            return Rider::preset(name).ok_or_else(|| {
+                InputError::one(
+                    path,
+                    format!(
+                        "unknown rider \"{name}\"; expected one of {} or a rider object",
+                        PRESETS.join(", ")
+                    ),
+                )
+            });
+        }
+        let mut r = Reader::new();
+        let Some(obj) = r.object(v, path) else {
+            return Err(InputError::one(
+                path,
+                format!(
+                    "must be a preset name ({}) or a rider object",
+                    PRESETS.join(", ")
+                ),
+            ));
+        };
+        r.deny_unknown(
+            obj,
+            path,
+            &[
+                "name",
+                "mass_kg",
+                "inertia_kgm2",
+                "spheres_m",
+                "sphere_radius_m",
+                "hull_radius_m",
+                "stiffness_n_per_m",
+                "damping_ns_per_m2",
+            ],
+        );
+        let name = r.opt_str(obj, path, "name").unwrap_or("custom").to_string();
+        let mass = r.num(obj, path, "mass_kg", Num::Positive { max: 500.0 });
+        let inertia = match obj.get("inertia_kgm2") {
+            None | Some(Value::Null) => {
+                r.error(
+                    crate::input::join(path, "inertia_kgm2"),
+                    "is required: [Ix, Iy, Iz] in kg·m²",
+                );
+                None
+            }
+            Some(v) => {
+                let p = crate::input::join(path, "inertia_kgm2");
+                r.vec3(v, &p).and_then(|i| {
+                    if i.iter().all(|&x| x > 0.0 && x <= 1000.0) {
+                        Some(i)
+                    } else {
+                        r.error(
+                            p,
+                            "each principal moment must be greater than 0 and at most 1000 kg·m²",
+                        );
+                        None
+                    }
+                })
+            }
+        };
+        let spheres_path = crate::input::join(path, "spheres_m");
+        let spheres = match obj.get("spheres_m") {
+            Some(Value::Array(items)) if (1..=MAX_CONTACT_SPHERES).contains(&items.len()) => {
+                let mut out = Vec::with_capacity(items.len());
+                for (i, item) in items.iter().enumerate() {
+                    let p = index(&spheres_path, i);
+                    if let Some(c) = r.vec3(item, &p) {
+                        if c.iter().any(|x| x.abs() > 3.0) {
+                            r.error(p, "sphere centres must be within 3 m of the centre of mass");
+                        }
+                        out.push(c);
+                    }
+                }
+                Some(out)
+            }
+            Some(Value::Array(items)) => {
+                r.error(
+                    &spheres_path,
+                    format!(
+                        "needs 1 to {MAX_CONTACT_SPHERES} contact spheres, got {}",
+                        items.len()
+                    ),
+                );
+                None
+            }
+            None | Some(Value::Null) => {
+                r.error(
+                    &spheres_path,
+                    "is required: contact sphere centres [[x, y, z], ...] in m",
+                );
+                None
+            }
+            Some(other) => {
+                r.error(
+                    &spheres_path,
+                    format!(
+                        "must be an array of [x, y, z], got {}",
+                        crate::input::type_name(other)
+                    ),
+                );
+                None
+            }
+        };
+        let radius = r.num(obj, path, "sphere_radius_m", Num::Positive { max: 0.5 });
+        let hull = r.opt_num(obj, path, "hull_radius_m", Num::NonNegative { max: 1.0 });
+        let k = r.opt_num(obj, path, "stiffness_n_per_m", Num::Positive { max: 1e8 });
+        let c = r.opt_num(
+            obj,
+            path,
+            "damping_ns_per_m2",
+            Num::NonNegative { max: 1e9 },
+        );
+        if r.has_errors() {
+            return Err(r.into_error());
+        }
+        let (Some(mass), Some(inertia), Some(spheres), Some(radius)) =
+            (mass, inertia, spheres, radius)
+        else {
+            return Err(InputError::one(path, "incomplete rider"));
+        };
+        let mut rider = Rider::with_default_contact(name, mass, inertia, spheres, radius);
+        if let Some(k) = k {
+            rider.stiffness_n_per_m = k;
+            if c.is_none() {
+                rider.damping_ns_per_m2 = default_damping(mass, k, rider.spheres_m.len() as f64);
+            }
+        }
+        if let Some(c) = c {
+            rider.damping_ns_per_m2 = c;
+        }
+        if let Some(h) = hull {
+            rider.hull_radius_m = h;
+        }
+        Ok(rider)
+    }
+
+    /// Sphere centres as vectors.
+    pub fn spheres(&self) -> impl Iterator<Item = Vec3> + '_ {
+        self.spheres_m.iter().map(|p| Vec3::from(*p))
+    }
+
+    /// Static penetration under the full weight shared by every sphere (m).
+    pub fn static_penetration_m(&self) -> f64 {
+        self.mass_kg * G / (self.spheres_m.len() as f64 * self.stiffness_n_per_m)
+    }
+}
+
+/// Two thirds of the depth of the back (the lowest sphere surface) below the
+/// centre of mass; 0 when the spheres are not below it (module docs).
+pub fn default_hull_radius(spheres_m: &[[f64; 3]], sphere_radius_m: f64) -> f64 {
+    let depth = spheres_m.iter().map(|p| -p[2]).fold(f64::MIN, f64::max) + sphere_radius_m;
+    if depth > 0.0 { depth * 2.0 / 3.0 } else { 0.0 }
+}
+
+/// `k` for a rider of `mass_kg`: the adult's, scaled with mass (module docs).
+pub fn default_stiffness(mass_kg: f64) -> f64 {
+    ADULT_STIFFNESS_N_PER_M * mass_kg / 75.0
+}
+
+/// `c` for damping ratio [`DAMPING_RATIO`] at static load (module docs).
+pub fn default_damping(mass_kg: f64, k: f64, n: f64) -> f64 {
+    let delta = mass_kg * G / (n * k);
+    2.0 * DAMPING_RATIO * (k * mass_kg / n).sqrt() / delta
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn presets_sink_about_a_centimetre() {
+        for name in PRESETS {
+            let r = Rider::preset(name).unwrap();
+            assert_relative_eq!(r.static_penetration_m(), 0.012_262_5, max_relative = 1e-9);
+        }
+        let adult = Rider::preset("adult").unwrap();
+        assert_relative_eq!(adult.damping_ns_per_m2, 34_600.0, max_relative = 1e-3);
+    }
+
+    #[test]
+    fn unknown_preset_names_the_field() {
+        let e = Rider::from_json(&Value::String("giant".into()), "options.rider").unwrap_err();
+        assert_eq!(e.errors[0].field, "options.rider");
+        assert!(e.errors[0].message.contains("adult"));
+    }
+}

@@ -1,0 +1,64 @@
+//! Pure safety judgement: G filtering, rule sets as data, danger zones and the
+//! verdict.
+
+/// The zero-phase accelerometer low-pass.
+pub mod filter;
+/// Rule sets with their sources.
+pub mod rules;
+/// Danger zones along the chute.
+pub mod zones;
+
+pub use rules::RuleSet;
+pub use zones::{DangerZone, Severity, ZoneKind};
+
+use serde::Serialize;
+
+/// Pass or fail, by which rules, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verdict {
+    pub pass: bool,
+    /// The standard the rule set transcribes ("EN 1069-1").
+    pub standard: String,
+    /// Rule-set id and version.
+    pub rule_set: String,
+    pub rule_set_version: String,
+    /// One line per failing zone.
+    pub reasons: Vec<String>,
+    /// One line per warning zone.
+    pub warnings: Vec<String>,
+}
+
+impl Verdict {
+    /// Passes when no zone is a fail (contract.md).
+    pub fn from_zones(zones: &[DangerZone], rules: &RuleSet) -> Verdict {
+        let line = |z: &DangerZone| {
+            format!(
+                "{} at {:.1}-{:.1} m (t {:.2}-{:.2} s): {}",
+                z.kind.as_str(),
+                z.from_m,
+                z.to_m,
+                z.t_from_s,
+                z.t_to_s,
+                z.reason
+            )
+        };
+        let reasons: Vec<String> = zones
+            .iter()
+            .filter(|z| z.severity == Severity::Fail)
+            .map(line)
+            .collect();
+        let warnings = zones
+            .iter()
+            .filter(|z| z.severity == Severity::Warning)
+            .map(line)
+            .collect();
+        Verdict {
+            pass: reasons.is_empty(),
+            standard: rules.standard.clone(),
+            rule_set: rules.id.clone(),
+            rule_set_version: rules.version.clone(),
+            reasons,
+            warnings,
+        }
+    }
+}

@@ -1,0 +1,162 @@
+//! Rule sets as data: each limit with its value, source and confidence, read from
+//! TOML (`rules/en1069-1.toml` is built in).
+
+use serde::{Deserialize, Serialize};
+
+/// The built-in EN 1069-1 rule set, as shipped in `rules/en1069-1.toml`.
+pub const EN1069_TOML: &str = include_str!("../../rules/en1069-1.toml");
+
+/// Where a limit comes from and how sure we are of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cited {
+    pub source: String,
+    pub confidence: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GLimit {
+    pub limit_g: f64,
+    #[serde(default)]
+    pub max_duration_s: Option<f64>,
+    #[serde(flatten)]
+    pub cited: Cited,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Filter {
+    pub cutoff_hz: f64,
+    #[serde(flatten)]
+    pub cited: Cited,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunOut {
+    pub max_exit_speed_mps: f64,
+    #[serde(flatten)]
+    pub cited: Cited,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Airborne {
+    pub report_min_duration_s: f64,
+    pub max_duration_s: f64,
+    #[serde(flatten)]
+    pub cited: Cited,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stall {
+    pub window_s: f64,
+    pub min_advance_m: f64,
+    #[serde(flatten)]
+    pub cited: Cited,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rollover {
+    pub max_tilt_deg: f64,
+    /// `warning` or `fail`.
+    pub severity: super::Severity,
+    #[serde(flatten)]
+    pub cited: Cited,
+}
+
+/// One rule set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RuleSet {
+    pub id: String,
+    pub standard: String,
+    pub version: String,
+    pub title: String,
+    pub g_safe: GLimit,
+    pub g_brief: GLimit,
+    pub g_never: GLimit,
+    pub filter: Filter,
+    pub run_out: RunOut,
+    pub airborne: Airborne,
+    pub ejection: Cited,
+    pub stall: Stall,
+    pub rollover: Rollover,
+}
+
+/// A rule set that could not be read.
+#[derive(Debug, thiserror::Error)]
+#[error("invalid rule set: {0}")]
+pub struct RuleSetError(String);
+
+impl RuleSet {
+    /// The built-in EN 1069-1 set.
+    pub fn en1069() -> RuleSet {
+        RuleSet::from_toml(EN1069_TOML).expect("the built-in rule set parses")
+    }
+
+    /// Reads and checks a rule set.
+    pub fn from_toml(text: &str) -> Result<RuleSet, RuleSetError> {
+        let rs: RuleSet = toml::from_str(text).map_err(|e| RuleSetError(e.to_string()))?;
+        let positive = [
+            ("g_safe.limit_g", rs.g_safe.limit_g),
+            ("g_brief.limit_g", rs.g_brief.limit_g),
+            ("g_never.limit_g", rs.g_never.limit_g),
+            ("run_out.max_exit_speed_mps", rs.run_out.max_exit_speed_mps),
+            ("airborne.max_duration_s", rs.airborne.max_duration_s),
+            ("stall.window_s", rs.stall.window_s),
+            ("rollover.max_tilt_deg", rs.rollover.max_tilt_deg),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(RuleSetError(format!(
+                    "{name} must be a positive number, got {v}"
+                )));
+            }
+        }
+        if rs
+            .g_brief
+            .max_duration_s
+            .is_none_or(|d| d.is_nan() || d <= 0.0)
+        {
+            return Err(RuleSetError(
+                "g_brief.max_duration_s must be a positive number".into(),
+            ));
+        }
+        if rs.g_never.limit_g < rs.g_brief.limit_g {
+            return Err(RuleSetError(
+                "g_never.limit_g must not be below g_brief.limit_g".into(),
+            ));
+        }
+        Ok(rs)
+    }
+
+    /// `g_brief.max_duration_s` (checked present by `from_toml`).
+    pub fn g_brief_max_s(&self) -> f64 {
+        self.g_brief.max_duration_s.unwrap_or(0.1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_in_set_has_the_seed_limits() {
+        let rs = RuleSet::en1069();
+        assert_eq!(rs.g_safe.limit_g, 2.6);
+        assert_eq!(rs.g_never.limit_g, 4.0);
+        assert_eq!(rs.g_brief_max_s(), 0.1);
+        assert_eq!(rs.run_out.max_exit_speed_mps, 10.0);
+        assert_eq!(rs.standard, "EN 1069-1");
+    }
+
+    #[test]
+    fn a_broken_set_is_refused_with_the_field() {
+        let bad = EN1069_TOML.replace("limit_g = 4.0", "limit_g = -1.0");
+        let e = RuleSet::from_toml(&bad).unwrap_err();
+        assert!(e.to_string().contains("g_never.limit_g"));
+    }
+}

@@ -1,0 +1,394 @@
+//! Danger zones: stretches of the ride that break, or come near, a rule, located
+//! in chute length and time. G is judged on the filtered signal at every step.
+
+use super::rules::RuleSet;
+use crate::sim::{Outcome, Ride};
+use serde::Serialize;
+
+/// What a zone is about (contract.md lists the first six).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ZoneKind {
+    /// G above the never-exceed limit (4.0 g).
+    GLimit,
+    /// G above 2.6 g for 0.1 s or longer.
+    GDuration,
+    /// G above 2.6 g for less than 0.1 s.
+    GBrief,
+    /// No contact with the wall at all.
+    Airborne,
+    /// Left an open section over its rim.
+    Ejection,
+    /// Stopped in the chute.
+    Stall,
+    /// The rider turned over (body tilt above 90°).
+    Rollover,
+    /// Exit speed above the run-out limit.
+    ExitSpeed,
+    /// The ride did not finish within `max_time_s`.
+    TimeLimit,
+    /// The model left its range (see `Outcome::Diverged`).
+    Diverged,
+}
+
+impl ZoneKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ZoneKind::GLimit => "g_limit",
+            ZoneKind::GDuration => "g_duration",
+            ZoneKind::GBrief => "g_brief",
+            ZoneKind::Airborne => "airborne",
+            ZoneKind::Ejection => "ejection",
+            ZoneKind::Stall => "stall",
+            ZoneKind::Rollover => "rollover",
+            ZoneKind::ExitSpeed => "exit_speed",
+            ZoneKind::TimeLimit => "time_limit",
+            ZoneKind::Diverged => "diverged",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Severity {
+    Warning,
+    Fail,
+}
+
+/// One danger zone (contract.md, "danger_zones").
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DangerZone {
+    pub kind: ZoneKind,
+    pub severity: Severity,
+    /// Chute length where it starts and ends (m).
+    pub from_m: f64,
+    pub to_m: f64,
+    /// Time where it starts and ends (s).
+    pub t_from_s: f64,
+    pub t_to_s: f64,
+    /// Highest filtered G inside it.
+    pub peak_g: f64,
+    /// Where that peak is (m).
+    pub peak_at_m: f64,
+    pub duration_s: f64,
+    /// The rule-set entry it is judged by (`g_brief`, `airborne`, ...).
+    pub rule: &'static str,
+    /// One sentence a reviewer can act on.
+    pub reason: String,
+}
+
+/// Finds every zone of `ride`, G judged on `g_filtered` (one value per step).
+pub fn find(ride: &Ride, g_filtered: &[f64], rules: &RuleSet) -> Vec<DangerZone> {
+    let mut zones = Vec::new();
+    let dt = ride.dt_s;
+    let s = &ride.steps.s_m;
+    let end_t = ride.end_t_s;
+    let peak = |i: usize, j: usize| -> (f64, f64) {
+        (i..=j).fold((f64::MIN, s[i]), |m, k| {
+            if g_filtered[k] > m.0 {
+                (g_filtered[k], s[k])
+            } else {
+                m
+            }
+        })
+    };
+
+    // G above the safe limit, then above the never-exceed limit.
+    let safe = rules.g_safe.limit_g;
+    let brief_max = rules.g_brief_max_s();
+    for run in runs_above(g_filtered, safe, dt, s, end_t) {
+        let (pk, at) = peak(run.i, run.j);
+        let long = run.duration >= brief_max;
+        let (kind, severity, rule, reason) = if long {
+            (
+                ZoneKind::GDuration,
+                Severity::Fail,
+                "g_brief",
+                format!(
+                    "G above {safe} g for {:.3} s (peak {pk:.2} g); above {safe} g is allowed only for less than {brief_max} s ({})",
+                    run.duration, rules.g_brief.cited.source
+                ),
+            )
+        } else {
+            (
+                ZoneKind::GBrief,
+                Severity::Warning,
+                "g_brief",
+                format!(
+                    "G above {safe} g for {:.3} s (peak {pk:.2} g): allowed, being shorter than {brief_max} s",
+                    run.duration
+                ),
+            )
+        };
+        zones.push(run.zone(kind, severity, pk, at, rule, reason));
+    }
+    let never = rules.g_never.limit_g;
+    for run in runs_above(g_filtered, never, dt, s, end_t) {
+        let (pk, at) = peak(run.i, run.j);
+        let reason = format!(
+            "G reached {pk:.2} g, above the never-exceed {never} g for {:.3} s ({})",
+            run.duration, rules.g_never.cited.source
+        );
+        zones.push(run.zone(ZoneKind::GLimit, Severity::Fail, pk, at, "g_never", reason));
+    }
+
+    // No contact at all.
+    let c = &ride.steps.contacts;
+    let mut i = 0;
+    while i < c.len() {
+        if c[i] != 0 {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j + 1 < c.len() && c[j + 1] == 0 {
+            j += 1;
+        }
+        let t_from = (i as f64 * dt - 0.5 * dt).max(0.0);
+        let t_to = (j as f64 * dt + 0.5 * dt).min(end_t.max(t_from));
+        let duration = t_to - t_from;
+        if duration >= rules.airborne.report_min_duration_s {
+            let (pk, at) = peak(i, j);
+            let fail = duration > rules.airborne.max_duration_s;
+            let reason = format!(
+                "no contact with the wall for {duration:.3} s (a warning up to {} s, a failure beyond; {})",
+                rules.airborne.max_duration_s, rules.airborne.cited.source
+            );
+            let (lo, hi) = span(s, i, j);
+            zones.push(DangerZone {
+                kind: ZoneKind::Airborne,
+                severity: if fail {
+                    Severity::Fail
+                } else {
+                    Severity::Warning
+                },
+                from_m: lo,
+                to_m: hi,
+                t_from_s: t_from,
+                t_to_s: t_to,
+                peak_g: pk,
+                peak_at_m: at,
+                duration_s: duration,
+                rule: "airborne",
+                reason,
+            });
+        }
+        i = j + 1;
+    }
+
+    // Turned over, judged on the series samples.
+    let ser = &ride.series;
+    let max_tilt = rules.rollover.max_tilt_deg;
+    let mut k = 0;
+    while k < ser.len() {
+        if ser.body_tilt_deg[k] <= max_tilt {
+            k += 1;
+            continue;
+        }
+        let mut m = k;
+        while m + 1 < ser.len() && ser.body_tilt_deg[m + 1] > max_tilt {
+            m += 1;
+        }
+        let (lo, hi) = span(&ser.s_m, k, m);
+        let worst = ser.body_tilt_deg[k..=m].iter().copied().fold(0.0, f64::max);
+        let (i0, i1) = (
+            ((ser.t_s[k] / dt) as usize).min(s.len() - 1),
+            ((ser.t_s[m] / dt) as usize).min(s.len() - 1),
+        );
+        let (pk, at) = peak(i0, i1);
+        zones.push(DangerZone {
+            kind: ZoneKind::Rollover,
+            severity: rules.rollover.severity,
+            from_m: lo,
+            to_m: hi,
+            t_from_s: ser.t_s[k],
+            t_to_s: ser.t_s[m],
+            peak_g: pk,
+            peak_at_m: at,
+            duration_s: ser.t_s[m] - ser.t_s[k],
+            rule: "rollover",
+            reason: format!(
+                "the rider turned over, up to {worst:.0}° from lying on the back (limit {max_tilt}°): loss of riding position"
+            ),
+        });
+        k = m + 1;
+    }
+
+    let at_end = |kind, rule, reason: String, from_m: f64, to_m: f64, t_from: f64| {
+        let n = s.len() - 1;
+        let first = ((t_from / dt).floor() as usize).min(n);
+        let (pk, at) = peak(first, n);
+        DangerZone {
+            kind,
+            severity: Severity::Fail,
+            from_m,
+            to_m,
+            t_from_s: t_from,
+            t_to_s: end_t,
+            peak_g: pk,
+            peak_at_m: at,
+            duration_s: end_t - t_from,
+            rule,
+            reason,
+        }
+    };
+    if let Some(e) = ride.ejection {
+        zones.push(at_end(
+            ZoneKind::Ejection,
+            "ejection",
+            format!(
+                "the rider left the open section over its rim at {:.1} m ({})",
+                e.to_m, rules.ejection.source
+            ),
+            e.from_m,
+            e.to_m,
+            e.t_from_s,
+        ));
+    }
+    if let Some(st) = ride.stall {
+        zones.push(at_end(
+            ZoneKind::Stall,
+            "stall",
+            format!(
+                "the rider stopped near {:.1} m: less than {} m of progress in {} s",
+                st.to_m, rules.stall.min_advance_m, rules.stall.window_s
+            ),
+            st.from_m,
+            st.to_m,
+            st.t_from_s,
+        ));
+    }
+    match ride.outcome {
+        Outcome::Exited => {
+            let v = ride.exit_speed_mps.unwrap_or(0.0);
+            let max_v = rules.run_out.max_exit_speed_mps;
+            if v > max_v {
+                zones.push(at_end(
+                    ZoneKind::ExitSpeed,
+                    "run_out",
+                    format!(
+                        "exit speed {v:.2} m/s exceeds {max_v} m/s into the run-out ({})",
+                        rules.run_out.cited.source
+                    ),
+                    ride.slide_length_m,
+                    ride.slide_length_m,
+                    end_t,
+                ));
+            }
+        }
+        Outcome::TimeLimit => zones.push(at_end(
+            ZoneKind::TimeLimit,
+            "stall",
+            format!(
+                "the ride had not reached the end after {end_t:.1} s (max_time_s); the rider was at {:.1} m",
+                ride.end_s_m
+            ),
+            ride.end_s_m,
+            ride.end_s_m,
+            end_t,
+        )),
+        Outcome::Diverged => zones.push(at_end(
+            ZoneKind::Diverged,
+            "g_never",
+            format!(
+                "the rider went through the wall near {:.1} m: forces there are far beyond what the contact model (and a rider) can take",
+                ride.end_s_m
+            ),
+            ride.end_s_m,
+            ride.end_s_m,
+            end_t,
+        )),
+        Outcome::Stalled | Outcome::Ejected => {}
+    }
+    zones.sort_by(|a, b| a.t_from_s.total_cmp(&b.t_from_s).then(a.kind.cmp(&b.kind)));
+    zones
+}
+
+/// A maximal run of steps `i..=j` above a threshold, with interpolated crossings.
+struct Run {
+    i: usize,
+    j: usize,
+    t_from: f64,
+    t_to: f64,
+    from_m: f64,
+    to_m: f64,
+    duration: f64,
+}
+
+impl Run {
+    fn zone(
+        &self,
+        kind: ZoneKind,
+        severity: Severity,
+        peak_g: f64,
+        peak_at_m: f64,
+        rule: &'static str,
+        reason: String,
+    ) -> DangerZone {
+        DangerZone {
+            kind,
+            severity,
+            from_m: self.from_m,
+            to_m: self.to_m,
+            t_from_s: self.t_from,
+            t_to_s: self.t_to,
+            peak_g,
+            peak_at_m,
+            duration_s: self.duration,
+            rule,
+            reason,
+        }
+    }
+}
+
+fn span(s: &[f64], i: usize, j: usize) -> (f64, f64) {
+    s[i..=j]
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
+}
+
+fn runs_above(g: &[f64], limit: f64, dt: f64, s: &[f64], end_t: f64) -> Vec<Run> {
+    let mut out = Vec::new();
+    let n = g.len();
+    let mut i = 0;
+    while i < n {
+        if g[i] <= limit {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j + 1 < n && g[j + 1] > limit {
+            j += 1;
+        }
+        // Linear interpolation of the crossings between neighbouring steps.
+        let (t_from, s_from) = if i == 0 {
+            (0.0, s[0])
+        } else {
+            let lam = (limit - g[i - 1]) / (g[i] - g[i - 1]);
+            (
+                (i as f64 - 1.0 + lam) * dt,
+                s[i - 1] + (s[i] - s[i - 1]) * lam,
+            )
+        };
+        let (t_to, s_to) = if j + 1 >= n {
+            (end_t.max(j as f64 * dt).min(end_t.max(t_from)), s[j])
+        } else {
+            let lam = (g[j] - limit) / (g[j] - g[j + 1]);
+            ((j as f64 + lam) * dt, s[j] + (s[j + 1] - s[j]) * lam)
+        };
+        let (lo, hi) = span(s, i, j);
+        out.push(Run {
+            i,
+            j,
+            t_from,
+            t_to,
+            from_m: lo.min(s_from).min(s_to),
+            to_m: hi.max(s_from).max(s_to),
+            duration: t_to - t_from,
+        });
+        i = j + 1;
+    }
+    out
+}

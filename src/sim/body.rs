@@ -1,0 +1,72 @@
+//! The rider's rigid-body state and the rider constants the force model needs.
+
+use crate::geometry::Vec3;
+use crate::rider::{MAX_SPHERES, Rider};
+use nalgebra::UnitQuaternion;
+
+/// Position and velocity of the rider as a rigid body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Body {
+    /// Centre of mass, world frame (m).
+    pub pos: Vec3,
+    /// Velocity of the centre of mass, world frame (m/s).
+    pub linvel: Vec3,
+    /// Orientation: body frame to world frame.
+    pub rot: UnitQuaternion<f64>,
+    /// Angular velocity in the body frame (rad/s).
+    pub angvel: Vec3,
+}
+
+impl Body {
+    /// World-frame velocity of a point at `lever` (world frame, from the centre of mass).
+    #[inline]
+    pub fn velocity_at(&self, angvel_world: &Vec3, lever: &Vec3) -> Vec3 {
+        self.linvel + angvel_world.cross(lever)
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.pos.iter().all(|x| x.is_finite())
+            && self.linvel.iter().all(|x| x.is_finite())
+            && self.angvel.iter().all(|x| x.is_finite())
+            && self.rot.coords.iter().all(|x| x.is_finite())
+    }
+}
+
+/// Rider constants in the form the hot loop uses: fixed-size, no allocation.
+#[derive(Debug, Clone, Copy)]
+pub struct RiderConsts {
+    pub mass_kg: f64,
+    pub inertia: Vec3,
+    pub inv_inertia: Vec3,
+    pub spheres: [Vec3; MAX_SPHERES],
+    pub n_spheres: usize,
+    pub sphere_radius_m: f64,
+    pub hull_radius_m: f64,
+    pub k: f64,
+    pub c: f64,
+}
+
+impl RiderConsts {
+    pub fn new(r: &Rider) -> Self {
+        let mut spheres = [Vec3::zeros(); MAX_SPHERES];
+        for (slot, p) in spheres.iter_mut().zip(r.spheres()) {
+            *slot = p;
+        }
+        let inertia = Vec3::from(r.inertia_kgm2);
+        Self {
+            mass_kg: r.mass_kg,
+            inertia,
+            inv_inertia: inertia.map(|x| 1.0 / x),
+            spheres,
+            n_spheres: r.spheres_m.len().min(MAX_SPHERES - 1),
+            sphere_radius_m: r.sphere_radius_m,
+            hull_radius_m: r.hull_radius_m,
+            k: r.stiffness_n_per_m,
+            c: r.damping_ns_per_m2,
+        }
+    }
+
+    pub fn spheres(&self) -> &[Vec3] {
+        &self.spheres[..self.n_spheres]
+    }
+}

@@ -1,0 +1,22 @@
+//! Pure ride simulation: the rider as a 6-DOF rigid body with contact spheres,
+//! the force model, the integrator, the ride loop and what it records.
+
+/// Rigid-body state and the rider's constants for the hot loop.
+pub mod body;
+/// Penalty contact, friction and gravity (seed eq. 1-5).
+pub mod contact;
+/// Velocity Verlet with one force evaluation per step.
+pub mod integrator;
+/// Options, defaults and limits.
+pub mod options;
+/// The start pose at rest on the bottom.
+pub mod rest;
+/// The ride loop and its outcomes.
+pub mod ride;
+/// Per-step records and the sampled series.
+pub mod series;
+
+pub use integrator::Simulator;
+pub use options::SimOptions;
+pub use ride::{NoObserver, Observer, Outcome, Ride, RunError, Stretch, run};
+pub use series::Series;

@@ -1,0 +1,235 @@
+//! What a ride records: every step's chute position, G and contact count (for
+//! judging), and the series sampled at a fixed interval (for reading and drawing).
+
+use super::body::Body;
+use super::contact::Eval;
+use crate::geometry::{Axis, AxisPoint};
+use crate::rider::G;
+use serde::Serialize;
+
+/// Per-step record, at the integration rate.
+#[derive(Debug, Clone, Default)]
+pub struct Steps {
+    /// Chute length of the centre of mass (m).
+    pub s_m: Vec<f64>,
+    /// Raw G-load (seed eq. 12).
+    pub g: Vec<f64>,
+    /// Contact spheres touching the wall.
+    pub contacts: Vec<u8>,
+}
+
+impl Steps {
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            s_m: Vec::with_capacity(n),
+            g: Vec::with_capacity(n),
+            contacts: Vec::with_capacity(n),
+        }
+    }
+
+    #[inline]
+    pub fn push(&mut self, s: f64, g: f64, contacts: u8) {
+        self.s_m.push(s);
+        self.g.push(g);
+        self.contacts.push(contacts);
+    }
+
+    pub fn len(&self) -> usize {
+        self.s_m.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.s_m.is_empty()
+    }
+}
+
+/// The state at one instant, as reported.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Snapshot {
+    pub t_s: f64,
+    pub s_m: f64,
+    pub pos: [f64; 3],
+    pub speed_mps: f64,
+    pub g: f64,
+    pub contacts: u8,
+    pub roll_deg: f64,
+    pub pitch_deg: f64,
+    pub yaw_deg: f64,
+    pub wall_angle_deg: f64,
+    pub body_tilt_deg: f64,
+    pub g_body: [f64; 3],
+}
+
+impl Snapshot {
+    /// Reads the reported quantities off a state. Angles are relative to the
+    /// section frame at the centre of mass's chute position: yaw about u, then
+    /// pitch about l, then roll about t (Z-Y-X), right-handed.
+    pub fn of(
+        axis: &Axis,
+        t_s: f64,
+        body: &Body,
+        eval: &Eval,
+        ap: &AxisPoint,
+        mass_kg: f64,
+    ) -> Self {
+        let f = axis.frame_at_point(ap);
+        let frame = nalgebra::Matrix3::from_columns(&[f.t, f.l, f.u]);
+        let rel = frame.transpose() * body.rot.to_rotation_matrix().matrix();
+        let pitch = (-rel[(2, 0)]).clamp(-1.0, 1.0).asin();
+        let roll = rel[(2, 1)].atan2(rel[(2, 2)]);
+        let yaw = rel[(1, 0)].atan2(rel[(0, 0)]);
+        let d = body.pos - ap.point;
+        let wall = d.dot(&f.l).atan2(-d.dot(&f.u));
+        // Angle between the belly direction and the way to the axis: 0 lying on
+        // the back against the wall, beyond 90 turned over.
+        let belly = body.rot * nalgebra::Vector3::z();
+        let dist = d.norm();
+        let tilt = if dist > 1e-6 {
+            (-d.dot(&belly) / dist).clamp(-1.0, 1.0).acos()
+        } else {
+            0.0
+        };
+        let w = mass_kg * G;
+        let gb = body.rot.inverse_transform_vector(&eval.contact_force) / w;
+        Snapshot {
+            t_s,
+            s_m: ap.s,
+            pos: body.pos.into(),
+            speed_mps: body.linvel.norm(),
+            g: eval.contact_force.norm() / w,
+            contacts: eval.contacts,
+            roll_deg: roll.to_degrees(),
+            pitch_deg: pitch.to_degrees(),
+            yaw_deg: yaw.to_degrees(),
+            wall_angle_deg: wall.to_degrees(),
+            body_tilt_deg: tilt.to_degrees(),
+            g_body: gb.into(),
+        }
+    }
+
+    /// Linear interpolation towards `b` by `lam` in [0, 1]; angles the short way
+    /// round; the contact count of the nearer one.
+    pub fn lerp(&self, b: &Snapshot, lam: f64) -> Snapshot {
+        let l = |x: f64, y: f64| x + (y - x) * lam;
+        let ang = |x: f64, y: f64| {
+            let d = (y - x + 540.0).rem_euclid(360.0) - 180.0;
+            let v = x + d * lam;
+            (v + 540.0).rem_euclid(360.0) - 180.0
+        };
+        Snapshot {
+            t_s: l(self.t_s, b.t_s),
+            s_m: l(self.s_m, b.s_m),
+            pos: [
+                l(self.pos[0], b.pos[0]),
+                l(self.pos[1], b.pos[1]),
+                l(self.pos[2], b.pos[2]),
+            ],
+            speed_mps: l(self.speed_mps, b.speed_mps),
+            g: l(self.g, b.g),
+            contacts: if lam < 0.5 { self.contacts } else { b.contacts },
+            roll_deg: ang(self.roll_deg, b.roll_deg),
+            pitch_deg: l(self.pitch_deg, b.pitch_deg),
+            yaw_deg: ang(self.yaw_deg, b.yaw_deg),
+            wall_angle_deg: ang(self.wall_angle_deg, b.wall_angle_deg),
+            body_tilt_deg: l(self.body_tilt_deg, b.body_tilt_deg),
+            g_body: [
+                l(self.g_body[0], b.g_body[0]),
+                l(self.g_body[1], b.g_body[1]),
+                l(self.g_body[2], b.g_body[2]),
+            ],
+        }
+    }
+}
+
+/// The time series at a fixed interval (contract.md, "series"), struct of arrays.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct Series {
+    /// Time (s).
+    pub t_s: Vec<f64>,
+    /// Chute length of the centre of mass (its nearest axis point) (m).
+    pub s_m: Vec<f64>,
+    /// Centre of mass, world frame (m).
+    pub x_m: Vec<f64>,
+    pub y_m: Vec<f64>,
+    pub z_m: Vec<f64>,
+    /// Speed of the centre of mass (m/s).
+    pub speed_mps: Vec<f64>,
+    /// Raw G-load, |sum of contact forces| / (m·9.81) (seed eq. 12).
+    pub g: Vec<f64>,
+    /// `g` after the zero-phase low-pass.
+    pub g_filtered: Vec<f64>,
+    /// Contact spheres touching the wall.
+    pub contacts: Vec<u8>,
+    /// Rotation about the tangent relative to the section frame (degrees).
+    pub roll_deg: Vec<f64>,
+    /// Rotation about the section's left axis; positive = feet lower (degrees).
+    pub pitch_deg: Vec<f64>,
+    /// Rotation about the section's up axis; positive = feet turned left (degrees).
+    pub yaw_deg: Vec<f64>,
+    /// Where the centre of mass is around the cross-section, from its lowest
+    /// point, positive to the left (degrees): how high the rider climbs the wall.
+    pub wall_angle_deg: Vec<f64>,
+    /// Angle between the rider's belly direction and the direction from the
+    /// centre of mass to the axis (degrees): 0 lying on the back against the
+    /// wall, above 90 turned over.
+    pub body_tilt_deg: Vec<f64>,
+    /// Contact force per unit weight along body x (forward, feet first).
+    pub gx: Vec<f64>,
+    /// ... along body y (left).
+    pub gy: Vec<f64>,
+    /// ... along body z (out of the belly; +Gz presses the rider into the slide).
+    pub gz: Vec<f64>,
+}
+
+impl Series {
+    pub fn with_capacity(n: usize) -> Self {
+        let v = || Vec::with_capacity(n);
+        Self {
+            t_s: v(),
+            s_m: v(),
+            x_m: v(),
+            y_m: v(),
+            z_m: v(),
+            speed_mps: v(),
+            g: v(),
+            g_filtered: v(),
+            contacts: Vec::with_capacity(n),
+            roll_deg: v(),
+            pitch_deg: v(),
+            yaw_deg: v(),
+            wall_angle_deg: v(),
+            body_tilt_deg: v(),
+            gx: v(),
+            gy: v(),
+            gz: v(),
+        }
+    }
+
+    #[inline]
+    pub fn push(&mut self, s: &Snapshot) {
+        self.t_s.push(s.t_s);
+        self.s_m.push(s.s_m);
+        self.x_m.push(s.pos[0]);
+        self.y_m.push(s.pos[1]);
+        self.z_m.push(s.pos[2]);
+        self.speed_mps.push(s.speed_mps);
+        self.g.push(s.g);
+        self.contacts.push(s.contacts);
+        self.roll_deg.push(s.roll_deg);
+        self.pitch_deg.push(s.pitch_deg);
+        self.yaw_deg.push(s.yaw_deg);
+        self.wall_angle_deg.push(s.wall_angle_deg);
+        self.body_tilt_deg.push(s.body_tilt_deg);
+        self.gx.push(s.g_body[0]);
+        self.gy.push(s.g_body[1]);
+        self.gz.push(s.g_body[2]);
+    }
+
+    pub fn len(&self) -> usize {
+        self.t_s.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.t_s.is_empty()
+    }
+}
