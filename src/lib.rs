@@ -14,5 +14,7 @@ pub mod report;
 pub mod rider;
 /// Pure safety judgement: filtering, rules, zones, verdict.
 pub mod safety;
+/// The HTTP service: routes, jobs, storage (the only module using tokio and axum).
+pub mod service;
 /// Pure ride simulation.
 pub mod sim;

@@ -1,0 +1,657 @@
+openapi: 3.1.0
+info:
+  title: slidecheck
+  version: 0.1.0
+  summary: Design checks for water slides by simulating the ride.
+  description: |
+    Post a water-slide design, get back the ride: the summary, the EN 1069-1
+    verdict, the danger zones along the chute and the time series.
+
+    Simulations are jobs: `POST /api/v1/simulations` validates the request at
+    once (the same validation and messages as the command line) and answers
+    `202` with the job and a `Location`; a worker pool sized to the cores runs
+    it. `?wait=S` holds the answer until the job has ended (at most the
+    service's cap, 60 s by default), so a script can post and read in one call.
+
+    Every error is `application/problem+json` (RFC 9457). Invalid input of any
+    kind is a 4xx: malformed JSON `400`, wrong content type `415`, a body over
+    the limit (8 MiB by default) `413`, an invalid design or options `422` with
+    `errors` giving each failing field's path, an unknown id `404`, a method a
+    route does not accept `405`, a full queue `429` with `Retry-After`.
+
+    When the service is started with `SLIDECHECK_API_TOKEN` set, the write
+    operations (submitting and cancelling jobs) need
+    `Authorization: Bearer <token>`; reads are open.
+  license:
+    name: Proprietary
+servers:
+  - url: http://127.0.0.1:8080
+tags:
+  - name: simulations
+  - name: geometry
+  - name: examples
+  - name: operations
+paths:
+  /api/v1/simulations:
+    post:
+      tags: [simulations]
+      operationId: submitSimulation
+      summary: Submit a simulation job.
+      description: |
+        Answers `202` with the job (status `queued`) and its `Location`. An
+        identical earlier submission (same design and options, by content hash)
+        that is queued, running or done is returned instead of a new job, with
+        `reused: true`. With `?wait=S` the answer is `200` once the job has
+        ended within the wait, else `202` as without it.
+      security: [{}, {bearerAuth: []}]
+      parameters:
+        - $ref: '#/components/parameters/Wait'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/SimulationRequest'}
+      responses:
+        '200':
+          description: The job ended within `?wait=S`.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Job'}
+        '202':
+          description: Accepted; poll the `Location`.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Job'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/InvalidInput'}
+        '429': {$ref: '#/components/responses/QueueFull'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+        default: {$ref: '#/components/responses/Internal'}
+    get:
+      tags: [simulations]
+      operationId: listSimulations
+      summary: The most recent simulation jobs, newest first.
+      parameters:
+        - name: limit
+          in: query
+          schema: {type: integer, minimum: 1, maximum: 200, default: 20}
+        - name: status
+          in: query
+          schema: {$ref: '#/components/schemas/JobStatus'}
+      responses:
+        '200':
+          description: The jobs, without their results.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/JobList'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/simulations/{id}:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [simulations]
+      operationId: getSimulation
+      summary: A job's status, progress and, once done, its result.
+      parameters:
+        - $ref: '#/components/parameters/Wait'
+      responses:
+        '200':
+          description: The job.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Job'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        default: {$ref: '#/components/responses/Internal'}
+    delete:
+      tags: [simulations]
+      operationId: cancelSimulation
+      summary: Cancel a queued or running job.
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '200':
+          description: The job, now `cancelled` (also when it already was).
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Job'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/Conflict'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/simulations/{id}/series:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [simulations]
+      operationId: getSimulationSeries
+      summary: The time series of a done job, as JSON or CSV.
+      parameters:
+        - name: format
+          in: query
+          schema: {type: string, enum: [json, csv], default: json}
+        - name: step_m
+          in: query
+          description: |
+            Thin the series to samples at least this much chute length apart
+            (by `s_m`); the first and last samples are always kept.
+          schema: {type: number, minimum: 0.001, maximum: 10000}
+      responses:
+        '200':
+          description: The series.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Series'}
+            text/csv:
+              schema:
+                type: string
+                description: A header line with the column names, then one line per sample.
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/Conflict'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/geometry:
+    post:
+      tags: [geometry]
+      operationId: previewGeometry
+      summary: The validated axis sampled for drawing, without simulating.
+      description: |
+        The body is a bare design or `{"design": {..}}`; error paths follow the
+        body (`elements[3].bend_radius_m`, or `design.elements[3].bend_radius_m`).
+      parameters:
+        - name: step_m
+          in: query
+          description: Sample spacing (m); widened on long axes to at most 20 000 samples.
+          schema: {type: number, minimum: 0.01, maximum: 1000, default: 0.5}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              oneOf:
+                - $ref: '#/components/schemas/Design'
+                - type: object
+                  required: [design]
+                  additionalProperties: false
+                  properties:
+                    design: {$ref: '#/components/schemas/Design'}
+      responses:
+        '200':
+          description: The axis.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Geometry'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/InvalidInput'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/examples:
+    get:
+      tags: [examples]
+      operationId: listExamples
+      summary: The example designs shipped with the service.
+      responses:
+        '200':
+          description: The examples.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ExampleList'}
+  /api/v1/examples/{name}:
+    get:
+      tags: [examples]
+      operationId: getExample
+      summary: One example design, ready to post.
+      parameters:
+        - name: name
+          in: path
+          required: true
+          schema: {type: string, examples: [family-tube]}
+      responses:
+        '200':
+          description: The design.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Design'}
+        '404': {$ref: '#/components/responses/NotFound'}
+  /healthz:
+    get:
+      tags: [operations]
+      operationId: health
+      summary: Liveness and readiness, storage included.
+      responses:
+        '200':
+          description: Serving.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Health'}
+        '503':
+          description: Shutting down, or storage is not answering.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Health'}
+            application/problem+json:
+              schema: {$ref: '#/components/schemas/Problem'}
+  /metrics:
+    get:
+      tags: [operations]
+      operationId: metrics
+      summary: Prometheus metrics (text exposition format 0.0.4).
+      description: |
+        `slidecheck_jobs{status}`, `slidecheck_queue_depth`,
+        `slidecheck_queue_capacity`, `slidecheck_workers`,
+        `slidecheck_workers_busy`, `slidecheck_jobs_finished_total{kind,status}`,
+        `slidecheck_simulation_seconds{kind}` (histogram of job wall time),
+        `slidecheck_simulated_ride_seconds_total`,
+        `slidecheck_http_requests_total{method,route,status}`,
+        `slidecheck_http_request_duration_seconds{method,route}` (histogram).
+      responses:
+        '200':
+          description: The metrics.
+          content:
+            text/plain:
+              schema: {type: string}
+        default: {$ref: '#/components/responses/Internal'}
+  /openapi.yaml:
+    get:
+      tags: [operations]
+      operationId: openapi
+      summary: This document.
+      responses:
+        '200':
+          description: The OpenAPI 3.1 document.
+          content:
+            application/yaml:
+              schema: {type: string}
+  /:
+    get:
+      tags: [operations]
+      operationId: reviewPage
+      summary: The review page (from the static directory), or a placeholder linking here.
+      responses:
+        '200':
+          description: HTML.
+          content:
+            text/html:
+              schema: {type: string}
+components:
+  securitySchemes:
+    bearerAuth:
+      type: http
+      scheme: bearer
+      description: Only when the service runs with `SLIDECHECK_API_TOKEN` set.
+  headers:
+    Location:
+      description: The job's URL path.
+      schema: {type: string, examples: [/api/v1/simulations/42a228e77f2863b2d1c6c2ef]}
+    RetryAfter:
+      description: Seconds to wait before trying again.
+      schema: {type: integer, minimum: 1}
+  parameters:
+    JobId:
+      name: id
+      in: path
+      required: true
+      schema: {type: string}
+    Wait:
+      name: wait
+      in: query
+      description: Seconds to hold the answer until the job has ended; cut to the service's cap (60 s by default).
+      schema: {type: number, minimum: 0}
+  responses:
+    BadRequest:
+      description: Malformed JSON, an empty body, or an unknown or invalid query parameter.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Unauthorized:
+      description: A token is configured and the request did not give it.
+      headers:
+        WWW-Authenticate:
+          schema: {type: string, examples: ['Bearer realm="slidecheck"']}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    NotFound:
+      description: No such job, example or route.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Conflict:
+      description: The job is not in a state that allows this (cancel a finished job; the series of an unfinished one).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    PayloadTooLarge:
+      description: The body is over the service's limit (8 MiB by default).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    UnsupportedMediaType:
+      description: The body is not `application/json` (or `application/*+json`).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    InvalidInput:
+      description: The design or the options are invalid; `errors` names each failing field by its path in the body.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    QueueFull:
+      description: The job queue is full.
+      headers:
+        Retry-After: {$ref: '#/components/headers/RetryAfter'}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Unavailable:
+      description: The service is shutting down.
+      headers:
+        Retry-After: {$ref: '#/components/headers/RetryAfter'}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Internal:
+      description: The service failed; the cause is in its log, never in the answer.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+  schemas:
+    Problem:
+      type: object
+      description: RFC 9457 problem details.
+      required: [type, title, status, detail]
+      additionalProperties: false
+      properties:
+        type: {type: string, description: '`urn:slidecheck:problem:<slug>`', examples: ['urn:slidecheck:problem:invalid-input']}
+        title: {type: string}
+        status: {type: integer, minimum: 400, maximum: 599}
+        detail: {type: string}
+        errors:
+          type: array
+          items: {$ref: '#/components/schemas/FieldError'}
+        retry_after_s: {type: integer, minimum: 1}
+    FieldError:
+      type: object
+      required: [field, message]
+      additionalProperties: false
+      properties:
+        field: {type: string, description: 'Path of the field in the body; empty for the body itself.', examples: ['design.elements[3].bend_radius_m']}
+        message: {type: string}
+    JobStatus:
+      type: string
+      enum: [queued, running, done, failed, cancelled]
+    Job:
+      type: object
+      required: [id, kind, status, progress, created_unix_ms, started_unix_ms, finished_unix_ms, attempts, links]
+      additionalProperties: false
+      properties:
+        id: {type: string}
+        kind: {type: string, enum: [simulation]}
+        status: {$ref: '#/components/schemas/JobStatus'}
+        progress: {type: number, minimum: 0, maximum: 1, description: Fraction of the chute covered.}
+        created_unix_ms: {type: integer}
+        started_unix_ms: {type: [integer, 'null']}
+        finished_unix_ms: {type: [integer, 'null']}
+        attempts: {type: integer, minimum: 0, description: Runs started; a restart runs an unfinished job again.}
+        reused: {type: boolean, description: Only on a submission; true when an identical earlier job was returned.}
+        result: {$ref: '#/components/schemas/SimulationResult'}
+        error: {$ref: '#/components/schemas/Problem'}
+        links:
+          type: object
+          required: [self]
+          additionalProperties: false
+          properties:
+            self: {type: string}
+            series: {type: string}
+            series_csv: {type: string}
+    JobList:
+      type: object
+      required: [jobs, limit]
+      additionalProperties: false
+      properties:
+        jobs:
+          type: array
+          items: {$ref: '#/components/schemas/Job'}
+        limit: {type: integer}
+    SimulationRequest:
+      type: object
+      required: [design]
+      additionalProperties: false
+      properties:
+        design: {$ref: '#/components/schemas/Design'}
+        options: {$ref: '#/components/schemas/Options'}
+    Design:
+      type: object
+      description: contract.md, "The design". Exactly one of `elements` or `points`.
+      additionalProperties: false
+      properties:
+        name: {type: string, maxLength: 200}
+        description: {type: string}
+        metadata: {}
+        tube_radius_m: {type: number, exclusiveMinimum: 0, maximum: 5}
+        open_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
+        friction: {type: number, minimum: 0, maximum: 2}
+        start:
+          type: object
+          required: [position_m, heading_deg, slope_deg]
+          additionalProperties: false
+          properties:
+            position_m: {$ref: '#/components/schemas/Vec3'}
+            heading_deg: {type: number}
+            slope_deg: {type: number}
+        elements:
+          type: array
+          minItems: 1
+          maxItems: 100000
+          items:
+            type: object
+            required: [type]
+            properties:
+              type: {type: string, enum: [straight, bend]}
+              length_m: {type: number, exclusiveMinimum: 0}
+              bend_radius_m: {type: number, exclusiveMinimum: 0}
+              angle_deg: {type: number, exclusiveMinimum: 0, maximum: 360}
+              turn_deg: {type: number}
+              tube_radius_m: {type: number}
+              open_angle_deg: {type: number}
+              friction: {type: number}
+        points:
+          type: array
+          minItems: 4
+          maxItems: 100000
+          items: {$ref: '#/components/schemas/Vec3'}
+        sections:
+          type: array
+          items:
+            type: object
+            required: [from_m, to_m]
+            additionalProperties: false
+            properties:
+              from_m: {type: number}
+              to_m: {type: number}
+              tube_radius_m: {type: number}
+              open_angle_deg: {type: number}
+              friction: {type: number}
+    Vec3:
+      type: array
+      items: {type: number}
+      minItems: 3
+      maxItems: 3
+    Options:
+      type: object
+      description: contract.md, "Simulation options"; every field optional.
+      additionalProperties: false
+      properties:
+        rider:
+          oneOf:
+            - {type: string, enum: [adult, child, heavy]}
+            - $ref: '#/components/schemas/Rider'
+        g_filter_hz: {type: number, minimum: 0, maximum: 50, default: 5}
+        start_s_m: {type: number, minimum: 0, default: 0}
+        start_speed_mps: {type: number, minimum: 0, maximum: 30, default: 1}
+        dt_s: {type: number, minimum: 0.00001, maximum: 0.01, default: 0.002}
+        max_time_s: {type: number, exclusiveMinimum: 0, maximum: 600, default: 120}
+        friction: {type: number, minimum: 0, maximum: 2}
+        sample_interval_s: {type: number, minimum: 0.001, maximum: 1, default: 0.01}
+    Rider:
+      type: object
+      required: [mass_kg, inertia_kgm2, spheres_m]
+      additionalProperties: false
+      properties:
+        name: {type: string}
+        mass_kg: {type: number, exclusiveMinimum: 0, maximum: 500}
+        inertia_kgm2: {$ref: '#/components/schemas/Vec3'}
+        spheres_m:
+          type: array
+          minItems: 1
+          maxItems: 7
+          items: {$ref: '#/components/schemas/Vec3'}
+        sphere_radius_m: {type: number}
+        hull_radius_m: {type: number}
+        stiffness_n_per_m: {type: number}
+        damping_ns_per_m2: {type: number}
+    SimulationResult:
+      type: object
+      description: contract.md, "The result", without the series (read it from `/series`).
+      required: [summary, verdict, danger_zones]
+      properties:
+        summary: {$ref: '#/components/schemas/Summary'}
+        verdict: {$ref: '#/components/schemas/Verdict'}
+        danger_zones:
+          type: array
+          items: {$ref: '#/components/schemas/DangerZone'}
+    Summary:
+      type: object
+      required: [outcome, ride_time_s, exit_speed_mps, max_speed_mps, max_g, max_g_at_m, max_g_raw, slide_length_m, drop_m]
+      properties:
+        outcome: {type: string, enum: [exited, stalled, ejected, time_limit, diverged]}
+        ride_time_s: {type: number}
+        exit_speed_mps: {type: [number, 'null'], description: Null unless the outcome is `exited`.}
+        max_speed_mps: {type: number}
+        max_g: {type: number, description: Maximum of the filtered G.}
+        max_g_at_m: {type: number}
+        max_g_raw: {type: number}
+        max_g_raw_at_m: {type: number}
+        slide_length_m: {type: number}
+        drop_m: {type: number}
+        airborne_time_s: {type: number}
+        max_wall_angle_deg: {type: number}
+        max_s_m: {type: number}
+        rider: {type: string}
+        steps: {type: integer}
+        dt_s: {type: number}
+        g_filter_hz: {type: number}
+    Verdict:
+      type: object
+      required: [pass, standard]
+      properties:
+        pass: {type: boolean}
+        standard: {type: string, examples: [EN 1069-1]}
+        rule_set: {type: string}
+        rule_set_version: {type: string}
+        reasons: {type: array, items: {type: string}}
+        warnings: {type: array, items: {type: string}}
+    DangerZone:
+      type: object
+      required: [kind, severity, from_m, to_m, t_from_s, t_to_s, peak_g, duration_s]
+      properties:
+        kind: {type: string, examples: [g_limit, g_duration, g_brief, airborne, ejection, stall, rollover, exit_speed]}
+        severity: {type: string, enum: [warning, fail]}
+        from_m: {type: number}
+        to_m: {type: number}
+        t_from_s: {type: number}
+        t_to_s: {type: number}
+        peak_g: {type: number}
+        peak_at_m: {type: number}
+        duration_s: {type: number}
+        rule: {type: string}
+        reason: {type: string}
+    Series:
+      type: object
+      description: One array per quantity, all of the same length; a non-finite value is null.
+      required: [t_s, s_m, x_m, y_m, z_m, speed_mps, g, g_filtered, contacts]
+      additionalProperties: {$ref: '#/components/schemas/Column'}
+      properties:
+        t_s: {$ref: '#/components/schemas/Column'}
+        s_m: {$ref: '#/components/schemas/Column'}
+        x_m: {$ref: '#/components/schemas/Column'}
+        y_m: {$ref: '#/components/schemas/Column'}
+        z_m: {$ref: '#/components/schemas/Column'}
+        speed_mps: {$ref: '#/components/schemas/Column'}
+        g: {$ref: '#/components/schemas/Column'}
+        g_filtered: {$ref: '#/components/schemas/Column'}
+        contacts:
+          type: array
+          items: {type: integer, minimum: 0}
+    Column:
+      type: array
+      items: {type: [number, 'null']}
+    Geometry:
+      type: object
+      required: [name, length_m, drop_m, step_m, joints_m, samples, audit]
+      additionalProperties: false
+      properties:
+        name: {type: string}
+        length_m: {type: number}
+        drop_m: {type: number}
+        step_m: {type: number, description: The spacing used.}
+        joints_m: {type: array, items: {type: number}}
+        samples:
+          type: array
+          items: {$ref: '#/components/schemas/AxisSample'}
+        audit:
+          type: array
+          description: The design audit's findings (curvature jumps, self-intersection, slope profile); empty until the audit is wired in.
+          items: {type: object}
+    AxisSample:
+      type: object
+      required: [s_m, point_m, tangent, curvature_per_m, slope_deg, tube_radius_m, open_angle_deg, friction]
+      additionalProperties: false
+      properties:
+        s_m: {type: number}
+        point_m: {$ref: '#/components/schemas/Vec3'}
+        tangent: {$ref: '#/components/schemas/Vec3'}
+        curvature_per_m: {type: number}
+        slope_deg: {type: number}
+        tube_radius_m: {type: number}
+        open_angle_deg: {type: number}
+        friction: {type: number}
+    ExampleList:
+      type: object
+      required: [examples]
+      additionalProperties: false
+      properties:
+        examples:
+          type: array
+          items:
+            type: object
+            required: [name, title, description, href]
+            additionalProperties: false
+            properties:
+              name: {type: string}
+              title: {type: [string, 'null']}
+              description: {type: [string, 'null']}
+              href: {type: string}
+    Health:
+      type: object
+      required: [status, version, workers, workers_busy, queue_depth, queue_capacity]
+      additionalProperties: false
+      properties:
+        status: {type: string, enum: [ok, stopping]}
+        version: {type: string}
+        workers: {type: integer}
+        workers_busy: {type: integer}
+        queue_depth: {type: integer}
+        queue_capacity: {type: integer}

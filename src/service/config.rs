@@ -1,0 +1,91 @@
+//! Service settings: each with its unit and default (README, "HTTP API").
+
+use std::path::PathBuf;
+
+/// Environment variable holding the bearer token for the write endpoints.
+pub const TOKEN_ENV: &str = "SLIDECHECK_API_TOKEN";
+/// Environment variable with the CORS origins: `*` or a comma-separated list.
+pub const CORS_ENV: &str = "SLIDECHECK_CORS_ORIGINS";
+
+/// Default request body limit (bytes): a 100 000-point CAD centreline fits.
+pub const DEFAULT_MAX_BODY_BYTES: usize = 8 * 1024 * 1024;
+/// Default number of jobs that may wait for a worker.
+pub const DEFAULT_QUEUE_CAPACITY: usize = 256;
+/// Longest `?wait=S` honoured (s); longer waits are cut to this.
+pub const DEFAULT_MAX_WAIT_S: f64 = 60.0;
+/// Default wall-clock cap on one job (s); beyond it the job fails.
+pub const DEFAULT_JOB_WALL_TIME_S: f64 = 120.0;
+/// Default cap on the simulated time a job may ask for (s), `options.max_time_s`.
+pub const DEFAULT_MAX_SIM_TIME_S: f64 = crate::sim::options::MAX_MAX_TIME_S;
+/// How long running jobs may take to finish at shutdown (s) before they are
+/// stopped and put back in the queue.
+pub const DEFAULT_SHUTDOWN_GRACE_S: f64 = 20.0;
+
+/// Everything `serve` needs.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// `HOST:PORT` to listen on; port 0 picks a free one.
+    pub addr: String,
+    /// Directory of the embedded database.
+    pub data_dir: PathBuf,
+    /// Directory of the review page, served at `/` when it has an `index.html`.
+    pub static_dir: PathBuf,
+    /// Worker threads running jobs (default: the number of cores).
+    pub workers: usize,
+    /// Jobs that may wait for a worker before submissions get 429.
+    pub queue_capacity: usize,
+    /// Request body limit (bytes); larger bodies get 413.
+    pub max_body_bytes: usize,
+    /// Cap on `?wait=S` (s).
+    pub max_wait_s: f64,
+    /// Wall-clock cap per job (s).
+    pub job_wall_time_s: f64,
+    /// Cap on `options.max_time_s` (s), at most the core's own limit.
+    pub max_sim_time_s: f64,
+    /// Bound on waiting for running jobs at shutdown (s).
+    pub shutdown_grace_s: f64,
+    /// Bearer token required by the write endpoints; `None` = open.
+    pub api_token: Option<String>,
+    /// Origins allowed by CORS: empty = no CORS headers, `*` = any.
+    pub cors_origins: Vec<String>,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            addr: "127.0.0.1:8080".into(),
+            data_dir: PathBuf::from("slidecheck-data"),
+            static_dir: PathBuf::from("static"),
+            workers: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            queue_capacity: DEFAULT_QUEUE_CAPACITY,
+            max_body_bytes: DEFAULT_MAX_BODY_BYTES,
+            max_wait_s: DEFAULT_MAX_WAIT_S,
+            job_wall_time_s: DEFAULT_JOB_WALL_TIME_S,
+            max_sim_time_s: DEFAULT_MAX_SIM_TIME_S,
+            shutdown_grace_s: DEFAULT_SHUTDOWN_GRACE_S,
+            api_token: None,
+            cors_origins: Vec::new(),
+        }
+    }
+}
+
+impl Config {
+    /// Takes the token and the CORS origins from the environment.
+    #[must_use]
+    pub fn with_env(mut self) -> Config {
+        self.api_token = std::env::var(TOKEN_ENV).ok().filter(|t| !t.is_empty());
+        self.cors_origins = std::env::var(CORS_ENV)
+            .map(|v| parse_origins(&v))
+            .unwrap_or_default();
+        self
+    }
+}
+
+/// `*` or `https://a.example, https://b.example` into a list.
+pub fn parse_origins(v: &str) -> Vec<String> {
+    v.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(String::from)
+        .collect()
+}

@@ -1,0 +1,279 @@
+//! Jobs: submission (validate, deduplicate, reserve a queue place, store),
+//! the pool of worker threads, progress, cancel, recovery after a restart and
+//! shutdown. Storage is the truth for a job's status; progress lives here.
+//!
+//! A job has a `kind`: `simulation` now; the acceptance check (`check`) plugs
+//! in as a second [`JobKind`] with its own request parser and runner.
+
+/// The simulation job: request, content hash, run.
+pub mod simulation;
+/// The worker threads and their observer.
+mod worker;
+
+use super::config::Config;
+use super::metrics::{Gauges, Metrics};
+use super::problem::Problem;
+use super::queue::JobQueue;
+use super::store::{JobRow, JobStatus, Store, StoreError};
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+use tokio::sync::watch;
+use worker::{JobCtl, Stop};
+
+/// What a job computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JobKind {
+    /// One rider down one design (`/api/v1/simulations`).
+    Simulation,
+}
+
+impl JobKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobKind::Simulation => "simulation",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<JobKind> {
+        (s == "simulation").then_some(JobKind::Simulation)
+    }
+}
+
+/// The per-job caps.
+#[derive(Debug, Clone, Copy)]
+pub struct Limits {
+    /// Wall-clock cap per job (s).
+    pub job_wall_time_s: f64,
+    /// Cap on `options.max_time_s` (s).
+    pub max_sim_time_s: f64,
+}
+
+/// What the workers and the handlers share.
+pub struct Shared {
+    store: Store,
+    queue: JobQueue,
+    running: Mutex<HashMap<String, Arc<JobCtl>>>,
+    metrics: Arc<Metrics>,
+    limits: Limits,
+    busy: AtomicUsize,
+    /// Bumped whenever a job leaves the running state; waiters watch it.
+    finished: watch::Sender<u64>,
+}
+
+impl Shared {
+    fn lock_running(&self) -> MutexGuard<'_, HashMap<String, Arc<JobCtl>>> {
+        self.running.lock().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+/// The answer to a submission.
+#[derive(Debug)]
+pub struct Submitted {
+    pub job: JobRow,
+    /// True when an identical earlier job was returned instead of a new one.
+    pub reused: bool,
+}
+
+/// The job service: see the module docs.
+pub struct Jobs {
+    shared: Arc<Shared>,
+    threads: Mutex<Vec<JoinHandle<()>>>,
+    workers: usize,
+}
+
+static ID_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// A fresh job id: 24 hex digits from the time, a counter, the process and the input.
+fn new_id(hash: &str) -> String {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    let mut h = Sha256::new();
+    h.update(nanos.to_le_bytes());
+    h.update(ID_COUNTER.fetch_add(1, Ordering::Relaxed).to_le_bytes());
+    h.update(std::process::id().to_le_bytes());
+    h.update(hash.as_bytes());
+    simulation::hex(&h.finalize()[..12])
+}
+
+impl Jobs {
+    /// Opens the job service over `store`: every accepted job that had not
+    /// finished is queued again, then the workers start.
+    pub fn start(store: Store, config: &Config, metrics: Arc<Metrics>) -> Result<Jobs, StoreError> {
+        let unfinished = store.recover_unfinished()?;
+        let queue = JobQueue::new(config.queue_capacity);
+        if !unfinished.is_empty() {
+            tracing::info!(jobs = unfinished.len(), "re-queueing unfinished jobs");
+        }
+        for job in unfinished {
+            queue.push_recovered(job.id);
+        }
+        let shared = Arc::new(Shared {
+            store,
+            queue,
+            running: Mutex::new(HashMap::new()),
+            metrics,
+            limits: Limits {
+                job_wall_time_s: config.job_wall_time_s,
+                max_sim_time_s: config
+                    .max_sim_time_s
+                    .min(crate::sim::options::MAX_MAX_TIME_S),
+            },
+            busy: AtomicUsize::new(0),
+            finished: watch::channel(0).0,
+        });
+        let workers = config.workers.max(1);
+        let threads = (0..workers)
+            .map(|i| {
+                let sh = shared.clone();
+                std::thread::Builder::new()
+                    .name(format!("slidecheck-worker-{i}"))
+                    .spawn(move || worker::work(sh))
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|source| StoreError::Dir {
+                path: "(worker threads)".into(),
+                source,
+            })?;
+        Ok(Jobs {
+            shared,
+            threads: Mutex::new(threads),
+            workers,
+        })
+    }
+
+    pub fn store(&self) -> &Store {
+        &self.shared.store
+    }
+
+    pub fn limits(&self) -> Limits {
+        self.shared.limits
+    }
+
+    /// Validates, then returns an identical stored job or queues a new one.
+    /// Blocking (storage); call it off the async threads.
+    pub fn submit(&self, kind: JobKind, body: &Value) -> Result<Submitted, Problem> {
+        match kind {
+            JobKind::Simulation => {
+                simulation::parse_request(body, self.shared.limits.max_sim_time_s)
+                    .map_err(Problem::invalid_input)?;
+            }
+        }
+        let hash = simulation::content_hash(kind.as_str(), body);
+        let store = &self.shared.store;
+        if let Some(job) = store.find_reusable(kind.as_str(), &hash)? {
+            return Ok(Submitted { job, reused: true });
+        }
+        let queue = &self.shared.queue;
+        let slot = queue.try_reserve().map_err(|_| {
+            // A rough wait: the queue drains at the pool's pace.
+            Problem::queue_full(
+                queue.capacity(),
+                1 + (queue.len() / self.workers) as u64 / 10,
+            )
+        })?;
+        let id = new_id(&hash);
+        let job = store.insert(&id, kind.as_str(), &hash, &body.to_string())?;
+        slot.push(id);
+        Ok(Submitted { job, reused: false })
+    }
+
+    /// The job, or `None` when there is no such id.
+    pub fn get(&self, id: &str) -> Result<Option<JobRow>, StoreError> {
+        self.shared.store.get(id)
+    }
+
+    /// 0..1: the fraction of the chute covered.
+    pub fn progress(&self, job: &JobRow) -> f64 {
+        match job.status {
+            JobStatus::Done => 1.0,
+            JobStatus::Running => self
+                .shared
+                .lock_running()
+                .get(&job.id)
+                .map_or(0.0, |c| c.progress()),
+            _ => 0.0,
+        }
+    }
+
+    /// Cancels a queued or running job; a finished one is a 409.
+    pub fn cancel(&self, id: &str) -> Result<JobRow, Problem> {
+        let sh = &self.shared;
+        match sh.store.cancel(id)? {
+            Some(JobStatus::Queued) => {
+                sh.queue.remove(id);
+                sh.finished.send_modify(|n| *n = n.wrapping_add(1));
+                sh.metrics
+                    .job_finished(JobKind::Simulation.as_str(), "cancelled", 0.0, 0.0);
+            }
+            Some(_) => {
+                if let Some(ctl) = sh.lock_running().get(id) {
+                    ctl.request_stop(Stop::Cancel);
+                }
+            }
+            None => {}
+        }
+        match sh.store.get(id)? {
+            None => Err(Problem::not_found(format!("no job with id {id}"))),
+            Some(job) if job.status == JobStatus::Cancelled => Ok(job),
+            Some(job) => Err(Problem::conflict(format!(
+                "job {id} is already {}; only queued or running jobs can be cancelled",
+                job.status.as_str()
+            ))),
+        }
+    }
+
+    /// A receiver that changes whenever some job ends.
+    pub fn subscribe(&self) -> watch::Receiver<u64> {
+        self.shared.finished.subscribe()
+    }
+
+    /// The gauges for `/metrics` and `/healthz`.
+    pub fn gauges(&self) -> Result<Gauges, StoreError> {
+        let counts = self.shared.store.count_by_status()?;
+        Ok(Gauges {
+            jobs_by_status: counts.into_iter().map(|(s, n)| (s.as_str(), n)).collect(),
+            queue_depth: self.shared.queue.len(),
+            queue_capacity: self.shared.queue.capacity(),
+            workers: self.workers,
+            workers_busy: self.shared.busy.load(Ordering::Relaxed),
+        })
+    }
+
+    /// Stops taking jobs from the queue, lets running jobs finish for up to
+    /// `grace`, then stops the rest and puts them back to `queued`; returns
+    /// when every worker has ended. Jobs still queued stay queued in storage.
+    /// Blocking.
+    pub fn shutdown(&self, grace: Duration) {
+        let sh = &self.shared;
+        sh.queue.close();
+        let deadline = Instant::now() + grace;
+        while sh.busy.load(Ordering::Relaxed) > 0 && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let stopped = {
+            let running = sh.lock_running();
+            for ctl in running.values() {
+                ctl.request_stop(Stop::Shutdown);
+            }
+            running.len()
+        };
+        if stopped > 0 {
+            tracing::warn!(
+                jobs = stopped,
+                "shutdown grace over; running jobs re-queued"
+            );
+        }
+        let threads = std::mem::take(&mut *self.threads.lock().unwrap_or_else(|p| p.into_inner()));
+        for t in threads {
+            if t.join().is_err() {
+                tracing::error!("a worker thread panicked");
+            }
+        }
+    }
+}

@@ -1,0 +1,170 @@
+//! The worker threads: take an id from the queue, run the job with an
+//! observer that reports progress and enforces cancel, shutdown and the
+//! wall-time cap, and store what came out.
+
+use super::simulation::{self, Failure};
+use super::{JobKind, Shared};
+use crate::service::problem::Problem;
+use crate::service::store::JobStatus;
+use crate::sim::Observer;
+use axum::http::StatusCode;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+/// Why a running job was asked to stop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Stop {
+    None = 0,
+    /// `DELETE`: the job is already `cancelled` in storage.
+    Cancel = 1,
+    /// The service is stopping: the job goes back to `queued`.
+    Shutdown = 2,
+}
+
+/// Shared between a running job and the handlers.
+#[derive(Debug, Default)]
+pub struct JobCtl {
+    progress_bits: AtomicU64,
+    stop: AtomicU8,
+}
+
+impl JobCtl {
+    pub fn progress(&self) -> f64 {
+        f64::from_bits(self.progress_bits.load(Ordering::Relaxed))
+    }
+
+    pub fn request_stop(&self, why: Stop) {
+        self.stop.store(why as u8, Ordering::Relaxed);
+    }
+
+    fn stop(&self) -> Stop {
+        match self.stop.load(Ordering::Relaxed) {
+            1 => Stop::Cancel,
+            2 => Stop::Shutdown,
+            _ => Stop::None,
+        }
+    }
+}
+
+/// Reports progress and stops the ride when asked to or out of wall time (a
+/// stop with no [`Stop`] request is the wall-time cap).
+struct JobObserver<'a> {
+    ctl: &'a JobCtl,
+    deadline: Instant,
+}
+
+impl Observer for JobObserver<'_> {
+    fn progress(&mut self, fraction: f64) -> bool {
+        self.ctl
+            .progress_bits
+            .store(fraction.to_bits(), Ordering::Relaxed);
+        if self.ctl.stop() != Stop::None {
+            return false;
+        }
+        Instant::now() < self.deadline
+    }
+}
+
+/// One worker thread's life: until the queue closes.
+pub fn work(shared: Arc<Shared>) {
+    while let Some(id) = shared.queue.pop() {
+        run_one(&shared, &id);
+    }
+}
+
+fn run_one(sh: &Shared, id: &str) {
+    let ctl = Arc::new(JobCtl::default());
+    sh.lock_running().insert(id.to_string(), ctl.clone());
+    let started = Instant::now();
+    let row = match sh
+        .store
+        .mark_running(id)
+        .and_then(|ok| if ok { sh.store.get(id) } else { Ok(None) })
+    {
+        Ok(Some(row)) => row,
+        Ok(None) => {
+            // Cancelled while it waited.
+            sh.lock_running().remove(id);
+            return;
+        }
+        Err(e) => {
+            tracing::error!(job = id, error = %e, "cannot start a job");
+            sh.lock_running().remove(id);
+            return;
+        }
+    };
+    sh.busy.fetch_add(1, Ordering::Relaxed);
+    tracing::info!(job = id, kind = %row.kind, attempt = row.attempts, "job started");
+    let wall = Duration::from_secs_f64(sh.limits.job_wall_time_s);
+    let mut obs = JobObserver {
+        ctl: &ctl,
+        deadline: started + wall,
+    };
+    let outcome = match sh.store.input(id) {
+        Ok(Some(input)) => catch_unwind(AssertUnwindSafe(|| match JobKind::parse(&row.kind) {
+            Some(JobKind::Simulation) => {
+                simulation::run(&input, sh.limits.max_sim_time_s, &mut obs)
+            }
+            None => Err(Failure::Output(format!("unknown job kind {}", row.kind))),
+        }))
+        .unwrap_or_else(|_| Err(Failure::Output("the job panicked".into()))),
+        Ok(None) => Err(Failure::Output("the job has no stored input".into())),
+        Err(e) => Err(Failure::Output(e.to_string())),
+    };
+    let stop = ctl.stop();
+    let wall_s = started.elapsed().as_secs_f64();
+    let (status, ride_s, stored) = match outcome {
+        Ok(f) => (
+            JobStatus::Done,
+            f.ride_time_s,
+            sh.store
+                .finish_done(id, &f.result_json, Some(&f.series_json)),
+        ),
+        Err(Failure::Interrupted) if stop == Stop::Cancel => (JobStatus::Cancelled, 0.0, Ok(true)),
+        Err(Failure::Interrupted) if stop == Stop::Shutdown => {
+            (JobStatus::Queued, 0.0, sh.store.requeue(id))
+        }
+        Err(Failure::Interrupted) => {
+            let p = Problem::new(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "wall-time-exceeded",
+                "Wall-time cap exceeded",
+                format!(
+                    "the job ran longer than the service's cap of {} s; \
+                     raise dt_s or lower max_time_s",
+                    sh.limits.job_wall_time_s
+                ),
+            );
+            (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json()))
+        }
+        Err(Failure::Input(e)) => {
+            let p = Problem::invalid_input(e);
+            (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json()))
+        }
+        Err(Failure::Output(cause)) => {
+            tracing::error!(job = id, %cause, "job failed inside the service");
+            let p = Problem::new(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                "internal",
+                "Internal error",
+                "the job failed inside the service; the cause is in its log".into(),
+            );
+            (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json()))
+        }
+    };
+    match stored {
+        Ok(true) => tracing::info!(job = id, status = status.as_str(), wall_s, "job ended"),
+        Ok(false) => tracing::info!(job = id, "job was cancelled while running"),
+        Err(e) => tracing::error!(job = id, error = %e, "cannot store a job's end"),
+    }
+    sh.lock_running().remove(id);
+    sh.busy.fetch_sub(1, Ordering::Relaxed);
+    if status != JobStatus::Queued {
+        sh.metrics
+            .job_finished(&row.kind, status.as_str(), wall_s, ride_s);
+    }
+    sh.finished.send_modify(|n| *n = n.wrapping_add(1));
+}

@@ -1,0 +1,204 @@
+//! Prometheus metrics in the text exposition format, kept by hand: a few
+//! counters and histograms do not need a metrics framework.
+
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::sync::Mutex;
+
+/// Buckets of the simulation wall-time histogram (s).
+const SIM_BUCKETS_S: &[f64] = &[
+    0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0, 60.0, 120.0,
+];
+/// Buckets of the HTTP latency histogram (s).
+const HTTP_BUCKETS_S: &[f64] = &[
+    0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 10.0, 60.0,
+];
+
+#[derive(Debug, Clone, Default)]
+struct Histogram {
+    counts: Vec<u64>,
+    sum: f64,
+    count: u64,
+}
+
+impl Histogram {
+    fn observe(&mut self, buckets: &[f64], x: f64) {
+        if self.counts.len() != buckets.len() {
+            self.counts = vec![0; buckets.len()];
+        }
+        for (c, &b) in self.counts.iter_mut().zip(buckets) {
+            if x <= b {
+                *c += 1;
+            }
+        }
+        self.sum += x;
+        self.count += 1;
+    }
+
+    fn render(&self, out: &mut String, name: &str, labels: &str, buckets: &[f64]) {
+        let sep = if labels.is_empty() { "" } else { "," };
+        for (i, b) in buckets.iter().enumerate() {
+            let c = self.counts.get(i).copied().unwrap_or(0);
+            let _ = writeln!(out, "{name}_bucket{{{labels}{sep}le=\"{b}\"}} {c}");
+        }
+        let _ = writeln!(
+            out,
+            "{name}_bucket{{{labels}{sep}le=\"+Inf\"}} {}",
+            self.count
+        );
+        let braces = if labels.is_empty() {
+            String::new()
+        } else {
+            format!("{{{labels}}}")
+        };
+        let _ = writeln!(out, "{name}_sum{braces} {}", self.sum);
+        let _ = writeln!(out, "{name}_count{braces} {}", self.count);
+    }
+}
+
+#[derive(Debug, Default)]
+struct Inner {
+    /// (kind, final status) -> count.
+    finished: BTreeMap<(String, &'static str), u64>,
+    /// kind -> wall time of each finished simulation.
+    sim_s: BTreeMap<String, Histogram>,
+    /// Simulated ride time, summed (s).
+    ride_s_total: f64,
+    /// (method, route, status) -> count.
+    requests: BTreeMap<(String, String, u16), u64>,
+    /// (method, route) -> latency.
+    latency: BTreeMap<(String, String), Histogram>,
+}
+
+/// Numbers that only this process knows; the gauges that storage and the
+/// queue know are passed to [`Metrics::render`].
+#[derive(Debug, Default)]
+pub struct Metrics {
+    inner: Mutex<Inner>,
+}
+
+/// The gauges read at scrape time.
+pub struct Gauges {
+    pub jobs_by_status: Vec<(&'static str, i64)>,
+    pub queue_depth: usize,
+    pub queue_capacity: usize,
+    pub workers: usize,
+    pub workers_busy: usize,
+}
+
+impl Metrics {
+    fn with<T>(&self, f: impl FnOnce(&mut Inner) -> T) -> T {
+        let mut g = self.inner.lock().unwrap_or_else(|p| p.into_inner());
+        f(&mut g)
+    }
+
+    /// A job that reached a final state after running for `wall_s`.
+    pub fn job_finished(&self, kind: &str, status: &'static str, wall_s: f64, ride_s: f64) {
+        self.with(|m| {
+            *m.finished.entry((kind.to_string(), status)).or_default() += 1;
+            m.sim_s
+                .entry(kind.to_string())
+                .or_default()
+                .observe(SIM_BUCKETS_S, wall_s);
+            m.ride_s_total += ride_s;
+        });
+    }
+
+    /// One answered request; `route` is the matched route template.
+    pub fn request(&self, method: &str, route: &str, status: u16, latency_s: f64) {
+        self.with(|m| {
+            *m.requests
+                .entry((method.to_string(), route.to_string(), status))
+                .or_default() += 1;
+            m.latency
+                .entry((method.to_string(), route.to_string()))
+                .or_default()
+                .observe(HTTP_BUCKETS_S, latency_s);
+        });
+    }
+
+    /// The exposition text.
+    pub fn render(&self, g: &Gauges) -> String {
+        let mut out = String::new();
+        out.push_str(
+            "# HELP slidecheck_jobs Jobs in storage by status.\n# TYPE slidecheck_jobs gauge\n",
+        );
+        for (status, n) in &g.jobs_by_status {
+            let _ = writeln!(out, "slidecheck_jobs{{status=\"{status}\"}} {n}");
+        }
+        let _ = write!(
+            out,
+            "# HELP slidecheck_queue_depth Jobs waiting for a worker.\n# TYPE slidecheck_queue_depth gauge\nslidecheck_queue_depth {}\n\
+             # HELP slidecheck_queue_capacity Jobs that may wait before submissions get 429.\n# TYPE slidecheck_queue_capacity gauge\nslidecheck_queue_capacity {}\n\
+             # HELP slidecheck_workers Worker threads.\n# TYPE slidecheck_workers gauge\nslidecheck_workers {}\n\
+             # HELP slidecheck_workers_busy Worker threads running a job.\n# TYPE slidecheck_workers_busy gauge\nslidecheck_workers_busy {}\n",
+            g.queue_depth, g.queue_capacity, g.workers, g.workers_busy
+        );
+        self.with(|m| {
+            out.push_str("# HELP slidecheck_jobs_finished_total Jobs that ended, by kind and status.\n# TYPE slidecheck_jobs_finished_total counter\n");
+            for ((kind, status), n) in &m.finished {
+                let _ = writeln!(
+                    out,
+                    "slidecheck_jobs_finished_total{{kind=\"{kind}\",status=\"{status}\"}} {n}"
+                );
+            }
+            out.push_str("# HELP slidecheck_simulation_seconds Wall time of each job run.\n# TYPE slidecheck_simulation_seconds histogram\n");
+            for (kind, h) in &m.sim_s {
+                h.render(
+                    &mut out,
+                    "slidecheck_simulation_seconds",
+                    &format!("kind=\"{kind}\""),
+                    SIM_BUCKETS_S,
+                );
+            }
+            let _ = write!(
+                out,
+                "# HELP slidecheck_simulated_ride_seconds_total Ride time simulated.\n# TYPE slidecheck_simulated_ride_seconds_total counter\nslidecheck_simulated_ride_seconds_total {}\n",
+                m.ride_s_total
+            );
+            out.push_str("# HELP slidecheck_http_requests_total Requests answered.\n# TYPE slidecheck_http_requests_total counter\n");
+            for ((method, route, status), n) in &m.requests {
+                let _ = writeln!(
+                    out,
+                    "slidecheck_http_requests_total{{method=\"{method}\",route=\"{route}\",status=\"{status}\"}} {n}"
+                );
+            }
+            out.push_str("# HELP slidecheck_http_request_duration_seconds Time to answer a request.\n# TYPE slidecheck_http_request_duration_seconds histogram\n");
+            for ((method, route), h) in &m.latency {
+                h.render(
+                    &mut out,
+                    "slidecheck_http_request_duration_seconds",
+                    &format!("method=\"{method}\",route=\"{route}\""),
+                    HTTP_BUCKETS_S,
+                );
+            }
+        });
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn histogram_buckets_are_cumulative() {
+        let m = Metrics::default();
+        m.request("GET", "/healthz", 200, 0.0007);
+        m.request("GET", "/healthz", 200, 0.02);
+        let text = m.render(&Gauges {
+            jobs_by_status: vec![("queued", 3)],
+            queue_depth: 3,
+            queue_capacity: 8,
+            workers: 2,
+            workers_busy: 1,
+        });
+        assert!(text.contains("slidecheck_jobs{status=\"queued\"} 3"));
+        assert!(text.contains("slidecheck_http_request_duration_seconds_bucket{method=\"GET\",route=\"/healthz\",le=\"0.0005\"} 0"));
+        assert!(text.contains("slidecheck_http_request_duration_seconds_bucket{method=\"GET\",route=\"/healthz\",le=\"0.001\"} 1"));
+        assert!(text.contains("slidecheck_http_request_duration_seconds_bucket{method=\"GET\",route=\"/healthz\",le=\"+Inf\"} 2"));
+        assert!(text.contains(
+            "slidecheck_http_requests_total{method=\"GET\",route=\"/healthz\",status=\"200\"} 2"
+        ));
+    }
+}

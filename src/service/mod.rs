@@ -1,0 +1,29 @@
+//! The HTTP shell around the core (contract.md, "HTTP"): routes, problem+json
+//! errors, the job queue and its worker threads, durable storage. The core
+//! modules never import anything from here.
+
+/// The optional bearer token of the write endpoints.
+mod auth;
+/// Service settings with their units and defaults.
+pub mod config;
+/// Body and query extractors that answer with problems.
+pub mod extract;
+/// Jobs: submission, the worker pool, progress, cancel, recovery, shutdown.
+pub mod jobs;
+/// Prometheus metrics.
+pub mod metrics;
+/// RFC 9457 problem documents.
+pub mod problem;
+/// The bounded queue feeding the workers.
+mod queue;
+/// The HTTP routes and their shared layers.
+pub mod routes;
+/// Series thinning and CSV.
+pub mod series;
+/// Start, run until a signal, shut down gracefully.
+mod server;
+/// Durable storage of jobs, inputs and results (SQLite).
+pub mod store;
+
+pub use config::Config;
+pub use server::{Running, ServeError, serve, start};

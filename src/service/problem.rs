@@ -1,0 +1,221 @@
+//! Errors as RFC 9457 problem documents (`application/problem+json`).
+//!
+//! One type for every error a handler returns. Client errors carry what the
+//! client needs (`errors` with field paths for invalid input) and are logged
+//! at debug level only; internal errors are logged and their detail is never
+//! shown.
+
+use crate::input::{FieldError, InputError};
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+
+/// The media type of every error body.
+pub const PROBLEM_JSON: &str = "application/problem+json";
+
+/// The `type` of each problem is `urn:slidecheck:problem:<slug>`.
+pub const TYPE_PREFIX: &str = "urn:slidecheck:problem:";
+
+/// One problem document.
+#[derive(Debug, Clone, Serialize)]
+pub struct Problem {
+    #[serde(rename = "type")]
+    pub type_uri: String,
+    pub title: &'static str,
+    pub status: u16,
+    pub detail: String,
+    /// For invalid input: every failing field with its path.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub errors: Vec<FieldError>,
+    /// Seconds to wait before retrying (also the `Retry-After` header).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub retry_after_s: Option<u64>,
+    #[serde(skip)]
+    http_status: StatusCode,
+    #[serde(skip)]
+    www_authenticate: bool,
+}
+
+/// `Result` with [`Problem`] as the error.
+pub type ApiResult<T, E = Problem> = Result<T, E>;
+
+impl Problem {
+    pub fn new(status: StatusCode, slug: &str, title: &'static str, detail: String) -> Problem {
+        Problem {
+            type_uri: format!("{TYPE_PREFIX}{slug}"),
+            title,
+            status: status.as_u16(),
+            detail,
+            errors: Vec::new(),
+            retry_after_s: None,
+            http_status: status,
+            www_authenticate: false,
+        }
+    }
+
+    /// 422: the request is well-formed JSON but its design or options are not valid.
+    pub fn invalid_input(e: InputError) -> Problem {
+        let n = e.errors.len();
+        let mut p = Problem::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-input",
+            "Invalid design or options",
+            format!(
+                "{n} problem{} found; see `errors`",
+                if n == 1 { "" } else { "s" }
+            ),
+        );
+        p.errors = e.errors;
+        p
+    }
+
+    /// 400: the body is not JSON at all.
+    pub fn malformed_json(detail: String) -> Problem {
+        Problem::new(
+            StatusCode::BAD_REQUEST,
+            "malformed-json",
+            "Malformed JSON",
+            detail,
+        )
+    }
+
+    /// 400: a query parameter is missing, unknown or out of range.
+    pub fn bad_query(detail: String) -> Problem {
+        Problem::new(
+            StatusCode::BAD_REQUEST,
+            "invalid-query",
+            "Invalid query parameter",
+            detail,
+        )
+    }
+
+    /// 415: the body is not `application/json`.
+    pub fn unsupported_media_type(got: Option<&str>) -> Problem {
+        Problem::new(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "unsupported-media-type",
+            "Unsupported media type",
+            match got {
+                Some(ct) => format!("the body must be application/json, got {ct}"),
+                None => "the body must be application/json; no Content-Type was given".into(),
+            },
+        )
+    }
+
+    /// 413: the body is larger than the documented limit.
+    pub fn payload_too_large(limit_bytes: usize) -> Problem {
+        Problem::new(
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "payload-too-large",
+            "Request body too large",
+            format!("the body must be at most {limit_bytes} bytes"),
+        )
+    }
+
+    /// 404.
+    pub fn not_found(detail: String) -> Problem {
+        Problem::new(StatusCode::NOT_FOUND, "not-found", "Not found", detail)
+    }
+
+    /// 405.
+    pub fn method_not_allowed() -> Problem {
+        Problem::new(
+            StatusCode::METHOD_NOT_ALLOWED,
+            "method-not-allowed",
+            "Method not allowed",
+            "this route does not accept that method; see /openapi.yaml".into(),
+        )
+    }
+
+    /// 409: the job is in a state that does not allow the request.
+    pub fn conflict(detail: String) -> Problem {
+        Problem::new(StatusCode::CONFLICT, "conflict", "Conflict", detail)
+    }
+
+    /// 429 with `Retry-After`: the job queue is full.
+    pub fn queue_full(capacity: usize, retry_after_s: u64) -> Problem {
+        let mut p = Problem::new(
+            StatusCode::TOO_MANY_REQUESTS,
+            "queue-full",
+            "Job queue full",
+            format!("{capacity} jobs are already waiting; retry after {retry_after_s} s"),
+        );
+        p.retry_after_s = Some(retry_after_s);
+        p
+    }
+
+    /// 401 with `WWW-Authenticate: Bearer`.
+    pub fn unauthorized(detail: &str) -> Problem {
+        let mut p = Problem::new(
+            StatusCode::UNAUTHORIZED,
+            "unauthorized",
+            "Unauthorized",
+            detail.to_string(),
+        );
+        p.www_authenticate = true;
+        p
+    }
+
+    /// 503: the service is shutting down.
+    pub fn unavailable(detail: String) -> Problem {
+        let mut p = Problem::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "unavailable",
+            "Service unavailable",
+            detail,
+        );
+        p.retry_after_s = Some(5);
+        p
+    }
+
+    /// 500: logged here with its cause; the client sees no detail.
+    pub fn internal(cause: &dyn std::fmt::Display) -> Problem {
+        tracing::error!(%cause, "internal error");
+        Problem::new(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "internal",
+            "Internal error",
+            "the service failed to answer; the cause is in its log".into(),
+        )
+    }
+
+    pub fn http_status(&self) -> StatusCode {
+        self.http_status
+    }
+
+    /// The document as JSON text (stored with failed jobs).
+    pub fn to_json(&self) -> String {
+        // A struct of strings and numbers always serializes.
+        serde_json::to_string(self).unwrap_or_default()
+    }
+}
+
+impl From<super::store::StoreError> for Problem {
+    fn from(e: super::store::StoreError) -> Problem {
+        Problem::internal(&e)
+    }
+}
+
+impl IntoResponse for Problem {
+    fn into_response(self) -> Response {
+        if self.http_status.is_client_error() {
+            tracing::debug!(status = self.status, detail = %self.detail, "client error");
+        }
+        let body = self.to_json();
+        let mut res = (self.http_status, body).into_response();
+        let h = res.headers_mut();
+        h.insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+        if let Some(s) = self.retry_after_s
+            && let Ok(v) = HeaderValue::from_str(&s.to_string())
+        {
+            h.insert(header::RETRY_AFTER, v);
+        }
+        if self.www_authenticate {
+            h.insert(
+                header::WWW_AUTHENTICATE,
+                HeaderValue::from_static("Bearer realm=\"slidecheck\""),
+            );
+        }
+        res
+    }
+}

@@ -1,0 +1,138 @@
+//! The job document every job route answers with, and `?wait=S`: holding a
+//! request until the job ends, for at most the configured cap.
+
+use super::{AppState, blocking};
+use crate::report::round_to;
+use crate::service::extract::check_range;
+use crate::service::problem::Problem;
+use crate::service::store::{JobRow, JobStatus};
+use serde::{Deserialize, Serialize};
+use serde_json::value::RawValue;
+use std::time::Duration;
+
+/// `GET /api/v1/simulations/{id}` and friends (openapi.yaml, `Job`).
+#[derive(Debug, Serialize)]
+pub struct JobDoc {
+    pub id: String,
+    pub kind: String,
+    /// `queued`, `running`, `done`, `failed` or `cancelled`.
+    pub status: &'static str,
+    /// Fraction of the chute covered, 0..1.
+    pub progress: f64,
+    pub created_unix_ms: i64,
+    pub started_unix_ms: Option<i64>,
+    pub finished_unix_ms: Option<i64>,
+    /// Runs started (a restart runs an unfinished job again).
+    pub attempts: i64,
+    /// On a submission: true when an identical earlier job was returned.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reused: Option<bool>,
+    /// Once done: summary, verdict and danger zones, exactly as stored.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub result: Option<Box<RawValue>>,
+    /// Once failed: a problem document saying why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<Box<RawValue>>,
+    pub links: Links,
+}
+
+/// Where to read more about a job.
+#[derive(Debug, Serialize)]
+pub struct Links {
+    #[serde(rename = "self")]
+    pub self_: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub series: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub series_csv: Option<String>,
+}
+
+fn raw(text: Option<String>) -> Option<Box<RawValue>> {
+    text.and_then(|t| RawValue::from_string(t).ok())
+}
+
+/// The collection path of a job kind (`/api/v1/simulations`).
+pub fn collection(kind: &str) -> String {
+    match kind {
+        "simulation" => "/api/v1/simulations".into(),
+        other => format!("/api/v1/{other}s"),
+    }
+}
+
+/// The document of a stored job; reads the result when `with_result` and done.
+/// Blocking.
+pub fn build(st: &AppState, job: JobRow, with_result: bool) -> Result<JobDoc, Problem> {
+    let base = format!("{}/{}", collection(&job.kind), job.id);
+    let done = job.status == JobStatus::Done;
+    let result = if with_result && done {
+        raw(st.jobs.store().result(&job.id)?)
+    } else {
+        None
+    };
+    Ok(JobDoc {
+        progress: round_to(st.jobs.progress(&job), 1e4).unwrap_or(0.0),
+        id: job.id,
+        kind: job.kind,
+        status: job.status.as_str(),
+        created_unix_ms: job.created_unix_ms,
+        started_unix_ms: job.started_unix_ms,
+        finished_unix_ms: job.finished_unix_ms,
+        attempts: job.attempts,
+        reused: None,
+        result,
+        error: raw(job.error_json),
+        links: Links {
+            series: done.then(|| format!("{base}/series")),
+            series_csv: done.then(|| format!("{base}/series?format=csv")),
+            self_: base,
+        },
+    })
+}
+
+/// `?wait=S`: seconds to hold the answer until the job ends (capped).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaitQuery {
+    pub wait: Option<f64>,
+}
+
+impl WaitQuery {
+    /// The wait asked for, checked and cut to the cap.
+    pub fn duration(&self, max_wait_s: f64) -> Result<Option<Duration>, Problem> {
+        match self.wait {
+            None => Ok(None),
+            Some(w) => {
+                let w = check_range("wait", w, 0.0, f64::MAX)?;
+                Ok(Some(Duration::from_secs_f64(w.min(max_wait_s))))
+            }
+        }
+    }
+}
+
+/// Loads a job, 404 when it does not exist. Blocking.
+pub fn load(st: &AppState, id: &str) -> Result<JobRow, Problem> {
+    st.jobs
+        .get(id)?
+        .ok_or_else(|| Problem::not_found(format!("no job with id {id}")))
+}
+
+/// The job once it has ended, or as it is when `wait` runs out or the
+/// service starts stopping.
+pub async fn wait_for(st: &AppState, id: &str, wait: Duration) -> Result<JobRow, Problem> {
+    let deadline = tokio::time::Instant::now() + wait;
+    let mut ended = st.jobs.subscribe();
+    let mut stopping = st.stopping.clone();
+    loop {
+        ended.borrow_and_update();
+        let (s, i) = (st.clone(), id.to_string());
+        let job = blocking(move || load(&s, &i)).await?;
+        if job.status.is_final() || *stopping.borrow() {
+            return Ok(job);
+        }
+        tokio::select! {
+            r = ended.changed() => if r.is_err() { return Ok(job) },
+            _ = stopping.changed() => return Ok(job),
+            _ = tokio::time::sleep_until(deadline) => return Ok(job),
+        }
+    }
+}

@@ -1,0 +1,120 @@
+//! The HTTP routes, each module with its own `router()`, merged here with the
+//! layers every route shares: tracing, CORS, gzip, the body limit, metrics,
+//! and problem answers for unknown routes and methods.
+
+/// `/api/v1/examples`: the example designs, embedded.
+mod examples;
+/// `POST /api/v1/geometry`: the axis sampled for drawing.
+mod geometry;
+/// The job document and waiting for a job to end.
+pub mod jobdoc;
+/// `/healthz`, `/metrics`, `/openapi.yaml` and the review page.
+mod ops;
+/// `/api/v1/simulations`.
+mod simulations;
+
+use super::config::Config;
+use super::extract::BodyLimit;
+use super::jobs::Jobs;
+use super::metrics::Metrics;
+use super::problem::Problem;
+use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::http::{HeaderValue, Method, header};
+use axum::middleware::{self, Next};
+use axum::response::Response;
+use axum::{Extension, Router};
+use std::sync::Arc;
+use std::time::Instant;
+use tokio::sync::watch;
+use tower_http::compression::CompressionLayer;
+use tower_http::cors::{AllowOrigin, Any, CorsLayer};
+use tower_http::trace::TraceLayer;
+
+/// What every handler can reach.
+#[derive(Clone)]
+pub struct AppState {
+    pub jobs: Arc<Jobs>,
+    pub config: Arc<Config>,
+    pub metrics: Arc<Metrics>,
+    /// Becomes true when the service starts shutting down.
+    pub stopping: watch::Receiver<bool>,
+}
+
+/// Runs blocking work (storage, parsing large designs) off the async threads.
+pub async fn blocking<T, F>(f: F) -> Result<T, Problem>
+where
+    T: Send + 'static,
+    F: FnOnce() -> Result<T, Problem> + Send + 'static,
+{
+    tokio::task::spawn_blocking(f)
+        .await
+        .unwrap_or_else(|e| Err(Problem::internal(&e)))
+}
+
+/// The whole application.
+pub fn router(state: AppState) -> Router {
+    let config = state.config.clone();
+    let api = Router::new()
+        .merge(simulations::router())
+        .merge(geometry::router())
+        .merge(examples::router())
+        .merge(ops::router(&config.static_dir))
+        .method_not_allowed_fallback(|| async { Problem::method_not_allowed() })
+        .layer(middleware::from_fn_with_state(
+            state.clone(),
+            record_metrics,
+        ))
+        .layer(DefaultBodyLimit::max(config.max_body_bytes))
+        .layer(Extension(BodyLimit(config.max_body_bytes)))
+        .with_state(state);
+    let app = ops::with_fallback(api, &config.static_dir)
+        .layer(CompressionLayer::new().gzip(true))
+        .layer(TraceLayer::new_for_http());
+    match cors(&config.cors_origins) {
+        Some(c) => app.layer(c),
+        None => app,
+    }
+}
+
+/// The CORS layer for the configured origins, if any.
+fn cors(origins: &[String]) -> Option<CorsLayer> {
+    if origins.is_empty() {
+        return None;
+    }
+    let base = CorsLayer::new()
+        .allow_methods([Method::GET, Method::POST, Method::DELETE, Method::OPTIONS])
+        .allow_headers([header::CONTENT_TYPE, header::AUTHORIZATION])
+        .expose_headers([header::LOCATION, header::RETRY_AFTER]);
+    if origins.iter().any(|o| o == "*") {
+        return Some(base.allow_origin(Any));
+    }
+    let list: Vec<HeaderValue> = origins
+        .iter()
+        .filter_map(|o| match HeaderValue::from_str(o) {
+            Ok(v) => Some(v),
+            Err(_) => {
+                tracing::warn!(origin = %o, "ignoring a CORS origin that is not a header value");
+                None
+            }
+        })
+        .collect();
+    Some(base.allow_origin(AllowOrigin::list(list)))
+}
+
+/// Counts every request and its latency by route template.
+async fn record_metrics(State(st): State<AppState>, req: Request, next: Next) -> Response {
+    let start = Instant::now();
+    let method = req.method().to_string();
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or_else(|| "unmatched".to_string(), |m| m.as_str().to_string());
+    let res = next.run(req).await;
+    st.metrics.request(
+        &method,
+        &route,
+        res.status().as_u16(),
+        start.elapsed().as_secs_f64(),
+    );
+    res
+}

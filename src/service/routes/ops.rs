@@ -1,0 +1,93 @@
+//! Operations: `/healthz`, `/metrics`, `/openapi.yaml`, and the review page
+//! from the static directory at `/` (a short placeholder when there is none).
+
+use super::{AppState, blocking};
+use crate::service::problem::Problem;
+use axum::extract::State;
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{Html, IntoResponse, Response};
+use axum::routing::get;
+use axum::{Json, Router};
+use serde_json::json;
+use std::path::Path;
+use tower_http::services::ServeDir;
+
+/// The HTTP contract, served as written.
+pub const OPENAPI_YAML: &str = include_str!("../../../openapi.yaml");
+
+const PLACEHOLDER: &str = "<!doctype html><html><head><meta charset=\"utf-8\"><title>slidecheck</title></head>\
+<body><h1>slidecheck</h1><p>The review page is not installed here (no <code>static/index.html</code>). \
+The API is described in <a href=\"/openapi.yaml\">openapi.yaml</a>; \
+example designs are at <a href=\"/api/v1/examples\">/api/v1/examples</a>.</p></body></html>";
+
+pub fn router(static_dir: &Path) -> Router<AppState> {
+    let r = Router::new()
+        .route("/healthz", get(healthz))
+        .route("/metrics", get(metrics))
+        .route("/openapi.yaml", get(openapi));
+    if static_dir.join("index.html").is_file() {
+        r
+    } else {
+        r.route("/", get(|| async { Html(PLACEHOLDER) }))
+    }
+}
+
+/// Unknown paths: files of the review page when it is there, else a 404 problem.
+pub fn with_fallback(app: Router, static_dir: &Path) -> Router {
+    let not_found = || async {
+        Problem::not_found("no such route; the API is described at /openapi.yaml".into())
+    };
+    if static_dir.join("index.html").is_file() {
+        app.fallback_service(ServeDir::new(static_dir).fallback(
+            axum::handler::HandlerWithoutStateExt::into_service(not_found),
+        ))
+    } else {
+        app.fallback(not_found)
+    }
+}
+
+async fn healthz(State(st): State<AppState>) -> Response {
+    let stopping = *st.stopping.borrow();
+    let jobs = st.jobs.clone();
+    match blocking(move || Ok(jobs.gauges()?)).await {
+        Ok(g) => {
+            let status = if stopping {
+                StatusCode::SERVICE_UNAVAILABLE
+            } else {
+                StatusCode::OK
+            };
+            let body = json!({
+                "status": if stopping { "stopping" } else { "ok" },
+                "version": env!("CARGO_PKG_VERSION"),
+                "workers": g.workers,
+                "workers_busy": g.workers_busy,
+                "queue_depth": g.queue_depth,
+                "queue_capacity": g.queue_capacity,
+            });
+            (status, Json(body)).into_response()
+        }
+        Err(p) => {
+            Problem::unavailable(format!("storage is not answering ({})", p.title)).into_response()
+        }
+    }
+}
+
+async fn metrics(State(st): State<AppState>) -> Result<Response, Problem> {
+    let s = st.clone();
+    let text = blocking(move || Ok(s.metrics.render(&s.jobs.gauges()?))).await?;
+    let mut res = text.into_response();
+    res.headers_mut().insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("text/plain; version=0.0.4; charset=utf-8"),
+    );
+    Ok(res)
+}
+
+async fn openapi() -> Response {
+    let mut res = OPENAPI_YAML.into_response();
+    res.headers_mut().insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("application/yaml"),
+    );
+    res
+}

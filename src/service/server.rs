@@ -1,0 +1,152 @@
+//! Starting the service, running it until a signal, and shutting down
+//! gracefully: stop accepting, let running jobs finish within a bound, leave
+//! the rest queued for the next start.
+
+use super::config::Config;
+use super::jobs::Jobs;
+use super::metrics::Metrics;
+use super::routes::{self, AppState};
+use super::store::{Store, StoreError};
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::watch;
+
+/// Why the service could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    #[error("storage: {0}")]
+    Store(#[from] StoreError),
+    #[error("cannot listen on {addr}: {source}")]
+    Bind {
+        addr: String,
+        source: std::io::Error,
+    },
+    #[error("cannot start the async runtime: {0}")]
+    Runtime(std::io::Error),
+}
+
+/// A started service (tests and benchmarks start one on port 0).
+pub struct Running {
+    /// The address actually bound.
+    pub addr: SocketAddr,
+    stop: watch::Sender<bool>,
+    server: tokio::task::JoinHandle<()>,
+    jobs: Arc<Jobs>,
+    grace: Duration,
+}
+
+/// Opens storage, re-queues unfinished jobs, starts the workers and listens.
+pub async fn start(config: Config) -> Result<Running, ServeError> {
+    let dir = config.data_dir.clone();
+    let store = tokio::task::spawn_blocking(move || Store::open(&dir))
+        .await
+        .map_err(|e| ServeError::Runtime(std::io::Error::other(e)))??;
+    let metrics = Arc::new(Metrics::default());
+    let jobs = Arc::new(Jobs::start(store, &config, metrics.clone())?);
+    let listener = tokio::net::TcpListener::bind(&config.addr)
+        .await
+        .map_err(|source| ServeError::Bind {
+            addr: config.addr.clone(),
+            source,
+        })?;
+    let addr = listener.local_addr().map_err(|source| ServeError::Bind {
+        addr: config.addr.clone(),
+        source,
+    })?;
+    let (stop, stopping) = watch::channel(false);
+    let grace = Duration::from_secs_f64(config.shutdown_grace_s.max(0.0));
+    let state = AppState {
+        jobs: jobs.clone(),
+        config: Arc::new(config),
+        metrics,
+        stopping: stopping.clone(),
+    };
+    let app = routes::router(state);
+    let mut signal = stopping;
+    let server = tokio::spawn(async move {
+        let serving = axum::serve(listener, app).with_graceful_shutdown(async move {
+            let _ = signal.wait_for(|s| *s).await;
+        });
+        if let Err(e) = serving.await {
+            tracing::error!(error = %e, "the server stopped");
+        }
+    });
+    tracing::info!(%addr, "listening");
+    Ok(Running {
+        addr,
+        stop,
+        server,
+        jobs,
+        grace,
+    })
+}
+
+impl Running {
+    /// Graceful shutdown; returns when the workers have ended.
+    pub async fn shutdown(self) {
+        tracing::info!("shutting down: no new requests, running jobs may finish");
+        let _ = self.stop.send(true);
+        if self.server.await.is_err() {
+            tracing::error!("the server task panicked");
+        }
+        let jobs = self.jobs.clone();
+        let grace = self.grace;
+        if tokio::task::spawn_blocking(move || jobs.shutdown(grace))
+            .await
+            .is_err()
+        {
+            tracing::error!("the job shutdown panicked");
+        }
+        tracing::info!("stopped");
+    }
+}
+
+/// Resolves on ctrl-c or SIGTERM.
+async fn signal() {
+    let ctrl_c = async {
+        if tokio::signal::ctrl_c().await.is_err() {
+            std::future::pending::<()>().await;
+        }
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {},
+        _ = term => {},
+    }
+}
+
+/// `slidecheck serve`: logs to stderr (`RUST_LOG`, default `info`), prints
+/// `listening on http://ADDR` on stdout, runs until ctrl-c or SIGTERM.
+pub fn serve(config: Config) -> Result<(), ServeError> {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .try_init();
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(ServeError::Runtime)?;
+    rt.block_on(async {
+        let running = start(config).await?;
+        println!("listening on http://{}", running.addr);
+        use std::io::Write;
+        let _ = std::io::stdout().flush();
+        signal().await;
+        running.shutdown().await;
+        Ok(())
+    })
+}

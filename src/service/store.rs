@@ -1,0 +1,468 @@
+//! Durable storage for jobs, their inputs and results, behind one type so that
+//! another backend can replace SQLite later without touching the routes.
+//!
+//! SQLite in WAL mode with `synchronous = NORMAL`: a commit survives the
+//! process being killed (`kill -9`); only an operating-system crash may lose
+//! the last commits. A job is answered `202` only after its row is committed.
+//!
+//! Schema (version 1): `jobs` holds one row per job with its `kind`
+//! (`simulation`; the acceptance check will add `check` without a schema
+//! change), `inputs` the request body, `results` the result document and the
+//! series, each stored as the exact text served, so it reads back unchanged.
+
+use rusqlite::{Connection, OptionalExtension, params};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+/// What can go wrong in storage: always the service's fault, never the user's.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("database: {0}")]
+    Sqlite(#[from] rusqlite::Error),
+    #[error("data directory {path}: {source}")]
+    Dir {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("a storage lock was poisoned by a panic")]
+    Poisoned,
+}
+
+/// Where a job is in its life cycle (contract.md, "HTTP").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JobStatus {
+    Queued,
+    Running,
+    Done,
+    Failed,
+    Cancelled,
+}
+
+impl JobStatus {
+    pub const ALL: [JobStatus; 5] = [
+        JobStatus::Queued,
+        JobStatus::Running,
+        JobStatus::Done,
+        JobStatus::Failed,
+        JobStatus::Cancelled,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobStatus::Queued => "queued",
+            JobStatus::Running => "running",
+            JobStatus::Done => "done",
+            JobStatus::Failed => "failed",
+            JobStatus::Cancelled => "cancelled",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<JobStatus> {
+        JobStatus::ALL.into_iter().find(|j| j.as_str() == s)
+    }
+
+    /// Done, failed or cancelled: nothing more will happen to the job.
+    pub fn is_final(self) -> bool {
+        matches!(
+            self,
+            JobStatus::Done | JobStatus::Failed | JobStatus::Cancelled
+        )
+    }
+}
+
+/// One job as stored (without its input and result, which can be large).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobRow {
+    pub id: String,
+    /// `simulation` (later also `check`).
+    pub kind: String,
+    pub status: JobStatus,
+    /// SHA-256 of the canonical input, for deduplication.
+    pub content_hash: String,
+    pub created_unix_ms: i64,
+    pub started_unix_ms: Option<i64>,
+    pub finished_unix_ms: Option<i64>,
+    /// How many times a worker has started the job (a restart re-runs it).
+    pub attempts: i64,
+    /// The problem document of a failed job.
+    pub error_json: Option<String>,
+}
+
+const SCHEMA: &str = "
+CREATE TABLE IF NOT EXISTS jobs (
+    id               TEXT PRIMARY KEY,
+    kind             TEXT NOT NULL,
+    status           TEXT NOT NULL,
+    content_hash     TEXT NOT NULL,
+    created_unix_ms  INTEGER NOT NULL,
+    started_unix_ms  INTEGER,
+    finished_unix_ms INTEGER,
+    attempts         INTEGER NOT NULL DEFAULT 0,
+    error_json       TEXT
+);
+CREATE INDEX IF NOT EXISTS jobs_by_hash ON jobs (kind, content_hash);
+CREATE INDEX IF NOT EXISTS jobs_by_created ON jobs (kind, created_unix_ms);
+CREATE INDEX IF NOT EXISTS jobs_by_status ON jobs (status);
+CREATE TABLE IF NOT EXISTS inputs (
+    job_id TEXT PRIMARY KEY REFERENCES jobs (id),
+    body   TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS results (
+    job_id TEXT PRIMARY KEY REFERENCES jobs (id),
+    result TEXT NOT NULL,
+    series TEXT
+);
+PRAGMA user_version = 1;
+";
+
+const COLUMNS: &str = "id, kind, status, content_hash, created_unix_ms, started_unix_ms, \
+                       finished_unix_ms, attempts, error_json";
+
+/// The job store. Writes go through one connection; reads take a connection
+/// from a small pool so that reading a result never waits for a writer (WAL).
+pub struct Store {
+    path: PathBuf,
+    writer: Mutex<Connection>,
+    readers: Mutex<Vec<Connection>>,
+}
+
+/// Milliseconds since the Unix epoch.
+pub fn now_unix_ms() -> i64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_millis() as i64)
+}
+
+fn open_connection(path: &Path) -> Result<Connection, StoreError> {
+    let c = Connection::open(path)?;
+    c.busy_timeout(std::time::Duration::from_secs(5))?;
+    c.pragma_update(None, "journal_mode", "WAL")?;
+    c.pragma_update(None, "synchronous", "NORMAL")?;
+    c.pragma_update(None, "foreign_keys", "ON")?;
+    Ok(c)
+}
+
+fn row_to_job(r: &rusqlite::Row<'_>) -> rusqlite::Result<JobRow> {
+    let status: String = r.get(2)?;
+    Ok(JobRow {
+        id: r.get(0)?,
+        kind: r.get(1)?,
+        // An unknown status can only come from a newer schema; treat it as failed.
+        status: JobStatus::parse(&status).unwrap_or(JobStatus::Failed),
+        content_hash: r.get(3)?,
+        created_unix_ms: r.get(4)?,
+        started_unix_ms: r.get(5)?,
+        finished_unix_ms: r.get(6)?,
+        attempts: r.get(7)?,
+        error_json: r.get(8)?,
+    })
+}
+
+impl Store {
+    /// Opens (creating if needed) `dir/slidecheck.sqlite3`.
+    pub fn open(dir: &Path) -> Result<Store, StoreError> {
+        std::fs::create_dir_all(dir).map_err(|source| StoreError::Dir {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let path = dir.join("slidecheck.sqlite3");
+        let writer = open_connection(&path)?;
+        writer.execute_batch(SCHEMA)?;
+        Ok(Store {
+            path,
+            writer: Mutex::new(writer),
+            readers: Mutex::new(Vec::new()),
+        })
+    }
+
+    fn write<T>(
+        &self,
+        f: impl FnOnce(&mut Connection) -> rusqlite::Result<T>,
+    ) -> Result<T, StoreError> {
+        let mut c = self.writer.lock().map_err(|_| StoreError::Poisoned)?;
+        Ok(f(&mut c)?)
+    }
+
+    fn read<T>(&self, f: impl FnOnce(&Connection) -> rusqlite::Result<T>) -> Result<T, StoreError> {
+        let pooled = self.readers.lock().map_err(|_| StoreError::Poisoned)?.pop();
+        let c = match pooled {
+            Some(c) => c,
+            None => open_connection(&self.path)?,
+        };
+        let out = f(&c);
+        if let Ok(mut pool) = self.readers.lock()
+            && pool.len() < 8
+        {
+            pool.push(c);
+        }
+        Ok(out?)
+    }
+
+    /// Stores a new queued job and its input in one transaction.
+    pub fn insert(
+        &self,
+        id: &str,
+        kind: &str,
+        content_hash: &str,
+        input: &str,
+    ) -> Result<JobRow, StoreError> {
+        let now = now_unix_ms();
+        self.write(|c| {
+            let tx = c.transaction()?;
+            tx.execute(
+                "INSERT INTO jobs (id, kind, status, content_hash, created_unix_ms) \
+                 VALUES (?1, ?2, 'queued', ?3, ?4)",
+                params![id, kind, content_hash, now],
+            )?;
+            tx.execute(
+                "INSERT INTO inputs (job_id, body) VALUES (?1, ?2)",
+                params![id, input],
+            )?;
+            tx.commit()
+        })?;
+        Ok(JobRow {
+            id: id.to_string(),
+            kind: kind.to_string(),
+            status: JobStatus::Queued,
+            content_hash: content_hash.to_string(),
+            created_unix_ms: now,
+            started_unix_ms: None,
+            finished_unix_ms: None,
+            attempts: 0,
+            error_json: None,
+        })
+    }
+
+    pub fn get(&self, id: &str) -> Result<Option<JobRow>, StoreError> {
+        self.read(|c| {
+            c.query_row(
+                &format!("SELECT {COLUMNS} FROM jobs WHERE id = ?1"),
+                [id],
+                row_to_job,
+            )
+            .optional()
+        })
+    }
+
+    /// The newest job of `kind` with this input that is queued, running or done.
+    pub fn find_reusable(&self, kind: &str, hash: &str) -> Result<Option<JobRow>, StoreError> {
+        self.read(|c| {
+            c.query_row(
+                &format!(
+                    "SELECT {COLUMNS} FROM jobs WHERE kind = ?1 AND content_hash = ?2 \
+                     AND status IN ('queued', 'running', 'done') \
+                     ORDER BY created_unix_ms DESC, rowid DESC LIMIT 1"
+                ),
+                [kind, hash],
+                row_to_job,
+            )
+            .optional()
+        })
+    }
+
+    /// The newest jobs of `kind`, optionally of one status.
+    pub fn recent(
+        &self,
+        kind: &str,
+        status: Option<JobStatus>,
+        limit: usize,
+    ) -> Result<Vec<JobRow>, StoreError> {
+        self.read(|c| {
+            let mut st = c.prepare(&format!(
+                "SELECT {COLUMNS} FROM jobs WHERE kind = ?1 AND (?2 IS NULL OR status = ?2) \
+                 ORDER BY created_unix_ms DESC, rowid DESC LIMIT ?3"
+            ))?;
+            let rows = st.query_map(
+                params![kind, status.map(JobStatus::as_str), limit as i64],
+                row_to_job,
+            )?;
+            rows.collect()
+        })
+    }
+
+    pub fn input(&self, id: &str) -> Result<Option<String>, StoreError> {
+        self.read(|c| {
+            c.query_row("SELECT body FROM inputs WHERE job_id = ?1", [id], |r| {
+                r.get(0)
+            })
+            .optional()
+        })
+    }
+
+    pub fn result(&self, id: &str) -> Result<Option<String>, StoreError> {
+        self.read(|c| {
+            c.query_row("SELECT result FROM results WHERE job_id = ?1", [id], |r| {
+                r.get(0)
+            })
+            .optional()
+        })
+    }
+
+    pub fn series(&self, id: &str) -> Result<Option<String>, StoreError> {
+        self.read(|c| {
+            c.query_row("SELECT series FROM results WHERE job_id = ?1", [id], |r| {
+                r.get::<_, Option<String>>(0)
+            })
+            .optional()
+            .map(Option::flatten)
+        })
+    }
+
+    /// Queued -> running; false when the job is no longer queued (cancelled).
+    pub fn mark_running(&self, id: &str) -> Result<bool, StoreError> {
+        let n = self.write(|c| {
+            c.execute(
+                "UPDATE jobs SET status = 'running', started_unix_ms = ?2, \
+                 attempts = attempts + 1 WHERE id = ?1 AND status = 'queued'",
+                params![id, now_unix_ms()],
+            )
+        })?;
+        Ok(n == 1)
+    }
+
+    /// Running -> done with its result; false when it was cancelled meanwhile.
+    pub fn finish_done(
+        &self,
+        id: &str,
+        result: &str,
+        series: Option<&str>,
+    ) -> Result<bool, StoreError> {
+        self.write(|c| {
+            let tx = c.transaction()?;
+            let n = tx.execute(
+                "UPDATE jobs SET status = 'done', finished_unix_ms = ?2 \
+                 WHERE id = ?1 AND status = 'running'",
+                params![id, now_unix_ms()],
+            )?;
+            if n == 1 {
+                tx.execute(
+                    "INSERT OR REPLACE INTO results (job_id, result, series) VALUES (?1, ?2, ?3)",
+                    params![id, result, series],
+                )?;
+            }
+            tx.commit()?;
+            Ok(n == 1)
+        })
+    }
+
+    /// Running -> failed with a problem document.
+    pub fn fail(&self, id: &str, problem_json: &str) -> Result<bool, StoreError> {
+        let n = self.write(|c| {
+            c.execute(
+                "UPDATE jobs SET status = 'failed', finished_unix_ms = ?2, error_json = ?3 \
+                 WHERE id = ?1 AND status = 'running'",
+                params![id, now_unix_ms(), problem_json],
+            )
+        })?;
+        Ok(n == 1)
+    }
+
+    /// Queued or running -> cancelled; the status it had, or `None` when it
+    /// had already finished (or does not exist).
+    pub fn cancel(&self, id: &str) -> Result<Option<JobStatus>, StoreError> {
+        self.write(|c| {
+            let tx = c.transaction()?;
+            let before: Option<String> = tx
+                .query_row("SELECT status FROM jobs WHERE id = ?1", [id], |r| r.get(0))
+                .optional()?;
+            let before = before.as_deref().and_then(JobStatus::parse);
+            let was = match before {
+                Some(s @ (JobStatus::Queued | JobStatus::Running)) => {
+                    tx.execute(
+                        "UPDATE jobs SET status = 'cancelled', finished_unix_ms = ?2 WHERE id = ?1",
+                        params![id, now_unix_ms()],
+                    )?;
+                    Some(s)
+                }
+                _ => None,
+            };
+            tx.commit()?;
+            Ok(was)
+        })
+    }
+
+    /// Running -> queued, for a job interrupted by shutdown.
+    pub fn requeue(&self, id: &str) -> Result<bool, StoreError> {
+        let n = self.write(|c| {
+            c.execute(
+                "UPDATE jobs SET status = 'queued', started_unix_ms = NULL \
+                 WHERE id = ?1 AND status = 'running'",
+                [id],
+            )
+        })?;
+        Ok(n == 1)
+    }
+
+    /// Every job that was accepted and has not finished, oldest first, all set
+    /// back to queued: what a restart must run again.
+    pub fn recover_unfinished(&self) -> Result<Vec<JobRow>, StoreError> {
+        self.write(|c| {
+            c.execute(
+                "UPDATE jobs SET status = 'queued', started_unix_ms = NULL WHERE status = 'running'",
+                [],
+            )?;
+            let mut st = c.prepare(&format!(
+                "SELECT {COLUMNS} FROM jobs WHERE status = 'queued' ORDER BY created_unix_ms, rowid"
+            ))?;
+            let rows = st.query_map([], row_to_job)?;
+            rows.collect()
+        })
+    }
+
+    /// How many jobs are in each status.
+    pub fn count_by_status(&self) -> Result<Vec<(JobStatus, i64)>, StoreError> {
+        self.read(|c| {
+            let mut st = c.prepare("SELECT status, COUNT(*) FROM jobs GROUP BY status")?;
+            let rows = st.query_map([], |r| Ok((r.get::<_, String>(0)?, r.get::<_, i64>(1)?)))?;
+            let mut out: Vec<(JobStatus, i64)> = JobStatus::ALL.iter().map(|&s| (s, 0)).collect();
+            for row in rows {
+                let (s, n) = row?;
+                if let Some(slot) = out.iter_mut().find(|(k, _)| k.as_str() == s) {
+                    slot.1 = n;
+                }
+            }
+            Ok(out)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn life_cycle_and_recovery() -> Result<(), StoreError> {
+        let dir = tempfile::tempdir().map_err(|source| StoreError::Dir {
+            path: PathBuf::new(),
+            source,
+        })?;
+        let s = Store::open(dir.path())?;
+        s.insert("a", "simulation", "h1", "{}")?;
+        s.insert("b", "simulation", "h2", "{}")?;
+        assert!(s.mark_running("a")?);
+        assert!(!s.mark_running("a")?, "already running");
+        assert!(s.finish_done("a", "{\"r\":1}", Some("[]"))?);
+        assert_eq!(s.result("a")?.as_deref(), Some("{\"r\":1}"));
+        assert_eq!(s.cancel("a")?, None, "a finished job is not cancelled");
+        assert!(s.mark_running("b")?);
+        drop(s);
+        // A new process finds b unfinished and a still done.
+        let s = Store::open(dir.path())?;
+        let again = s.recover_unfinished()?;
+        assert_eq!(again.len(), 1);
+        assert_eq!(again[0].id, "b");
+        assert_eq!(again[0].status, JobStatus::Queued);
+        assert_eq!(again[0].attempts, 1);
+        assert_eq!(
+            s.find_reusable("simulation", "h1")?.map(|j| j.id),
+            Some("a".into())
+        );
+        assert_eq!(s.cancel("b")?, Some(JobStatus::Queued));
+        assert!(!s.mark_running("b")?, "a cancelled job does not start");
+        let counts = s.count_by_status()?;
+        assert!(counts.contains(&(JobStatus::Done, 1)));
+        assert!(counts.contains(&(JobStatus::Cancelled, 1)));
+        Ok(())
+    }
+}

@@ -1,0 +1,189 @@
+//! Every class of invalid input is a 4xx problem (RFC 9457), never a 5xx.
+
+use crate::harness::{Server, family};
+use crate::http::Response;
+use serde_json::{Value, json};
+
+/// Asserts a problem document with `status` and type slug `slug`.
+fn problem(r: &Response, status: u16, slug: &str) -> Value {
+    assert_eq!(r.status, status, "{}", r.text());
+    assert_eq!(r.header("content-type"), Some("application/problem+json"));
+    let p = r.json();
+    assert_eq!(p["status"], status);
+    assert_eq!(p["type"], format!("urn:slidecheck:problem:{slug}"), "{p}");
+    assert!(p["title"].as_str().is_some_and(|t| !t.is_empty()));
+    assert!(p["detail"].as_str().is_some_and(|t| !t.is_empty()));
+    p
+}
+
+fn fields(p: &Value) -> Vec<String> {
+    p["errors"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|e| e["field"].as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+const JSON: &[(&str, &str)] = &[("Content-Type", "application/json")];
+
+#[test]
+fn malformed_bodies_are_400() {
+    let s = Server::start(|_| {});
+    for body in [
+        &b"{\"design\": "[..],
+        b"",
+        b"{\"design\": {\"tube_radius_m\": NaN}}",
+        b"{\"design\": {\"tube_radius_m\": 1e999}}",
+        b"\xff\xfe",
+    ] {
+        let r = s.send("POST", "/api/v1/simulations", JSON, Some(body));
+        problem(&r, 400, "malformed-json");
+    }
+    let deep = format!("{}{}", "[".repeat(10_000), "]".repeat(10_000));
+    let r = s.send("POST", "/api/v1/geometry", JSON, Some(deep.as_bytes()));
+    problem(&r, 400, "malformed-json");
+}
+
+#[test]
+fn wrong_content_types_are_415() {
+    let s = Server::start(|_| {});
+    let body = json!({"design": family()}).to_string();
+    for headers in [
+        &[("Content-Type", "text/plain")][..],
+        &[][..],
+        &[("Content-Type", "application/x-www-form-urlencoded")][..],
+    ] {
+        let r = s.send(
+            "POST",
+            "/api/v1/simulations",
+            headers,
+            Some(body.as_bytes()),
+        );
+        problem(&r, 415, "unsupported-media-type");
+    }
+    let ok = s.send(
+        "POST",
+        "/api/v1/geometry",
+        &[("Content-Type", "application/json; charset=utf-8")],
+        Some(family().to_string().as_bytes()),
+    );
+    assert_eq!(ok.status, 200);
+}
+
+#[test]
+fn invalid_designs_and_options_are_422_with_field_paths() {
+    let s = Server::start(|_| {});
+    let mut d = family();
+    d["tube_radius_m"] = json!("wide");
+    let r = s.post(
+        "/api/v1/simulations",
+        &json!({"design": d, "options": {"rider": "giant", "dt_s": -1, "colour": "red"}}),
+    );
+    let p = problem(&r, 422, "invalid-input");
+    let f = fields(&p);
+    for want in [
+        "design.tube_radius_m",
+        "options.rider",
+        "options.dt_s",
+        "options.colour",
+    ] {
+        assert!(f.iter().any(|x| x == want), "{want} in {f:?}");
+    }
+    let mut d = family();
+    d["elements"][1]["bend_radius_m"] = json!(0.1);
+    let p2 = problem(
+        &s.post("/api/v1/simulations", &json!({"design": d})),
+        422,
+        "invalid-input",
+    );
+    assert_eq!(fields(&p2), ["design.elements[1].bend_radius_m"]);
+    assert!(
+        p2["errors"][0]["message"]
+            .as_str()
+            .is_some_and(|m| m.contains("0.1")),
+        "{p2}"
+    );
+    assert!(
+        p["errors"][0]["message"]
+            .as_str()
+            .is_some_and(|m| !m.is_empty())
+    );
+
+    // Not an object, no design, a start beyond the end, a wrong type of options.
+    for (body, want) in [
+        (json!([1, 2]), ""),
+        (json!({"options": {}}), "design"),
+        (
+            json!({"design": family(), "options": {"start_s_m": 4000}}),
+            "options.start_s_m",
+        ),
+        (json!({"design": family(), "options": 3}), "options"),
+        (
+            json!({"design": family(), "options": {"max_time_s": 1e6}}),
+            "options.max_time_s",
+        ),
+        (json!({"design": {"points": [[0, 0, 0]]}}), "design.points"),
+    ] {
+        let p = problem(&s.post("/api/v1/simulations", &body), 422, "invalid-input");
+        assert!(fields(&p).iter().any(|f| f == want), "{want} in {p}");
+    }
+
+    // The geometry preview: bare design paths are the design's own.
+    let mut bare = family();
+    bare["elements"][0]["length_m"] = json!(-3);
+    let p = problem(&s.post("/api/v1/geometry", &bare), 422, "invalid-input");
+    assert_eq!(fields(&p), ["elements[0].length_m"]);
+    let p = problem(
+        &s.post("/api/v1/geometry", &json!({"design": bare})),
+        422,
+        "invalid-input",
+    );
+    assert_eq!(fields(&p), ["design.elements[0].length_m"]);
+}
+
+#[test]
+fn unknown_ids_routes_methods_and_bad_queries() {
+    let s = Server::start(|_| {});
+    problem(&s.get("/api/v1/simulations/nope"), 404, "not-found");
+    problem(&s.get("/api/v1/simulations/nope/series"), 404, "not-found");
+    problem(
+        &s.send("DELETE", "/api/v1/simulations/nope", &[], None),
+        404,
+        "not-found",
+    );
+    problem(&s.get("/api/v1/examples/nope"), 404, "not-found");
+    problem(&s.get("/api/v2/anything"), 404, "not-found");
+    problem(
+        &s.send("PUT", "/api/v1/simulations", JSON, Some(b"{}")),
+        405,
+        "method-not-allowed",
+    );
+    problem(
+        &s.send("GET", "/api/v1/geometry", &[], None),
+        405,
+        "method-not-allowed",
+    );
+    for q in [
+        "/api/v1/simulations?limit=0",
+        "/api/v1/simulations?limit=abc",
+        "/api/v1/simulations?status=lost",
+        "/api/v1/simulations?colour=red",
+        "/api/v1/simulations/nope?wait=abc",
+        "/api/v1/simulations/nope?wait=-1",
+        "/api/v1/simulations/nope?wait=NaN",
+        "/api/v1/simulations/nope/series?format=xml",
+        "/api/v1/simulations/nope/series?step_m=-1",
+    ] {
+        problem(&s.get(q), 400, "invalid-query");
+    }
+    let r = s.send(
+        "POST",
+        "/api/v1/geometry?step_m=inf",
+        JSON,
+        Some(family().to_string().as_bytes()),
+    );
+    problem(&r, 400, "invalid-query");
+}

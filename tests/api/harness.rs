@@ -1,0 +1,177 @@
+//! Servers for the tests: in-process on port 0 with their own data directory,
+//! or the real binary (for `kill -9`).
+
+use crate::http::{self, Response};
+use serde_json::{Value, json};
+use slidecheck::service::{Config, Running};
+use std::io::{BufRead, BufReader};
+use std::net::SocketAddr;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The family example, as posted by a CAD pipeline.
+pub const FAMILY: &str = include_str!("../../examples/designs/family-tube.json");
+
+pub fn family() -> Value {
+    serde_json::from_str(FAMILY).unwrap_or(Value::Null)
+}
+
+/// A request that takes a second or two of wall time (dt 10 µs), made
+/// distinct by `n` so that deduplication does not merge it with another.
+pub fn slow_request(n: u32) -> Value {
+    json!({"design": family(), "options": {"dt_s": 0.00001, "max_time_s": 20,
+           "start_speed_mps": 1.0 + f64::from(n) * 1e-3}})
+}
+
+/// A service running in this process, shut down gracefully when dropped.
+pub struct Server {
+    pub addr: SocketAddr,
+    pub dir: tempfile::TempDir,
+    running: Option<Running>,
+    rt: tokio::runtime::Runtime,
+}
+
+/// The test configuration: a fresh data directory, no static page.
+pub fn config(dir: &Path) -> Config {
+    Config {
+        addr: "127.0.0.1:0".into(),
+        data_dir: dir.to_path_buf(),
+        static_dir: dir.join("no-static"),
+        workers: 2,
+        ..Config::default()
+    }
+}
+
+impl Server {
+    /// Starts with `tune` applied to the test configuration.
+    pub fn start(tune: impl FnOnce(&mut Config)) -> Server {
+        let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("temp dir: {e}"));
+        Server::start_in(dir, tune)
+    }
+
+    /// Starts on an existing data directory (a restart).
+    pub fn start_in(dir: tempfile::TempDir, tune: impl FnOnce(&mut Config)) -> Server {
+        let mut c = config(dir.path());
+        tune(&mut c);
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .enable_all()
+            .build()
+            .unwrap_or_else(|e| panic!("runtime: {e}"));
+        let running = rt
+            .block_on(slidecheck::service::start(c))
+            .unwrap_or_else(|e| panic!("start: {e}"));
+        Server {
+            addr: running.addr,
+            dir,
+            running: Some(running),
+            rt,
+        }
+    }
+
+    /// Graceful shutdown; returns the data directory for a restart.
+    pub fn stop(mut self) -> tempfile::TempDir {
+        if let Some(r) = self.running.take() {
+            self.rt.block_on(r.shutdown());
+        }
+        let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("temp dir: {e}"));
+        std::mem::replace(&mut self.dir, dir)
+    }
+
+    pub fn get(&self, path: &str) -> Response {
+        http::get(self.addr, path).unwrap_or_else(|e| panic!("GET {path}: {e}"))
+    }
+
+    pub fn post(&self, path: &str, body: &Value) -> Response {
+        http::post_json(self.addr, path, body).unwrap_or_else(|e| panic!("POST {path}: {e}"))
+    }
+
+    pub fn send(
+        &self,
+        method: &str,
+        path: &str,
+        headers: &[(&str, &str)],
+        body: Option<&[u8]>,
+    ) -> Response {
+        http::request(self.addr, method, path, headers, body)
+            .unwrap_or_else(|e| panic!("{method} {path}: {e}"))
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        if let Some(r) = self.running.take() {
+            self.rt.block_on(r.shutdown());
+        }
+    }
+}
+
+/// The id of a job answer.
+pub fn id_of(r: &Response) -> String {
+    r.json()["id"].as_str().unwrap_or_default().to_string()
+}
+
+/// Polls `GET /api/v1/simulations/{id}` until `done(status)` or `limit` passes.
+pub fn poll_until(
+    addr: SocketAddr,
+    id: &str,
+    limit: Duration,
+    done: impl Fn(&str) -> bool,
+) -> Value {
+    let start = Instant::now();
+    loop {
+        let r = http::get(addr, &format!("/api/v1/simulations/{id}"))
+            .unwrap_or_else(|e| panic!("poll: {e}"));
+        let doc = r.json();
+        let status = doc["status"].as_str().unwrap_or_default().to_string();
+        if done(&status) || start.elapsed() > limit {
+            return doc;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The real binary serving `dir`, its address read from its first line.
+pub struct Binary {
+    pub child: Child,
+    pub addr: SocketAddr,
+}
+
+impl Binary {
+    pub fn start(dir: &Path, extra: &[&str]) -> Binary {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_slidecheck"))
+            .args(["serve", "--addr", "127.0.0.1:0", "--data"])
+            .arg(dir)
+            .args(extra)
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap_or_else(|e| panic!("spawn: {e}"));
+        let out = child.stdout.take().unwrap_or_else(|| panic!("no stdout"));
+        let mut line = String::new();
+        BufReader::new(out)
+            .read_line(&mut line)
+            .unwrap_or_else(|e| panic!("read: {e}"));
+        let addr = line
+            .trim()
+            .strip_prefix("listening on http://")
+            .and_then(|a| a.parse().ok())
+            .unwrap_or_else(|| panic!("first line was {line:?}"));
+        Binary { child, addr }
+    }
+
+    /// `kill -9`.
+    pub fn kill9(mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+impl Drop for Binary {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}

@@ -1,0 +1,18 @@
+//! The HTTP API through real sockets on port 0 (one test binary, as the house
+//! style asks): the service in-process for most tests, the real binary for
+//! `kill -9` and restart.
+
+/// Each class of bad request and its problem.
+mod errors;
+/// Starting servers and the requests the tests share.
+mod harness;
+/// The small HTTP client.
+mod http;
+/// Submit, poll, wait, result, series, dedup, cancel, list.
+mod jobs;
+/// Real responses checked against openapi.yaml.
+mod openapi;
+/// Health, metrics, examples, geometry, auth, CORS, gzip.
+mod ops;
+/// Backpressure, caps, shutdown, kill -9 and restart.
+mod restart;

@@ -1,0 +1,319 @@
+//! openapi.yaml against the real service: every operation it lists is called,
+//! and every answer's status, content type, headers and body must be the ones
+//! it documents (bodies validated with JSON Schema 2020-12, the dialect of
+//! OpenAPI 3.1). Answers the document does not describe fail, so neither
+//! side can drift.
+
+use crate::harness::{Server, family, id_of, poll_until, slow_request};
+use crate::http::Response;
+use serde_json::{Value, json};
+use std::collections::BTreeSet;
+use std::time::Duration;
+
+const DOC: &str = include_str!("../../openapi.yaml");
+
+/// JSON pointer escaping (RFC 6901).
+fn escape(segment: &str) -> String {
+    segment.replace('~', "~0").replace('/', "~1")
+}
+
+struct Checker {
+    doc: Value,
+    covered: BTreeSet<(String, String)>,
+}
+
+impl Checker {
+    fn new() -> Checker {
+        let doc: Value =
+            serde_yaml_ng::from_str(DOC).unwrap_or_else(|e| panic!("openapi.yaml: {e}"));
+        Checker {
+            doc,
+            covered: BTreeSet::new(),
+        }
+    }
+
+    /// The node at `pointer`, following a `$ref` there; with its own pointer.
+    fn resolve(&self, pointer: String) -> (String, Value) {
+        let node = self.doc.pointer(&pointer).cloned().unwrap_or(Value::Null);
+        match node.get("$ref").and_then(Value::as_str) {
+            Some(r) => self.resolve(r.trim_start_matches('#').to_string()),
+            None => (pointer, node),
+        }
+    }
+
+    /// Checks `r` as an answer of `method template`.
+    fn check(&mut self, method: &str, template: &str, r: &Response) {
+        let op = format!("/paths/{}/{method}", escape(template));
+        assert!(
+            self.doc.pointer(&op).is_some(),
+            "{method} {template} is not in openapi.yaml"
+        );
+        self.covered
+            .insert((method.to_string(), template.to_string()));
+        let status = r.status.to_string();
+        let mut resp = format!("{op}/responses/{status}");
+        if self.doc.pointer(&resp).is_none() {
+            resp = format!("{op}/responses/default");
+            assert!(
+                r.status >= 500 && self.doc.pointer(&resp).is_some(),
+                "{method} {template}: status {status} is not documented: {}",
+                r.text()
+            );
+        }
+        let (resp, spec) = self.resolve(resp);
+        if let Some(headers) = spec.get("headers").and_then(Value::as_object) {
+            for name in headers.keys() {
+                assert!(
+                    r.header(name).is_some(),
+                    "{method} {template} {status}: no {name} header"
+                );
+            }
+        }
+        let ct = r.header("content-type").unwrap_or("");
+        let essence = ct.split(';').next().unwrap_or("").trim();
+        let schema_at = format!("{resp}/content/{}/schema", escape(essence));
+        assert!(
+            self.doc.pointer(&schema_at).is_some(),
+            "{method} {template} {status}: content type {ct:?} is not documented"
+        );
+        let instance = if essence.ends_with("json") {
+            serde_json::from_slice(&r.body)
+                .unwrap_or_else(|e| panic!("{method} {template}: body is not JSON: {e}"))
+        } else {
+            Value::String(r.text())
+        };
+        let mut root = self.doc.clone();
+        let fragment = schema_at.replace('{', "%7B").replace('}', "%7D");
+        root["$ref"] = Value::String(format!("#{fragment}"));
+        let v = jsonschema::draft202012::new(&root)
+            .unwrap_or_else(|e| panic!("schema {schema_at}: {e}"));
+        let errors: Vec<String> = v
+            .iter_errors(&instance)
+            .map(|e| format!("{} at {}", e, e.instance_path()))
+            .collect();
+        assert!(
+            errors.is_empty(),
+            "{method} {template} {status} does not match openapi.yaml:\n{}",
+            errors.join("\n")
+        );
+    }
+
+    /// Every operation the document lists.
+    fn operations(&self) -> BTreeSet<(String, String)> {
+        let mut out = BTreeSet::new();
+        for (path, item) in self.doc["paths"].as_object().into_iter().flatten() {
+            for m in ["get", "post", "put", "delete", "patch"] {
+                if item.get(m).is_some() {
+                    out.insert((m.to_string(), path.clone()));
+                }
+            }
+        }
+        out
+    }
+}
+
+#[test]
+fn every_documented_operation_answers_as_documented() {
+    let mut c = Checker::new();
+    let s = Server::start(|c| {
+        c.workers = 1;
+        c.queue_capacity = 1;
+        c.api_token = None;
+    });
+    const SIMS: &str = "/api/v1/simulations";
+    const SIM: &str = "/api/v1/simulations/{id}";
+    const SERIES: &str = "/api/v1/simulations/{id}/series";
+
+    let done = s.post(
+        "/api/v1/simulations?wait=30",
+        &json!({"design": family(), "options": {"rider": "child"}}),
+    );
+    c.check("post", SIMS, &done);
+    let id = id_of(&done);
+    c.check(
+        "post",
+        SIMS,
+        &s.post(
+            SIMS,
+            &json!({"design": family(), "options": {"rider": "child"}}),
+        ),
+    );
+    c.check(
+        "post",
+        SIMS,
+        &s.post(SIMS, &json!({"design": {"elements": []}})),
+    );
+    c.check(
+        "post",
+        SIMS,
+        &s.send(
+            "POST",
+            SIMS,
+            &[("Content-Type", "application/json")],
+            Some(b"{"),
+        ),
+    );
+    c.check(
+        "post",
+        SIMS,
+        &s.send("POST", SIMS, &[("Content-Type", "text/plain")], Some(b"{}")),
+    );
+    c.check("get", SIM, &s.get(&format!("/api/v1/simulations/{id}")));
+    c.check("get", SIM, &s.get("/api/v1/simulations/nope"));
+    c.check("get", SIM, &s.get("/api/v1/simulations/nope?wait=x"));
+    c.check(
+        "get",
+        SERIES,
+        &s.get(&format!("/api/v1/simulations/{id}/series")),
+    );
+    c.check(
+        "get",
+        SERIES,
+        &s.get(&format!(
+            "/api/v1/simulations/{id}/series?format=csv&step_m=2"
+        )),
+    );
+    c.check("get", SERIES, &s.get("/api/v1/simulations/nope/series"));
+
+    // A queued and a running job, the queue full, a series not ready, cancels.
+    let slow = s.post(SIMS, &slow_request(40));
+    c.check("post", SIMS, &slow);
+    let running = id_of(&slow);
+    poll_until(s.addr, &running, Duration::from_secs(30), |st| {
+        st != "queued"
+    });
+    c.check(
+        "get",
+        SIM,
+        &s.get(&format!("/api/v1/simulations/{running}")),
+    );
+    let queued = s.post(SIMS, &slow_request(41));
+    c.check("post", SIMS, &queued);
+    let full = s.post(SIMS, &slow_request(42));
+    assert_eq!(full.status, 429);
+    c.check("post", SIMS, &full);
+    c.check(
+        "get",
+        SERIES,
+        &s.get(&format!("/api/v1/simulations/{running}/series")),
+    );
+    c.check("get", SIMS, &s.get("/api/v1/simulations?limit=5"));
+    c.check("get", SIMS, &s.get("/api/v1/simulations?status=nope"));
+    for j in [id_of(&queued), running] {
+        c.check(
+            "delete",
+            SIM,
+            &s.send("DELETE", &format!("/api/v1/simulations/{j}"), &[], None),
+        );
+    }
+    c.check(
+        "delete",
+        SIM,
+        &s.send("DELETE", &format!("/api/v1/simulations/{id}"), &[], None),
+    );
+    c.check(
+        "delete",
+        SIM,
+        &s.send("DELETE", "/api/v1/simulations/nope", &[], None),
+    );
+
+    // A failed job carries its problem.
+    let capped = Server::start(|c| c.job_wall_time_s = 0.02);
+    let failed = capped.post("/api/v1/simulations?wait=30", &slow_request(43));
+    assert_eq!(failed.json()["status"], "failed");
+    c.check("post", SIMS, &failed);
+    drop(capped);
+
+    c.check(
+        "post",
+        "/api/v1/geometry",
+        &s.post("/api/v1/geometry", &family()),
+    );
+    c.check(
+        "post",
+        "/api/v1/geometry",
+        &s.post("/api/v1/geometry", &json!({"design": {"points": []}})),
+    );
+    c.check(
+        "post",
+        "/api/v1/geometry",
+        &s.post("/api/v1/geometry?step_m=0", &family()),
+    );
+    c.check("get", "/api/v1/examples", &s.get("/api/v1/examples"));
+    c.check(
+        "get",
+        "/api/v1/examples/{name}",
+        &s.get("/api/v1/examples/helix-points"),
+    );
+    c.check(
+        "get",
+        "/api/v1/examples/{name}",
+        &s.get("/api/v1/examples/nope"),
+    );
+    c.check("get", "/healthz", &s.get("/healthz"));
+    c.check("get", "/metrics", &s.get("/metrics"));
+    c.check("get", "/openapi.yaml", &s.get("/openapi.yaml"));
+    c.check("get", "/", &s.get("/"));
+
+    // With a token: 401 on the write routes.
+    let guarded = Server::start(|c| c.api_token = Some("t".into()));
+    c.check(
+        "post",
+        SIMS,
+        &guarded.post(SIMS, &json!({"design": family()})),
+    );
+    c.check(
+        "delete",
+        SIM,
+        &guarded.send("DELETE", "/api/v1/simulations/x", &[], None),
+    );
+    let limited = Server::start(|c| c.max_body_bytes = 1024);
+    c.check(
+        "post",
+        SIMS,
+        &limited.post(SIMS, &json!({"design": family()})),
+    );
+
+    let missing: Vec<_> = c.operations().difference(&c.covered).cloned().collect();
+    assert!(
+        missing.is_empty(),
+        "operations in openapi.yaml never called: {missing:?}"
+    );
+}
+
+#[test]
+fn the_example_designs_match_the_documented_design_schema() {
+    let c = Checker::new();
+    let mut root = c.doc.clone();
+    root["$ref"] = json!("#/components/schemas/SimulationRequest");
+    let v = jsonschema::draft202012::new(&root).unwrap_or_else(|e| panic!("{e}"));
+    for (name, text) in [
+        (
+            "family-tube",
+            include_str!("../../examples/designs/family-tube.json"),
+        ),
+        (
+            "speed-slide",
+            include_str!("../../examples/designs/speed-slide.json"),
+        ),
+        (
+            "helix-points",
+            include_str!("../../examples/designs/helix-points.json"),
+        ),
+        (
+            "half-pipe",
+            include_str!("../../examples/designs/half-pipe.json"),
+        ),
+    ] {
+        let design: Value = serde_json::from_str(text).unwrap_or(Value::Null);
+        let req = json!({"design": design, "options": {"rider": "child", "dt_s": 0.001}});
+        let errors: Vec<String> = v
+            .iter_errors(&req)
+            .map(|e| format!("{e} at {}", e.instance_path()))
+            .collect();
+        assert!(errors.is_empty(), "{name}: {errors:?}");
+    }
+    // And the schema is not vacuous.
+    assert!(!v.is_valid(&json!({"design": {"tube_radius_m": "wide"}})));
+    assert!(!v.is_valid(&json!({"options": {"rider": "giant"}})));
+}

@@ -1,0 +1,167 @@
+//! Operations and the read-only routes: health, metrics, examples, the
+//! geometry preview, the bearer token, CORS and gzip.
+
+use crate::harness::{Server, family, id_of};
+use serde_json::json;
+
+#[test]
+fn health_metrics_and_the_openapi_document() {
+    let s = Server::start(|_| {});
+    let h = s.get("/healthz");
+    assert_eq!(h.status, 200);
+    assert_eq!(h.json()["status"], "ok");
+    assert_eq!(h.json()["workers"], 2);
+
+    let done = s.post("/api/v1/simulations?wait=30", &json!({"design": family()}));
+    assert_eq!(done.json()["status"], "done");
+    let m = s.get("/metrics");
+    assert_eq!(m.status, 200);
+    assert!(
+        m.header("content-type")
+            .is_some_and(|c| c.starts_with("text/plain"))
+    );
+    let text = m.text();
+    for line in [
+        "slidecheck_jobs{status=\"done\"} 1",
+        "slidecheck_jobs{status=\"queued\"} 0",
+        "slidecheck_queue_depth 0",
+        "slidecheck_jobs_finished_total{kind=\"simulation\",status=\"done\"} 1",
+        "slidecheck_simulation_seconds_count{kind=\"simulation\"} 1",
+        "slidecheck_http_requests_total{method=\"POST\",route=\"/api/v1/simulations\",status=\"200\"} 1",
+        "slidecheck_http_request_duration_seconds_count{method=\"GET\",route=\"/healthz\"} 1",
+    ] {
+        assert!(text.lines().any(|l| l == line), "{line} missing in\n{text}");
+    }
+
+    let y = s.get("/openapi.yaml");
+    assert_eq!(y.status, 200);
+    assert_eq!(y.header("content-type"), Some("application/yaml"));
+    assert!(y.text().starts_with("openapi: 3.1"));
+    let root = s.get("/");
+    assert_eq!(root.status, 200);
+    assert!(root.text().contains("/openapi.yaml"));
+}
+
+#[test]
+fn examples_are_listed_and_post_as_they_are() {
+    let s = Server::start(|_| {});
+    let list = s.get("/api/v1/examples").json();
+    let names: Vec<&str> = list["examples"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|e| e["name"].as_str()).collect())
+        .unwrap_or_default();
+    assert_eq!(
+        names,
+        ["family-tube", "speed-slide", "helix-points", "half-pipe"]
+    );
+    for n in names {
+        let d = s.get(&format!("/api/v1/examples/{n}"));
+        assert_eq!(d.status, 200);
+        let g = s.post("/api/v1/geometry", &d.json());
+        assert_eq!(g.status, 200, "{n}: {}", g.text());
+    }
+    assert_eq!(s.get("/api/v1/examples/family-tube").json(), family());
+}
+
+#[test]
+fn geometry_preview_samples_the_axis() {
+    let s = Server::start(|_| {});
+    let g = s.post("/api/v1/geometry?step_m=1", &family());
+    assert_eq!(g.status, 200, "{}", g.text());
+    let doc = g.json();
+    let len = doc["length_m"].as_f64().unwrap_or(0.0);
+    assert!(
+        (len - 90.962).abs() < 0.01,
+        "the CLI's slide_length_m, got {len}"
+    );
+    let samples = doc["samples"].as_array().cloned().unwrap_or_default();
+    assert!(samples.len() >= 91, "{}", samples.len());
+    assert_eq!(samples[0]["s_m"], 0.0);
+    assert!((samples[samples.len() - 1]["s_m"].as_f64().unwrap_or(0.0) - len).abs() < 1e-9);
+    assert_eq!(samples[0]["point_m"], json!([0.0, 0.0, 12.0]));
+    assert!(doc["joints_m"].as_array().is_some_and(|j| !j.is_empty()));
+    assert_eq!(doc["audit"], json!([]));
+    // Wrapped the same.
+    let w = s
+        .post("/api/v1/geometry?step_m=1", &json!({"design": family()}))
+        .json();
+    assert_eq!(w, doc);
+}
+
+#[test]
+fn a_token_guards_the_write_routes_only() {
+    let s = Server::start(|c| c.api_token = Some("s3cret".into()));
+    let body = json!({"design": family()}).to_string();
+    let post = |auth: Option<&str>| {
+        let mut h = vec![("Content-Type", "application/json")];
+        if let Some(a) = auth {
+            h.push(("Authorization", a));
+        }
+        s.send("POST", "/api/v1/simulations", &h, Some(body.as_bytes()))
+    };
+    let none = post(None);
+    assert_eq!(none.status, 401);
+    assert_eq!(
+        none.header("www-authenticate"),
+        Some("Bearer realm=\"slidecheck\"")
+    );
+    assert_eq!(post(Some("Bearer wrong")).status, 401);
+    assert_eq!(post(Some("Basic czNjcmV0")).status, 401);
+    let ok = post(Some("Bearer s3cret"));
+    assert_eq!(ok.status, 202);
+    let path = format!("/api/v1/simulations/{}", id_of(&ok));
+    assert_eq!(s.get(&path).status, 200, "reads stay open");
+    assert_eq!(s.send("DELETE", &path, &[], None).status, 401);
+    assert_eq!(s.post("/api/v1/geometry", &family()).status, 200);
+}
+
+#[test]
+fn cors_when_configured_and_gzip_when_asked() {
+    let s = Server::start(|c| c.cors_origins = vec!["https://review.example".into()]);
+    let pre = s.send(
+        "OPTIONS",
+        "/api/v1/simulations",
+        &[
+            ("Origin", "https://review.example"),
+            ("Access-Control-Request-Method", "POST"),
+            ("Access-Control-Request-Headers", "content-type"),
+        ],
+        None,
+    );
+    assert!(pre.status < 300, "{}", pre.status);
+    assert_eq!(
+        pre.header("access-control-allow-origin"),
+        Some("https://review.example")
+    );
+    let other = s.send(
+        "GET",
+        "/healthz",
+        &[("Origin", "https://elsewhere.example")],
+        None,
+    );
+    assert_eq!(other.header("access-control-allow-origin"), None);
+
+    let plain = Server::start(|_| {});
+    let r = plain.send(
+        "GET",
+        "/healthz",
+        &[("Origin", "https://review.example")],
+        None,
+    );
+    assert_eq!(
+        r.header("access-control-allow-origin"),
+        None,
+        "off by default"
+    );
+
+    let z = plain.send("GET", "/openapi.yaml", &[("Accept-Encoding", "gzip")], None);
+    assert_eq!(z.header("content-encoding"), Some("gzip"));
+    assert!(z.body.starts_with(&[0x1f, 0x8b]), "a gzip stream");
+    let y = plain.get("/openapi.yaml");
+    assert!(
+        z.body.len() * 2 < y.body.len(),
+        "{} vs {}",
+        z.body.len(),
+        y.body.len()
+    );
+}

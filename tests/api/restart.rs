@@ -1,0 +1,155 @@
+//! Backpressure, the per-job caps, graceful shutdown, and `kill -9` then
+//! restart on the same data directory.
+
+use crate::harness::{Binary, Server, family, id_of, poll_until, slow_request};
+use crate::http;
+use serde_json::json;
+use std::time::Duration;
+
+#[test]
+fn a_full_queue_answers_429_with_retry_after() {
+    // One worker and two places: at most three slow jobs are accepted.
+    let s = Server::start(|c| {
+        c.workers = 1;
+        c.queue_capacity = 2;
+    });
+    let answers: Vec<_> = (0..5)
+        .map(|n| s.post("/api/v1/simulations", &slow_request(n)))
+        .collect();
+    let accepted: Vec<String> = answers
+        .iter()
+        .filter(|r| r.status == 202)
+        .map(id_of)
+        .collect();
+    let refused: Vec<_> = answers.iter().filter(|r| r.status == 429).collect();
+    assert!(accepted.len() <= 3, "{}", accepted.len());
+    assert_eq!(accepted.len() + refused.len(), 5, "only 202 or 429");
+    let r = refused.first().unwrap_or_else(|| panic!("no 429"));
+    assert_eq!(r.header("content-type"), Some("application/problem+json"));
+    assert!(
+        r.header("retry-after")
+            .and_then(|v| v.parse::<u64>().ok())
+            .is_some_and(|s| s >= 1)
+    );
+    assert_eq!(r.json()["type"], "urn:slidecheck:problem:queue-full");
+    for id in &accepted {
+        s.send("DELETE", &format!("/api/v1/simulations/{id}"), &[], None);
+    }
+    // Places free again once the queue drains.
+    let ok = s.post("/api/v1/simulations?wait=30", &json!({"design": family()}));
+    assert_eq!(ok.status, 200, "{}", ok.text());
+}
+
+#[test]
+fn bodies_over_the_limit_are_413() {
+    let s = Server::start(|c| c.max_body_bytes = 64 * 1024);
+    let mut d = family();
+    d["description"] = json!("x".repeat(70 * 1024));
+    let big = json!({"design": d}).to_string();
+    let r = s.send(
+        "POST",
+        "/api/v1/simulations",
+        &[("Content-Type", "application/json")],
+        Some(big.as_bytes()),
+    );
+    assert_eq!(r.status, 413, "{}", r.text());
+    assert_eq!(r.json()["type"], "urn:slidecheck:problem:payload-too-large");
+    assert!(
+        r.json()["detail"]
+            .as_str()
+            .is_some_and(|d| d.contains("65536"))
+    );
+    // Just under the limit is fine.
+    let small = json!({"design": family()}).to_string();
+    let r = s.send(
+        "POST",
+        "/api/v1/geometry",
+        &[("Content-Type", "application/json")],
+        Some(small.as_bytes()),
+    );
+    assert_eq!(r.status, 200);
+}
+
+#[test]
+fn the_wall_time_cap_fails_a_job_that_runs_too_long() {
+    let s = Server::start(|c| c.job_wall_time_s = 0.05);
+    let r = s.post("/api/v1/simulations?wait=30", &slow_request(0));
+    assert_eq!(r.status, 200, "{}", r.text());
+    let doc = r.json();
+    assert_eq!(doc["status"], "failed");
+    assert_eq!(
+        doc["error"]["type"],
+        "urn:slidecheck:problem:wall-time-exceeded"
+    );
+    assert!(doc.get("result").is_none());
+}
+
+#[test]
+fn shutdown_requeues_running_jobs_and_a_restart_finishes_them() {
+    let s = Server::start(|c| {
+        c.workers = 1;
+        c.shutdown_grace_s = 0.0;
+    });
+    let a = id_of(&s.post("/api/v1/simulations", &slow_request(7)));
+    let b = id_of(&s.post("/api/v1/simulations", &slow_request(8)));
+    let st = poll_until(s.addr, &a, Duration::from_secs(30), |st| st != "queued");
+    assert_eq!(st["status"], "running");
+    let dir = s.stop();
+
+    let s = Server::start_in(dir, |c| c.workers = 2);
+    for id in [&a, &b] {
+        let doc = s.get(&format!("/api/v1/simulations/{id}?wait=60")).json();
+        assert_eq!(doc["status"], "done", "{doc}");
+    }
+    let doc = s.get(&format!("/api/v1/simulations/{a}")).json();
+    assert_eq!(doc["attempts"], 2, "stopped once, run again: {doc}");
+}
+
+#[test]
+fn after_kill_9_results_are_unchanged_and_unfinished_jobs_run_again() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let bin = Binary::start(dir.path(), &["--workers", "1"]);
+    let done = http::post_json(
+        bin.addr,
+        "/api/v1/simulations?wait=30",
+        &json!({"design": family()}),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(done.status, 200);
+    let id = id_of(&done);
+    let doc_path = format!("/api/v1/simulations/{id}");
+    let series_path = format!("{doc_path}/series?format=csv");
+    let before = http::get(bin.addr, &doc_path).unwrap_or_else(|e| panic!("{e}"));
+    let series_before = http::get(bin.addr, &series_path).unwrap_or_else(|e| panic!("{e}"));
+    let slow: Vec<String> = (20..23)
+        .map(|n| {
+            let r = http::post_json(bin.addr, "/api/v1/simulations", &slow_request(n))
+                .unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(r.status, 202);
+            id_of(&r)
+        })
+        .collect();
+    let st = poll_until(bin.addr, &slow[0], Duration::from_secs(30), |s| {
+        s != "queued"
+    });
+    assert_eq!(st["status"], "running");
+    bin.kill9();
+
+    let bin = Binary::start(dir.path(), &["--workers", "2"]);
+    let after = http::get(bin.addr, &doc_path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(after.status, 200);
+    assert_eq!(after.body, before.body, "the stored result, byte for byte");
+    let series_after = http::get(bin.addr, &series_path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(series_after.body, series_before.body);
+    for (k, id) in slow.iter().enumerate() {
+        let r = http::get(bin.addr, &format!("/api/v1/simulations/{id}?wait=60"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let doc = r.json();
+        assert_eq!(doc["status"], "done", "{doc}");
+        assert_eq!(doc["result"]["summary"]["outcome"], "exited");
+        if k == 0 {
+            assert_eq!(doc["attempts"], 2, "it was running at the kill");
+        }
+    }
+    bin.kill9();
+}
