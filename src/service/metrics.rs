@@ -104,6 +104,16 @@ impl Metrics {
         });
     }
 
+    /// Mean wall time of the finished jobs of `kind` (s), if any finished.
+    pub fn mean_job_s(&self, kind: &str) -> Option<f64> {
+        self.with(|m| {
+            m.sim_s
+                .get(kind)
+                .filter(|h| h.count > 0)
+                .map(|h| h.sum / h.count as f64)
+        })
+    }
+
     /// One answered request; `route` is the matched route template.
     pub fn request(&self, method: &str, route: &str, status: u16, latency_s: f64) {
         self.with(|m| {

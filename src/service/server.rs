@@ -126,16 +126,24 @@ async fn signal() {
     }
 }
 
+/// `json` here makes the logs one JSON object per line.
+pub const LOG_FORMAT_ENV: &str = "SLIDECHECK_LOG_FORMAT";
+
 /// `slidecheck serve`: logs to stderr (`RUST_LOG`, default `info`), prints
 /// `listening on http://ADDR` on stdout, runs until ctrl-c or SIGTERM.
 pub fn serve(config: Config) -> Result<(), ServeError> {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
-    let _ = tracing_subscriber::fmt()
+    let logs = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .try_init();
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()));
+    // One JSON object per line for log collectors, when asked.
+    let _ = if std::env::var(LOG_FORMAT_ENV).is_ok_and(|v| v == "json") {
+        logs.json().try_init()
+    } else {
+        logs.try_init()
+    };
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()

@@ -165,3 +165,27 @@ fn cors_when_configured_and_gzip_when_asked() {
         y.body.len()
     );
 }
+
+#[test]
+fn the_review_page_is_served_from_the_static_directory() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let web = dir.path().join("web");
+    std::fs::create_dir_all(&web).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(web.join("index.html"), "<h1>review</h1>").unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(web.join("app.js"), "export {};").unwrap_or_else(|e| panic!("{e}"));
+    let s = Server::start(|c| c.static_dir = web.clone());
+    assert_eq!(s.get("/").text(), "<h1>review</h1>");
+    let js = s.get("/app.js");
+    assert_eq!(js.status, 200);
+    assert!(
+        js.header("content-type")
+            .is_some_and(|c| c.contains("javascript"))
+    );
+    let missing = s.get("/nope.js");
+    assert_eq!(missing.status, 404);
+    assert_eq!(
+        missing.header("content-type"),
+        Some("application/problem+json")
+    );
+    assert_eq!(s.get("/healthz").status, 200, "the API still answers");
+}

@@ -171,11 +171,11 @@ impl Jobs {
         }
         let queue = &self.shared.queue;
         let slot = queue.try_reserve().map_err(|_| {
-            // A rough wait: the queue drains at the pool's pace.
-            Problem::queue_full(
-                queue.capacity(),
-                1 + (queue.len() / self.workers) as u64 / 10,
-            )
+            // The queue drains at the pool's pace: its length times the mean
+            // job time over the workers, within 1..60 s.
+            let mean_s = self.shared.metrics.mean_job_s(kind.as_str()).unwrap_or(1.0);
+            let drain_s = queue.len() as f64 * mean_s / self.workers as f64;
+            Problem::queue_full(queue.capacity(), drain_s.ceil().clamp(1.0, 60.0) as u64)
         })?;
         let id = new_id(&hash);
         let job = store.insert(&id, kind.as_str(), &hash, &body.to_string())?;
@@ -204,21 +204,22 @@ impl Jobs {
     /// Cancels a queued or running job; a finished one is a 409.
     pub fn cancel(&self, id: &str) -> Result<JobRow, Problem> {
         let sh = &self.shared;
-        match sh.store.cancel(id)? {
-            Some(JobStatus::Queued) => {
+        let was = sh.store.cancel(id)?;
+        let job = sh.store.get(id)?;
+        match (was, &job) {
+            (Some(JobStatus::Queued), Some(job)) => {
                 sh.queue.remove(id);
                 sh.finished.send_modify(|n| *n = n.wrapping_add(1));
-                sh.metrics
-                    .job_finished(JobKind::Simulation.as_str(), "cancelled", 0.0, 0.0);
+                sh.metrics.job_finished(&job.kind, "cancelled", 0.0, 0.0);
             }
-            Some(_) => {
+            (Some(_), _) => {
                 if let Some(ctl) = sh.lock_running().get(id) {
                     ctl.request_stop(Stop::Cancel);
                 }
             }
-            None => {}
+            _ => {}
         }
-        match sh.store.get(id)? {
+        match job {
             None => Err(Problem::not_found(format!("no job with id {id}"))),
             Some(job) if job.status == JobStatus::Cancelled => Ok(job),
             Some(job) => Err(Problem::conflict(format!(

@@ -10,84 +10,14 @@
 //! change), `inputs` the request body, `results` the result document and the
 //! series, each stored as the exact text served, so it reads back unchanged.
 
+/// Job status, the stored row, errors.
+mod types;
+
+pub use types::{JobRow, JobStatus, StoreError, now_unix_ms};
+
 use rusqlite::{Connection, OptionalExtension, params};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::time::{SystemTime, UNIX_EPOCH};
-
-/// What can go wrong in storage: always the service's fault, never the user's.
-#[derive(Debug, thiserror::Error)]
-pub enum StoreError {
-    #[error("database: {0}")]
-    Sqlite(#[from] rusqlite::Error),
-    #[error("data directory {path}: {source}")]
-    Dir {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("a storage lock was poisoned by a panic")]
-    Poisoned,
-}
-
-/// Where a job is in its life cycle (contract.md, "HTTP").
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum JobStatus {
-    Queued,
-    Running,
-    Done,
-    Failed,
-    Cancelled,
-}
-
-impl JobStatus {
-    pub const ALL: [JobStatus; 5] = [
-        JobStatus::Queued,
-        JobStatus::Running,
-        JobStatus::Done,
-        JobStatus::Failed,
-        JobStatus::Cancelled,
-    ];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            JobStatus::Queued => "queued",
-            JobStatus::Running => "running",
-            JobStatus::Done => "done",
-            JobStatus::Failed => "failed",
-            JobStatus::Cancelled => "cancelled",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<JobStatus> {
-        JobStatus::ALL.into_iter().find(|j| j.as_str() == s)
-    }
-
-    /// Done, failed or cancelled: nothing more will happen to the job.
-    pub fn is_final(self) -> bool {
-        matches!(
-            self,
-            JobStatus::Done | JobStatus::Failed | JobStatus::Cancelled
-        )
-    }
-}
-
-/// One job as stored (without its input and result, which can be large).
-#[derive(Debug, Clone, PartialEq)]
-pub struct JobRow {
-    pub id: String,
-    /// `simulation` (later also `check`).
-    pub kind: String,
-    pub status: JobStatus,
-    /// SHA-256 of the canonical input, for deduplication.
-    pub content_hash: String,
-    pub created_unix_ms: i64,
-    pub started_unix_ms: Option<i64>,
-    pub finished_unix_ms: Option<i64>,
-    /// How many times a worker has started the job (a restart re-runs it).
-    pub attempts: i64,
-    /// The problem document of a failed job.
-    pub error_json: Option<String>,
-}
 
 const SCHEMA: &str = "
 CREATE TABLE IF NOT EXISTS jobs (
@@ -125,13 +55,6 @@ pub struct Store {
     path: PathBuf,
     writer: Mutex<Connection>,
     readers: Mutex<Vec<Connection>>,
-}
-
-/// Milliseconds since the Unix epoch.
-pub fn now_unix_ms() -> i64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| d.as_millis() as i64)
 }
 
 fn open_connection(path: &Path) -> Result<Connection, StoreError> {
@@ -428,41 +351,4 @@ impl Store {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn life_cycle_and_recovery() -> Result<(), StoreError> {
-        let dir = tempfile::tempdir().map_err(|source| StoreError::Dir {
-            path: PathBuf::new(),
-            source,
-        })?;
-        let s = Store::open(dir.path())?;
-        s.insert("a", "simulation", "h1", "{}")?;
-        s.insert("b", "simulation", "h2", "{}")?;
-        assert!(s.mark_running("a")?);
-        assert!(!s.mark_running("a")?, "already running");
-        assert!(s.finish_done("a", "{\"r\":1}", Some("[]"))?);
-        assert_eq!(s.result("a")?.as_deref(), Some("{\"r\":1}"));
-        assert_eq!(s.cancel("a")?, None, "a finished job is not cancelled");
-        assert!(s.mark_running("b")?);
-        drop(s);
-        // A new process finds b unfinished and a still done.
-        let s = Store::open(dir.path())?;
-        let again = s.recover_unfinished()?;
-        assert_eq!(again.len(), 1);
-        assert_eq!(again[0].id, "b");
-        assert_eq!(again[0].status, JobStatus::Queued);
-        assert_eq!(again[0].attempts, 1);
-        assert_eq!(
-            s.find_reusable("simulation", "h1")?.map(|j| j.id),
-            Some("a".into())
-        );
-        assert_eq!(s.cancel("b")?, Some(JobStatus::Queued));
-        assert!(!s.mark_running("b")?, "a cancelled job does not start");
-        let counts = s.count_by_status()?;
-        assert!(counts.contains(&(JobStatus::Done, 1)));
-        assert!(counts.contains(&(JobStatus::Cancelled, 1)));
-        Ok(())
-    }
-}
+mod tests;
