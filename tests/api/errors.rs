@@ -187,3 +187,75 @@ fn unknown_ids_routes_methods_and_bad_queries() {
     );
     problem(&r, 400, "invalid-query");
 }
+
+/// Every leaf of `v` with its JSON pointer.
+fn leaves(v: &Value, at: String, out: &mut Vec<String>) {
+    match v {
+        Value::Object(m) => m
+            .iter()
+            .for_each(|(k, x)| leaves(x, format!("{at}/{k}"), out)),
+        Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .for_each(|(i, x)| leaves(x, format!("{at}/{i}"), out)),
+        _ => out.push(at),
+    }
+}
+
+#[test]
+fn no_mutation_of_a_valid_request_is_a_5xx() {
+    let s = Server::start(|c| c.queue_capacity = 10_000);
+    let bad = [
+        json!("x"),
+        json!(null),
+        json!(-1),
+        json!(0),
+        json!(1e308),
+        json!([]),
+        json!({}),
+        json!(true),
+    ];
+    let design = family();
+    let mut paths = Vec::new();
+    leaves(&design, String::new(), &mut paths);
+    let mut answered = 0;
+    for p in &paths {
+        for b in &bad {
+            let mut d = design.clone();
+            if let Some(slot) = d.pointer_mut(p) {
+                *slot = b.clone();
+            }
+            let r = s.post("/api/v1/geometry", &d);
+            assert!(r.status < 500, "{p} = {b}: {} {}", r.status, r.text());
+            answered += 1;
+        }
+    }
+    for field in [
+        "rider",
+        "g_filter_hz",
+        "start_s_m",
+        "start_speed_mps",
+        "dt_s",
+        "max_time_s",
+        "friction",
+        "sample_interval_s",
+    ] {
+        for b in &bad {
+            let body = json!({"design": design, "options": {field: b}});
+            let r = s.post("/api/v1/simulations", &body);
+            assert!(
+                r.status < 500,
+                "options.{field} = {b}: {} {}",
+                r.status,
+                r.text()
+            );
+            answered += 1;
+        }
+    }
+    assert!(
+        paths.len() > 30,
+        "the family design has many fields: {}",
+        paths.len()
+    );
+    assert!(answered > 300, "{answered}");
+}

@@ -68,8 +68,25 @@ impl Observer for JobObserver<'_> {
     }
 }
 
+/// Niceness of the worker threads: simulations yield the CPU to the threads
+/// answering HTTP, so reading a result stays fast while every worker is busy.
+#[cfg_attr(not(target_os = "linux"), allow(dead_code))]
+const WORKER_NICE: i32 = 10;
+
+/// Lowers the calling thread's scheduling priority (Linux: per thread).
+fn lower_priority() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: setpriority only reads its arguments; who = 0 is this thread.
+    unsafe {
+        if libc::setpriority(libc::PRIO_PROCESS, 0, WORKER_NICE) != 0 {
+            tracing::debug!("could not lower the worker thread's priority");
+        }
+    }
+}
+
 /// One worker thread's life: until the queue closes.
 pub fn work(shared: Arc<Shared>) {
+    lower_priority();
     while let Some(id) = shared.queue.pop() {
         run_one(&shared, &id);
     }
