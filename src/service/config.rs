@@ -81,6 +81,34 @@ impl Config {
     }
 }
 
+impl Config {
+    /// Refuses settings that cannot work, naming the setting.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("max_wait_s", self.max_wait_s),
+            ("job_wall_time_s", self.job_wall_time_s),
+            ("max_sim_time_s", self.max_sim_time_s),
+        ];
+        for (name, x) in positive {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(format!(
+                    "{name} must be a positive number of seconds, got {x}"
+                ));
+            }
+        }
+        if !(self.shutdown_grace_s.is_finite() && self.shutdown_grace_s >= 0.0) {
+            return Err(format!(
+                "shutdown_grace_s must be zero or more seconds, got {}",
+                self.shutdown_grace_s
+            ));
+        }
+        if self.workers == 0 || self.queue_capacity == 0 || self.max_body_bytes == 0 {
+            return Err("workers, queue_capacity and max_body_bytes must be at least 1".into());
+        }
+        Ok(())
+    }
+}
+
 /// `*` or `https://a.example, https://b.example` into a list.
 pub fn parse_origins(v: &str) -> Vec<String> {
     v.split(',')
@@ -88,4 +116,40 @@ pub fn parse_origins(v: &str) -> Vec<String> {
         .filter(|s| !s.is_empty())
         .map(String::from)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_that_cannot_work_are_refused() {
+        assert_eq!(Config::default().validate(), Ok(()));
+        let bad = [
+            Config {
+                max_wait_s: -1.0,
+                ..Config::default()
+            },
+            Config {
+                job_wall_time_s: f64::NAN,
+                ..Config::default()
+            },
+            Config {
+                shutdown_grace_s: f64::INFINITY,
+                ..Config::default()
+            },
+            Config {
+                workers: 0,
+                ..Config::default()
+            },
+        ];
+        for c in bad {
+            assert!(c.validate().is_err(), "{c:?}");
+        }
+        assert_eq!(parse_origins(" * , "), ["*"]);
+        assert_eq!(
+            parse_origins("https://a.example,https://b.example").len(),
+            2
+        );
+    }
 }

@@ -15,6 +15,8 @@ use tokio::sync::watch;
 /// Why the service could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum ServeError {
+    #[error("configuration: {0}")]
+    Config(String),
     #[error("storage: {0}")]
     Store(#[from] StoreError),
     #[error("cannot listen on {addr}: {source}")]
@@ -38,6 +40,7 @@ pub struct Running {
 
 /// Opens storage, re-queues unfinished jobs, starts the workers and listens.
 pub async fn start(config: Config) -> Result<Running, ServeError> {
+    config.validate().map_err(ServeError::Config)?;
     let dir = config.data_dir.clone();
     let store = tokio::task::spawn_blocking(move || Store::open(&dir))
         .await

@@ -153,3 +153,61 @@ fn after_kill_9_results_are_unchanged_and_unfinished_jobs_run_again() {
     }
     bin.kill9();
 }
+
+#[test]
+fn sigterm_stops_the_binary_gracefully_and_the_stopped_job_runs_again() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let mut bin = Binary::start(dir.path(), &["--workers", "1", "--shutdown-grace", "0"]);
+    let r = http::post_json(bin.addr, "/api/v1/simulations", &slow_request(60))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let id = id_of(&r);
+    let st = poll_until(bin.addr, &id, Duration::from_secs(30), |s| s != "queued");
+    assert_eq!(st["status"], "running");
+    let pid = i32::try_from(bin.child.id()).unwrap_or_else(|e| panic!("{e}"));
+    // SAFETY: sending a signal to our own child process.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = bin.child.try_wait().unwrap_or_else(|e| panic!("{e}")) {
+            break s;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "no exit after SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(status.success(), "{status:?}");
+    drop(bin);
+
+    let bin = Binary::start(dir.path(), &["--workers", "1"]);
+    let doc = http::get(bin.addr, &format!("/api/v1/simulations/{id}?wait=60"))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .json();
+    assert_eq!(doc["status"], "done", "{doc}");
+    assert_eq!(doc["attempts"], 2);
+}
+
+#[test]
+fn serve_refuses_settings_that_cannot_work() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_slidecheck"))
+        .args([
+            "serve",
+            "--addr",
+            "127.0.0.1:0",
+            "--job-wall-time=-1",
+            "--data",
+        ])
+        .arg(tempfile::tempdir().unwrap_or_else(|e| panic!("{e}")).path())
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("job_wall_time_s"), "{err}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_slidecheck"))
+        .args(["serve", "--addr", "not-an-address"])
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not-an-address"));
+}
