@@ -22,7 +22,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
-use tokio::sync::watch;
+use tokio::sync::broadcast;
 use worker::{JobCtl, Stop};
 
 /// What a job computes.
@@ -61,11 +61,19 @@ pub struct Shared {
     metrics: Arc<Metrics>,
     limits: Limits,
     busy: AtomicUsize,
-    /// Bumped whenever a job leaves the running state; waiters watch it.
-    finished: watch::Sender<u64>,
+    /// The id of every job that ends; `?wait` listens.
+    finished: broadcast::Sender<String>,
 }
 
+/// Ends remembered for slow listeners; beyond it they are told they lagged.
+const ENDED_BACKLOG: usize = 1024;
+
 impl Shared {
+    fn announce_end(&self, id: &str) {
+        // No listener is not an error.
+        let _ = self.finished.send(id.to_string());
+    }
+
     fn lock_running(&self) -> MutexGuard<'_, HashMap<String, Arc<JobCtl>>> {
         self.running.lock().unwrap_or_else(|p| p.into_inner())
     }
@@ -125,7 +133,7 @@ impl Jobs {
                     .min(crate::sim::options::MAX_MAX_TIME_S),
             },
             busy: AtomicUsize::new(0),
-            finished: watch::channel(0).0,
+            finished: broadcast::channel(ENDED_BACKLOG).0,
         });
         let workers = config.workers.max(1);
         let threads = (0..workers)
@@ -209,7 +217,7 @@ impl Jobs {
         match (was, &job) {
             (Some(JobStatus::Queued), Some(job)) => {
                 sh.queue.remove(id);
-                sh.finished.send_modify(|n| *n = n.wrapping_add(1));
+                sh.announce_end(id);
                 sh.metrics.job_finished(&job.kind, "cancelled", 0.0, 0.0);
             }
             (Some(_), _) => {
@@ -229,8 +237,8 @@ impl Jobs {
         }
     }
 
-    /// A receiver that changes whenever some job ends.
-    pub fn subscribe(&self) -> watch::Receiver<u64> {
+    /// The ids of jobs as they end (a lagging receiver should re-read).
+    pub fn subscribe(&self) -> broadcast::Receiver<String> {
         self.shared.finished.subscribe()
     }
 

@@ -183,5 +183,5 @@ fn run_one(sh: &Shared, id: &str) {
         sh.metrics
             .job_finished(&row.kind, status.as_str(), wall_s, ride_s);
     }
-    sh.finished.send_modify(|n| *n = n.wrapping_add(1));
+    sh.announce_end(id);
 }

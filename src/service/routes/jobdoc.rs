@@ -9,6 +9,7 @@ use crate::service::store::{JobRow, JobStatus};
 use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use std::time::Duration;
+use tokio::sync::broadcast;
 
 /// `GET /api/v1/simulations/{id}` and friends (openapi.yaml, `Job`).
 #[derive(Debug, Serialize)]
@@ -120,19 +121,27 @@ pub fn load(st: &AppState, id: &str) -> Result<JobRow, Problem> {
 /// service starts stopping.
 pub async fn wait_for(st: &AppState, id: &str, wait: Duration) -> Result<JobRow, Problem> {
     let deadline = tokio::time::Instant::now() + wait;
+    // Listen before reading, so that an end between the two is not missed.
     let mut ended = st.jobs.subscribe();
     let mut stopping = st.stopping.clone();
     loop {
-        ended.borrow_and_update();
         let (s, i) = (st.clone(), id.to_string());
         let job = blocking(move || load(&s, &i)).await?;
         if job.status.is_final() || *stopping.borrow() {
             return Ok(job);
         }
-        tokio::select! {
-            r = ended.changed() => if r.is_err() { return Ok(job) },
-            _ = stopping.changed() => return Ok(job),
-            _ = tokio::time::sleep_until(deadline) => return Ok(job),
+        // Until this job ends (or the listener lagged and must re-read).
+        loop {
+            tokio::select! {
+                r = ended.recv() => match r {
+                    Ok(e) if e == id => break,
+                    Ok(_) => continue,
+                    Err(broadcast::error::RecvError::Lagged(_)) => break,
+                    Err(broadcast::error::RecvError::Closed) => return Ok(job),
+                },
+                _ = stopping.changed() => return Ok(job),
+                _ = tokio::time::sleep_until(deadline) => return Ok(job),
+            }
         }
     }
 }
