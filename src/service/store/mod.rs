@@ -52,9 +52,36 @@ const COLUMNS: &str = "id, kind, status, content_hash, created_unix_ms, started_
 /// The job store. Writes go through one connection; reads take a connection
 /// from a small pool so that reading a result never waits for a writer (WAL).
 pub struct Store {
+    /// Held open for its lock: one service per data directory.
+    _lock: std::fs::File,
     path: PathBuf,
     writer: Mutex<Connection>,
     readers: Mutex<Vec<Connection>>,
+}
+
+/// An exclusive lock on `dir/lock`, released by the kernel however the
+/// process ends (so a `kill -9` never leaves the directory locked). Two
+/// services on one directory would both run its queued jobs.
+fn lock_dir(dir: &Path) -> Result<std::fs::File, StoreError> {
+    let path = dir.join("lock");
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|source| StoreError::Dir {
+            path: path.clone(),
+            source,
+        })?;
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsRawFd;
+        // SAFETY: flock on a descriptor this function owns.
+        if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+            return Err(StoreError::InUse(dir.to_path_buf()));
+        }
+    }
+    Ok(file)
 }
 
 fn open_connection(path: &Path) -> Result<Connection, StoreError> {
@@ -89,10 +116,12 @@ impl Store {
             path: dir.to_path_buf(),
             source,
         })?;
+        let lock = lock_dir(dir)?;
         let path = dir.join("slidecheck.sqlite3");
         let writer = open_connection(&path)?;
         writer.execute_batch(SCHEMA)?;
         Ok(Store {
+            _lock: lock,
             path,
             writer: Mutex::new(writer),
             readers: Mutex::new(Vec::new()),

@@ -36,3 +36,19 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
     assert!(counts.contains(&(JobStatus::Cancelled, 1)));
     Ok(())
 }
+
+#[test]
+fn one_store_per_directory() -> Result<(), StoreError> {
+    let dir = tempfile::tempdir().map_err(|source| StoreError::Dir {
+        path: PathBuf::new(),
+        source,
+    })?;
+    let first = Store::open(dir.path())?;
+    assert!(matches!(Store::open(dir.path()), Err(StoreError::InUse(_))));
+    drop(first);
+    assert!(
+        Store::open(dir.path()).is_ok(),
+        "the lock goes with the store"
+    );
+    Ok(())
+}

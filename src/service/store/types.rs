@@ -15,6 +15,8 @@ pub enum StoreError {
     },
     #[error("a storage lock was poisoned by a panic")]
     Poisoned,
+    #[error("{0} is in use by another slidecheck serve; give each instance its own --data")]
+    InUse(PathBuf),
 }
 
 /// Where a job is in its life cycle (contract.md, "HTTP").
