@@ -19,6 +19,8 @@ pub enum ServeError {
     Config(String),
     #[error("storage: {0}")]
     Store(#[from] StoreError),
+    #[error("{0}")]
+    Jobs(#[from] super::jobs::StartError),
     #[error("cannot listen on {addr}: {source}")]
     Bind {
         addr: String,

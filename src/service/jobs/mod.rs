@@ -44,6 +44,15 @@ impl JobKind {
     }
 }
 
+/// Why the job service could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum StartError {
+    #[error("storage: {0}")]
+    Store(#[from] StoreError),
+    #[error("cannot start the worker threads: {0}")]
+    Threads(std::io::Error),
+}
+
 /// The per-job caps.
 #[derive(Debug, Clone, Copy)]
 pub struct Limits {
@@ -112,7 +121,7 @@ fn new_id(hash: &str) -> String {
 impl Jobs {
     /// Opens the job service over `store`: every accepted job that had not
     /// finished is queued again, then the workers start.
-    pub fn start(store: Store, config: &Config, metrics: Arc<Metrics>) -> Result<Jobs, StoreError> {
+    pub fn start(store: Store, config: &Config, metrics: Arc<Metrics>) -> Result<Jobs, StartError> {
         let unfinished = store.recover_unfinished()?;
         let queue = JobQueue::new(config.queue_capacity);
         if !unfinished.is_empty() {
@@ -144,10 +153,7 @@ impl Jobs {
                     .spawn(move || worker::work(sh))
             })
             .collect::<Result<Vec<_>, _>>()
-            .map_err(|source| StoreError::Dir {
-                path: "(worker threads)".into(),
-                source,
-            })?;
+            .map_err(StartError::Threads)?;
         Ok(Jobs {
             shared,
             threads: Mutex::new(threads),

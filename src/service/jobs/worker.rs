@@ -172,14 +172,24 @@ fn run_one(sh: &Shared, id: &str) {
             (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json()))
         }
     };
-    match stored {
-        Ok(true) => tracing::info!(job = id, status = status.as_str(), wall_s, "job ended"),
-        Ok(false) => tracing::info!(job = id, "job was cancelled while running"),
-        Err(e) => tracing::error!(job = id, error = %e, "cannot store a job's end"),
-    }
+    let status = match stored {
+        Ok(true) => {
+            tracing::info!(job = id, status = status.as_str(), wall_s, "job ended");
+            status
+        }
+        Ok(false) => {
+            tracing::info!(job = id, "job was cancelled while running");
+            JobStatus::Cancelled
+        }
+        Err(e) => {
+            // It stays `running` in storage and runs again after a restart.
+            tracing::error!(job = id, error = %e, "cannot store a job's end");
+            JobStatus::Running
+        }
+    };
     sh.lock_running().remove(id);
     sh.busy.fetch_sub(1, Ordering::Relaxed);
-    if status != JobStatus::Queued {
+    if status.is_final() {
         sh.metrics
             .job_finished(&row.kind, status.as_str(), wall_s, ride_s);
     }
