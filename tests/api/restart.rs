@@ -205,7 +205,8 @@ fn serve_refuses_settings_that_cannot_work() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("job_wall_time_s"), "{err}");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_slidecheck"))
-        .args(["serve", "--addr", "not-an-address"])
+        .args(["serve", "--addr", "not-an-address", "--data"])
+        .arg(tempfile::tempdir().unwrap_or_else(|e| panic!("{e}")).path())
         .output()
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(out.status.code(), Some(2));

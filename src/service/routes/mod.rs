@@ -104,7 +104,17 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
 /// Counts every request and its latency by route template.
 async fn record_metrics(State(st): State<AppState>, req: Request, next: Next) -> Response {
     let start = Instant::now();
-    let method = req.method().to_string();
+    // Known methods only, so that clients cannot grow the label set.
+    let method = match *req.method() {
+        Method::GET
+        | Method::HEAD
+        | Method::POST
+        | Method::PUT
+        | Method::DELETE
+        | Method::OPTIONS
+        | Method::PATCH => req.method().to_string(),
+        _ => "other".to_string(),
+    };
     let route = req
         .extensions()
         .get::<MatchedPath>()
