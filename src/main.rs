@@ -32,6 +32,11 @@ enum Command {
 /// `serve`: the token (`SLIDECHECK_API_TOKEN`) and CORS origins
 /// (`SLIDECHECK_CORS_ORIGINS`) come from the environment.
 #[derive(Args)]
+#[command(
+    after_help = "Environment: SLIDECHECK_API_TOKEN (bearer token for submitting and \
+cancelling jobs; unset = open), SLIDECHECK_CORS_ORIGINS ('*' or a comma-separated list; \
+unset = no CORS), SLIDECHECK_LOG_FORMAT=json, RUST_LOG (default info)."
+)]
 struct ServeArgs {
     /// Address to listen on; port 0 picks a free one.
     #[arg(long, default_value = "127.0.0.1:8080", value_name = "HOST:PORT")]
