@@ -1,6 +1,8 @@
 //! Pure geometry: the design document, the arc-length axis built from elements or
 //! CAD points, section frames and nearest-point projection.
 
+/// The design audit: curvature jumps, self-proximity, slope profile.
+pub mod audit;
 /// The axis laid out along s, its frames and projection.
 pub mod axis;
 /// Elements laid end to end, or the spline fitted, and geometric checks.

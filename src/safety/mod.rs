@@ -1,13 +1,20 @@
 //! Pure safety judgement: G filtering, rule sets as data, danger zones and the
 //! verdict.
 
+/// Body-axis rule sets (ASTM F2291 style): G components against duration envelopes.
+pub mod axes;
 /// The zero-phase accelerometer low-pass.
 pub mod filter;
+/// Limit overrides applied to a rule set's TOML before it is read.
+pub mod overrides;
+/// Either kind of rule set, chosen by name or read from TOML, judging a ride.
+pub mod rulebook;
 /// Rule sets with their sources.
 pub mod rules;
 /// Danger zones along the chute.
 pub mod zones;
 
+pub use rulebook::RuleBook;
 pub use rules::RuleSet;
 pub use zones::{DangerZone, Severity, ZoneKind};
 
@@ -31,6 +38,11 @@ pub struct Verdict {
 impl Verdict {
     /// Passes when no zone is a fail (contract.md).
     pub fn from_zones(zones: &[DangerZone], rules: &RuleSet) -> Verdict {
+        Verdict::named(zones, &rules.standard, &rules.id, &rules.version)
+    }
+
+    /// As [`Verdict::from_zones`], for any rule set given by its names.
+    pub fn named(zones: &[DangerZone], standard: &str, id: &str, version: &str) -> Verdict {
         let line = |z: &DangerZone| {
             format!(
                 "{} at {:.1}-{:.1} m (t {:.2}-{:.2} s): {}",
@@ -54,9 +66,9 @@ impl Verdict {
             .collect();
         Verdict {
             pass: reasons.is_empty(),
-            standard: rules.standard.clone(),
-            rule_set: rules.id.clone(),
-            rule_set_version: rules.version.clone(),
+            standard: standard.to_string(),
+            rule_set: id.to_string(),
+            rule_set_version: version.to_string(),
             reasons,
             warnings,
         }

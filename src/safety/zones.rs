@@ -1,7 +1,7 @@
 //! Danger zones: stretches of the ride that break, or come near, a rule, located
 //! in chute length and time. G is judged on the filtered signal at every step.
 
-use super::rules::RuleSet;
+use super::rules::{Cited, RuleSet, Stall};
 use crate::sim::{Outcome, Ride};
 use serde::Serialize;
 
@@ -29,6 +29,8 @@ pub enum ZoneKind {
     TimeLimit,
     /// The model left its range (see `Outcome::Diverged`).
     Diverged,
+    /// A body-axis G component above its duration envelope (ASTM F2291 style).
+    GEnvelope,
 }
 
 impl ZoneKind {
@@ -44,6 +46,7 @@ impl ZoneKind {
             ZoneKind::ExitSpeed => "exit_speed",
             ZoneKind::TimeLimit => "time_limit",
             ZoneKind::Diverged => "diverged",
+            ZoneKind::GEnvelope => "g_envelope",
         }
     }
 }
@@ -214,94 +217,129 @@ pub fn find(ride: &Ride, g_filtered: &[f64], rules: &RuleSet) -> Vec<DangerZone>
         k = m + 1;
     }
 
-    let at_end = |kind, rule, reason: String, from_m: f64, to_m: f64, t_from: f64| {
-        let n = s.len() - 1;
-        let first = ((t_from / dt).floor() as usize).min(n);
-        let (pk, at) = peak(first, n);
-        DangerZone {
-            kind,
-            severity: Severity::Fail,
-            from_m,
-            to_m,
-            t_from_s: t_from,
-            t_to_s: end_t,
-            peak_g: pk,
-            peak_at_m: at,
-            duration_s: end_t - t_from,
-            rule,
-            reason,
+    zones.extend(outcome_zones(
+        ride,
+        g_filtered,
+        &rules.ejection,
+        &rules.stall,
+    ));
+    if ride.outcome == Outcome::Exited {
+        let v = ride.exit_speed_mps.unwrap_or(0.0);
+        let max_v = rules.run_out.max_exit_speed_mps;
+        if v > max_v {
+            zones.push(end_zone(
+                ride,
+                g_filtered,
+                (ZoneKind::ExitSpeed, "run_out"),
+                format!(
+                    "exit speed {v:.2} m/s exceeds {max_v} m/s into the run-out ({})",
+                    rules.run_out.cited.source
+                ),
+                (ride.slide_length_m, ride.slide_length_m),
+                end_t,
+            ));
         }
-    };
+    }
+    zones.sort_by(|a, b| a.t_from_s.total_cmp(&b.t_from_s).then(a.kind.cmp(&b.kind)));
+    zones
+}
+
+/// The zones every rule set shares, from how the ride ended: ejection, stall,
+/// time limit and divergence (all failures).
+pub fn outcome_zones(
+    ride: &Ride,
+    g_filtered: &[f64],
+    ejection: &Cited,
+    stall: &Stall,
+) -> Vec<DangerZone> {
+    let mut zones = Vec::new();
+    let end_t = ride.end_t_s;
     if let Some(e) = ride.ejection {
-        zones.push(at_end(
-            ZoneKind::Ejection,
-            "ejection",
+        zones.push(end_zone(
+            ride,
+            g_filtered,
+            (ZoneKind::Ejection, "ejection"),
             format!(
                 "the rider left the open section over its rim at {:.1} m ({})",
-                e.to_m, rules.ejection.source
+                e.to_m, ejection.source
             ),
-            e.from_m,
-            e.to_m,
+            (e.from_m, e.to_m),
             e.t_from_s,
         ));
     }
     if let Some(st) = ride.stall {
-        zones.push(at_end(
-            ZoneKind::Stall,
-            "stall",
+        zones.push(end_zone(
+            ride,
+            g_filtered,
+            (ZoneKind::Stall, "stall"),
             format!(
                 "the rider stopped near {:.1} m: less than {} m of progress in {} s",
-                st.to_m, rules.stall.min_advance_m, rules.stall.window_s
+                st.to_m, stall.min_advance_m, stall.window_s
             ),
-            st.from_m,
-            st.to_m,
+            (st.from_m, st.to_m),
             st.t_from_s,
         ));
     }
     match ride.outcome {
-        Outcome::Exited => {
-            let v = ride.exit_speed_mps.unwrap_or(0.0);
-            let max_v = rules.run_out.max_exit_speed_mps;
-            if v > max_v {
-                zones.push(at_end(
-                    ZoneKind::ExitSpeed,
-                    "run_out",
-                    format!(
-                        "exit speed {v:.2} m/s exceeds {max_v} m/s into the run-out ({})",
-                        rules.run_out.cited.source
-                    ),
-                    ride.slide_length_m,
-                    ride.slide_length_m,
-                    end_t,
-                ));
-            }
-        }
-        Outcome::TimeLimit => zones.push(at_end(
-            ZoneKind::TimeLimit,
-            "stall",
+        Outcome::TimeLimit => zones.push(end_zone(
+            ride,
+            g_filtered,
+            (ZoneKind::TimeLimit, "stall"),
             format!(
                 "the ride had not reached the end after {end_t:.1} s (max_time_s); the rider was at {:.1} m",
                 ride.end_s_m
             ),
-            ride.end_s_m,
-            ride.end_s_m,
+            (ride.end_s_m, ride.end_s_m),
             end_t,
         )),
-        Outcome::Diverged => zones.push(at_end(
-            ZoneKind::Diverged,
-            "g_never",
+        Outcome::Diverged => zones.push(end_zone(
+            ride,
+            g_filtered,
+            (ZoneKind::Diverged, "g_never"),
             format!(
                 "the rider went through the wall near {:.1} m: forces there are far beyond what the contact model (and a rider) can take",
                 ride.end_s_m
             ),
-            ride.end_s_m,
-            ride.end_s_m,
+            (ride.end_s_m, ride.end_s_m),
             end_t,
         )),
-        Outcome::Stalled | Outcome::Ejected => {}
+        Outcome::Exited | Outcome::Stalled | Outcome::Ejected => {}
     }
-    zones.sort_by(|a, b| a.t_from_s.total_cmp(&b.t_from_s).then(a.kind.cmp(&b.kind)));
     zones
+}
+
+/// A failure zone from `t_from` to the end of the ride, over `span_m`.
+fn end_zone(
+    ride: &Ride,
+    g_filtered: &[f64],
+    (kind, rule): (ZoneKind, &'static str),
+    reason: String,
+    (from_m, to_m): (f64, f64),
+    t_from: f64,
+) -> DangerZone {
+    let s = &ride.steps.s_m;
+    let n = s.len() - 1;
+    let first = ((t_from / ride.dt_s).floor() as usize).min(n);
+    let (pk, at) = (first..=n).fold((f64::MIN, s[first]), |m, k| {
+        if g_filtered[k] > m.0 {
+            (g_filtered[k], s[k])
+        } else {
+            m
+        }
+    });
+    DangerZone {
+        kind,
+        severity: Severity::Fail,
+        from_m,
+        to_m,
+        t_from_s: t_from,
+        t_to_s: ride.end_t_s,
+        peak_g: pk,
+        peak_at_m: at,
+        duration_s: ride.end_t_s - t_from,
+        rule,
+        reason,
+    }
 }
 
 /// A maximal run of steps `i..=j` above a threshold, with interpolated crossings.

@@ -1,0 +1,174 @@
+//! A rule set of either kind (EN 1069-1 style limits, or body-axis envelopes),
+//! chosen by its built-in id or read from TOML, with limit overrides, judging
+//! one ride.
+
+use super::axes::{ASTM_F2291_TOML, AxisRuleSet};
+use super::filter::zero_phase_lowpass;
+use super::overrides::{self, Applied, LimitOverride};
+use super::rules::{EN1069_TOML, RuleSet};
+use super::{DangerZone, Verdict, zones};
+use crate::sim::{Ride, SimOptions};
+use serde::Serialize;
+
+/// The built-in rule sets: id and TOML.
+pub const BUILT_IN: &[(&str, &str)] = &[("en1069-1", EN1069_TOML), ("astm-f2291", ASTM_F2291_TOML)];
+
+/// The id of the default rule set.
+pub const DEFAULT_ID: &str = "en1069-1";
+
+/// One rule set.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RuleBook {
+    /// G with duration, contact, ejection, stall, run-out (EN 1069-1).
+    Limits(Box<RuleSet>),
+    /// Body-axis G against duration envelopes (ASTM F2291 style).
+    BodyAxes(Box<AxisRuleSet>),
+}
+
+/// What a rule set is, as a result names it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RuleSetInfo {
+    pub id: String,
+    pub standard: String,
+    pub version: String,
+    pub title: String,
+    /// True for a second opinion outside the standard's scope.
+    pub informative: bool,
+    /// The limits the user changed, with what they replaced.
+    pub overrides: Vec<Applied>,
+}
+
+/// One ride judged.
+#[derive(Debug, Clone)]
+pub struct Judged {
+    /// Filtered G at every integration step.
+    pub g_filtered: Vec<f64>,
+    pub zones: Vec<DangerZone>,
+    pub verdict: Verdict,
+}
+
+impl RuleBook {
+    /// The TOML of a built-in set.
+    pub fn built_in_toml(id: &str) -> Option<&'static str> {
+        BUILT_IN.iter().find(|(i, _)| *i == id).map(|(_, t)| *t)
+    }
+
+    /// Reads a rule set from TOML after applying `overrides`; a set with
+    /// `[[envelope]]` tables is a body-axis set. Errors name the path.
+    pub fn from_toml(
+        text: &str,
+        overrides: &[LimitOverride],
+    ) -> Result<(RuleBook, Vec<Applied>), String> {
+        let (text, applied) = overrides::apply(text, overrides)?;
+        let is_axes = toml::from_str::<toml::Table>(&text)
+            .map_err(|e| e.to_string())?
+            .contains_key("envelope");
+        let book = if is_axes {
+            RuleBook::BodyAxes(Box::new(AxisRuleSet::from_toml(&text)?))
+        } else {
+            RuleBook::Limits(Box::new(
+                RuleSet::from_toml(&text).map_err(|e| e.to_string())?,
+            ))
+        };
+        Ok((book, applied))
+    }
+
+    /// Names and overrides, for a result.
+    pub fn info(&self, overrides: Vec<Applied>) -> RuleSetInfo {
+        let (id, standard, version, title, informative) = match self {
+            RuleBook::Limits(r) => (&r.id, &r.standard, &r.version, &r.title, false),
+            RuleBook::BodyAxes(r) => (&r.id, &r.standard, &r.version, &r.title, r.informative),
+        };
+        RuleSetInfo {
+            id: id.clone(),
+            standard: standard.clone(),
+            version: version.clone(),
+            title: title.clone(),
+            informative,
+            overrides,
+        }
+    }
+
+    /// The low-pass cut-off the set judges G after (Hz).
+    pub fn filter_cutoff_hz(&self) -> f64 {
+        match self {
+            RuleBook::Limits(r) => r.filter.cutoff_hz,
+            RuleBook::BodyAxes(r) => r.filter.cutoff_hz,
+        }
+    }
+
+    /// The G level the set calls safe and the never-exceed level (g), for
+    /// charts; a body-axis set has none and takes EN 1069-1's 2.6 and 4.0.
+    pub fn chart_limits_g(&self) -> (f64, f64) {
+        match self {
+            RuleBook::Limits(r) => (r.g_safe.limit_g, r.g_never.limit_g),
+            RuleBook::BodyAxes(_) => (2.6, 4.0),
+        }
+    }
+
+    /// Judges one ride (G filtered with `opts.g_filter_hz`).
+    pub fn judge(&self, ride: &Ride, opts: &SimOptions) -> Judged {
+        match self {
+            RuleBook::Limits(rules) => {
+                let (g_filtered, zones, verdict) = crate::report::judge(ride, opts, rules);
+                Judged {
+                    g_filtered,
+                    zones,
+                    verdict,
+                }
+            }
+            RuleBook::BodyAxes(rules) => {
+                let g_filtered =
+                    zero_phase_lowpass(&ride.steps.g, 1.0 / ride.dt_s, opts.g_filter_hz);
+                let mut zones = rules.envelope_zones(&ride.series, opts.sample_interval_s);
+                zones.extend(zones::outcome_zones(
+                    ride,
+                    &g_filtered,
+                    &rules.ejection,
+                    &rules.stall,
+                ));
+                zones.sort_by(|a, b| a.t_from_s.total_cmp(&b.t_from_s).then(a.kind.cmp(&b.kind)));
+                let verdict = Verdict::named(&zones, &rules.standard, &rules.id, &rules.version);
+                Judged {
+                    g_filtered,
+                    zones,
+                    verdict,
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_built_in_sets_read_as_their_kind() {
+        for (id, text) in BUILT_IN {
+            let (book, applied) = RuleBook::from_toml(text, &[]).unwrap();
+            assert!(applied.is_empty());
+            let info = book.info(applied);
+            assert_eq!(&info.id, id);
+            match (&book, *id) {
+                (RuleBook::Limits(_), "en1069-1") => assert!(!info.informative),
+                (RuleBook::BodyAxes(r), "astm-f2291") => {
+                    assert!(info.informative);
+                    assert_eq!(r.envelope.len(), 4);
+                }
+                _ => panic!("{id} read as the wrong kind"),
+            }
+            assert_eq!(book.filter_cutoff_hz(), 5.0);
+        }
+    }
+
+    #[test]
+    fn an_override_that_breaks_validation_is_refused() {
+        let o = LimitOverride {
+            path: "g_never.limit_g".into(),
+            value: 2.0,
+        };
+        let e = RuleBook::from_toml(EN1069_TOML, &[o]).unwrap_err();
+        assert!(e.contains("g_never.limit_g"), "{e}");
+    }
+}
