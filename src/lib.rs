@@ -4,6 +4,8 @@
 //! [`geometry::Axis`] -> ride loop ([`sim`]) -> series -> [`safety`] (zones,
 //! verdict) -> result JSON ([`report`]).
 
+/// The acceptance check: the rider population, envelope, dispatch interval, report.
+pub mod check;
 /// Pure geometry: design document, axis, frames, projection.
 pub mod geometry;
 /// Reading user JSON with the path of every field in every error.

@@ -1,5 +1,8 @@
 //! The `slidecheck` command line: parse, call the library, print.
 
+/// The `check` command's flags, turned into a check request.
+mod check_cli;
+
 use clap::{Args, Parser, Subcommand};
 use slidecheck::geometry::Design;
 use slidecheck::input::InputError;
@@ -25,6 +28,9 @@ struct Cli {
 enum Command {
     /// Simulate one rider down a design and print the result JSON.
     Simulate(SimulateArgs),
+    /// The acceptance check over the rider population: exit 0 pass, 1 fail,
+    /// 2 invalid input.
+    Check(Box<check_cli::CheckArgs>),
 }
 
 #[derive(Args)]
@@ -87,6 +93,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let run = match cli.command {
         Command::Simulate(a) => simulate(&a),
+        Command::Check(a) => check_cli::check(&a),
     };
     match run {
         Ok(code) => code,

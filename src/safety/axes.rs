@@ -189,11 +189,14 @@ impl AxisRuleSet {
 }
 
 /// A stretch of samples `lo..=hi` where the envelope is broken; the worst
-/// breach inside is level `level_g` sustained `duration_s` against `limit_g`.
+/// breach inside is level `level_g` (at sample `at`) sustained `duration_s`
+/// against `limit_g`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Breach {
     pub lo: usize,
     pub hi: usize,
+    /// The sample holding the worst level.
+    pub at: usize,
     pub level_g: f64,
     pub duration_s: f64,
     pub limit_g: f64,
@@ -222,25 +225,30 @@ pub fn breaches(x: &[f64], dt: f64, env: &Envelope) -> Vec<Breach> {
         right[i] = stack.last().map_or(n, |&j| j);
         stack.push(i);
     }
-    let mut out: Vec<Breach> = Vec::new();
+    let mut found: Vec<Breach> = Vec::new();
     for i in 0..n {
         let duration_s = (right[i] - left[i]) as f64 * dt;
         let limit_g = env.limit_g(duration_s);
-        if x[i] <= limit_g {
-            continue;
+        if x[i] > limit_g {
+            found.push(Breach {
+                at: i,
+                lo: left[i],
+                hi: right[i] - 1,
+                level_g: x[i],
+                duration_s,
+                limit_g,
+            });
         }
-        let b = Breach {
-            lo: left[i],
-            hi: right[i] - 1,
-            level_g: x[i],
-            duration_s,
-            limit_g,
-        };
+    }
+    // One zone per stretch: breaches overlapping or less than MERGE_S apart.
+    found.sort_by_key(|b| b.lo);
+    let near = (MERGE_S / dt).round() as usize;
+    let mut out: Vec<Breach> = Vec::new();
+    for b in found {
         match out.last_mut() {
-            Some(prev) if b.lo <= prev.hi + 1 && b.hi + 1 >= prev.lo => {
-                let worse = b.level_g / b.limit_g > prev.level_g / prev.limit_g;
-                let (lo, hi) = (prev.lo.min(b.lo), prev.hi.max(b.hi));
-                if worse {
+            Some(prev) if b.lo <= prev.hi + near => {
+                let (lo, hi) = (prev.lo, prev.hi.max(b.hi));
+                if b.level_g / b.limit_g > prev.level_g / prev.limit_g {
                     *prev = b;
                 }
                 prev.lo = lo;
@@ -251,6 +259,9 @@ pub fn breaches(x: &[f64], dt: f64, env: &Envelope) -> Vec<Breach> {
     }
     out
 }
+
+/// Breaches closer than this in time are one zone (s).
+pub const MERGE_S: f64 = 0.25;
 
 impl Breach {
     fn zone(&self, series: &Series, env: &Envelope, standard: &str) -> DangerZone {
@@ -278,7 +289,7 @@ impl Breach {
             t_from_s: series.t_s[self.lo],
             t_to_s: series.t_s[self.hi],
             peak_g: self.level_g,
-            peak_at_m: series.s_m[self.lo],
+            peak_at_m: series.s_m[self.at],
             duration_s: self.duration_s,
             rule: env.rule_name(),
             reason: format!(

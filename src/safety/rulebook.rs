@@ -34,6 +34,9 @@ pub struct RuleSetInfo {
     pub title: String,
     /// True for a second opinion outside the standard's scope.
     pub informative: bool,
+    /// The safe and never-exceed G levels (g), for sets that have them.
+    pub g_safe_g: Option<f64>,
+    pub g_never_g: Option<f64>,
     /// The limits the user changed, with what they replaced.
     pub overrides: Vec<Applied>,
 }
@@ -79,7 +82,13 @@ impl RuleBook {
             RuleBook::Limits(r) => (&r.id, &r.standard, &r.version, &r.title, false),
             RuleBook::BodyAxes(r) => (&r.id, &r.standard, &r.version, &r.title, r.informative),
         };
+        let (g_safe_g, g_never_g) = match self {
+            RuleBook::Limits(r) => (Some(r.g_safe.limit_g), Some(r.g_never.limit_g)),
+            RuleBook::BodyAxes(_) => (None, None),
+        };
         RuleSetInfo {
+            g_safe_g,
+            g_never_g,
             id: id.clone(),
             standard: standard.clone(),
             version: version.clone(),
@@ -94,15 +103,6 @@ impl RuleBook {
         match self {
             RuleBook::Limits(r) => r.filter.cutoff_hz,
             RuleBook::BodyAxes(r) => r.filter.cutoff_hz,
-        }
-    }
-
-    /// The G level the set calls safe and the never-exceed level (g), for
-    /// charts; a body-axis set has none and takes EN 1069-1's 2.6 and 4.0.
-    pub fn chart_limits_g(&self) -> (f64, f64) {
-        match self {
-            RuleBook::Limits(r) => (r.g_safe.limit_g, r.g_never.limit_g),
-            RuleBook::BodyAxes(_) => (2.6, 4.0),
         }
     }
 

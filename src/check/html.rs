@@ -1,0 +1,352 @@
+//! The printable report of a check: one self-contained HTML page (inline CSS
+//! and SVG, no scripts, nothing fetched) that an inspector can file. It shows
+//! what `--json` gives, for people.
+
+use super::result::{CaseResult, CheckResult, CheckZone};
+use super::svg::{self, Mark};
+use crate::safety::Severity;
+use std::fmt::Write;
+
+/// Escapes text for HTML content and attribute values.
+pub fn esc(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+const STYLE: &str = "body{font-family:system-ui,sans-serif;max-width:60rem;margin:1.5rem auto;padding:0 1rem;color:#222;font-size:14px}\
+h1{font-size:1.5rem;margin-bottom:.2rem}h2{font-size:1.15rem;border-bottom:1px solid #ccc;margin-top:1.6rem}\
+table{border-collapse:collapse;width:100%;margin:.4rem 0}td,th{border:1px solid #ccc;padding:.2rem .4rem;text-align:left;vertical-align:top}\
+th{background:#f3f3f3}.pass{color:#1b5e20}.fail{color:#b71c1c}.badge{display:inline-block;padding:.2rem .7rem;border-radius:.3rem;color:#fff;font-weight:bold}\
+.badge.pass{background:#2e7d32}.badge.fail{background:#c62828}.mono{font-family:ui-monospace,monospace;font-size:12px;word-break:break-all}\
+svg{max-width:100%;height:auto;display:block;margin:.5rem 0}.note{color:#555;font-size:12px}\
+@media print{body{margin:0;max-width:none}h2{break-after:avoid}tr,svg{break-inside:avoid}}";
+
+/// The report for `r`.
+pub fn report(r: &CheckResult) -> String {
+    let mut h = String::new();
+    let name = esc(&r.design.name);
+    let (verdict, class) = if r.verdict.pass {
+        ("PASS", "pass")
+    } else {
+        ("FAIL", "fail")
+    };
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>slidecheck: {name}: {verdict}</title><style>{STYLE}</style></head><body>"
+    );
+    let _ = write!(
+        h,
+        "<h1>Acceptance check: {name}</h1><p><span class=\"badge {class}\">{verdict}</span> under {} {}{}: {} of {} cases fail.</p>",
+        esc(&r.rule_set.standard),
+        esc(&r.rule_set.version),
+        if r.rule_set.overrides.is_empty() {
+            ""
+        } else {
+            " (limits modified)"
+        },
+        r.verdict.cases_failed,
+        r.verdict.cases_run
+    );
+    identification(&mut h, r);
+    verdict_section(&mut h, r);
+    pictures(&mut h, r);
+    zones_section(&mut h, r);
+    dispatch_section(&mut h, r);
+    audit_section(&mut h, r);
+    cases_section(&mut h, &r.cases);
+    let _ = writeln!(
+        h,
+        "<p class=\"note\">Made by {} {} from the design with SHA-256 {}. The same result as JSON: <code>slidecheck check DESIGN --json</code>.</p></body></html>",
+        r.software.name, r.software.version, r.design.sha256
+    );
+    h
+}
+
+fn row(h: &mut String, k: &str, v: &str) {
+    let _ = write!(h, "<tr><th>{k}</th><td>{v}</td></tr>");
+}
+
+fn identification(h: &mut String, r: &CheckResult) {
+    let s = &r.settings;
+    h.push_str("<h2>What was checked</h2><table>");
+    row(h, "Design", &esc(&r.design.name));
+    row(
+        h,
+        "Content hash (SHA-256 of the canonical JSON)",
+        &format!("<span class=\"mono\">{}</span>", r.design.sha256),
+    );
+    row(
+        h,
+        "Length, drop",
+        &format!(
+            "{:.2} m along the axis, {:.2} m drop",
+            r.design.slide_length_m, r.design.drop_m
+        ),
+    );
+    row(
+        h,
+        "Software",
+        &format!("{} {}", r.software.name, r.software.version),
+    );
+    let rs = &r.rule_set;
+    let mut rules = format!(
+        "{} ({} version {}): {}",
+        esc(&rs.standard),
+        esc(&rs.id),
+        esc(&rs.version),
+        esc(&rs.title)
+    );
+    if rs.informative {
+        rules.push_str(
+            " <strong>Informative only</strong>: the standard's scope excludes water slides.",
+        );
+    }
+    for o in &rs.overrides {
+        let _ = write!(
+            rules,
+            "<br>override: {} = {} (was {})",
+            esc(&o.path),
+            o.value,
+            o.was
+        );
+    }
+    row(h, "Rule set", &rules);
+    let pop = match (s.sample_count, s.sample_seed) {
+        (Some(n), Some(seed)) => format!("random sample of {n} riders (seed {seed})"),
+        _ => format!(
+            "grid of {} cases: every rider at every friction and push-off speed",
+            r.cases.len()
+        ),
+    };
+    row(h, "Population", &pop);
+    row(
+        h,
+        "Ride settings",
+        &format!(
+            "step {} s, G low-pass {} Hz, time cap {} s, start at {} m, samples every {} s; envelope bins {} m",
+            s.dt_s, s.g_filter_hz, s.max_time_s, s.start_s_m, s.sample_interval_s, s.bin_m
+        ),
+    );
+    h.push_str("</table>");
+}
+
+fn verdict_section(h: &mut String, r: &CheckResult) {
+    let v = &r.verdict;
+    h.push_str("<h2>Verdict</h2>");
+    if v.reasons.is_empty() {
+        h.push_str("<p class=\"pass\">No ride of the population breaks a rule.</p>");
+    } else {
+        h.push_str("<p class=\"fail\">Fails, because:</p><ol>");
+        for line in &v.reasons {
+            let _ = write!(h, "<li>{}</li>", esc(line));
+        }
+        h.push_str("</ol>");
+    }
+    if !v.warnings.is_empty() {
+        h.push_str("<p>Warnings (do not fail the check):</p><ul>");
+        for line in &v.warnings {
+            let _ = write!(h, "<li>{}</li>", esc(line));
+        }
+        h.push_str("</ul>");
+    }
+}
+
+fn pictures(h: &mut String, r: &CheckResult) {
+    let e = &r.envelope;
+    let (safe, never) = (
+        r.rule_set.g_safe_g.unwrap_or(2.6),
+        r.rule_set.g_never_g.unwrap_or(4.0),
+    );
+    let marks: Vec<Mark> = r
+        .danger_zones
+        .iter()
+        .filter(|z| z.severity == Severity::Fail)
+        .map(|z| Mark {
+            from_m: z.from_m,
+            to_m: z.to_m,
+            label: esc(&format!("{} at {:.1}-{:.1} m", z.kind, z.from_m, z.to_m)),
+        })
+        .collect();
+    h.push_str("<h2>The axis from above, coloured by the worst G of the population</h2>");
+    h.push_str(&svg::top_view(e, &marks, safe, never));
+    if !marks.is_empty() {
+        h.push_str("<p class=\"note\">Dashed rings: failing zones, numbered as in the danger-zone table.</p>");
+    }
+    h.push_str("<h2>The envelope along the chute (worst case over the population per bin)</h2>");
+    let xs: Vec<f64> = e
+        .from_m
+        .iter()
+        .zip(&e.to_m)
+        .map(|(a, b)| 0.5 * (a + b))
+        .collect();
+    let safe_l = format!("{safe} g");
+    let never_l = format!("{never} g");
+    h.push_str(&svg::chart(
+        "Filtered G",
+        "g",
+        &xs,
+        &e.g_filtered.value,
+        &[(safe, &safe_l), (never, &never_l)],
+    ));
+    h.push_str(&svg::chart("Speed", "m/s", &xs, &e.speed_mps.value, &[]));
+    h.push_str(&svg::chart(
+        "Height on the wall",
+        "degrees from the bottom",
+        &xs,
+        &e.wall_angle_deg.value,
+        &[(90.0, "90°")],
+    ));
+    h.push_str(&svg::chart(
+        "Time without contact in the bin",
+        "s",
+        &xs,
+        &e.airborne_s.value,
+        &[],
+    ));
+}
+
+fn case_label(cases: &[CaseResult], i: usize) -> String {
+    cases.get(i).map_or_else(
+        || format!("case {i}"),
+        |c| format!("#{i} {}", esc(&c.label())),
+    )
+}
+
+fn zones_section(h: &mut String, r: &CheckResult) {
+    h.push_str("<h2>Danger zones</h2>");
+    if r.danger_zones.is_empty() {
+        h.push_str("<p>None.</p>");
+        return;
+    }
+    h.push_str("<table><tr><th>#</th><th>kind</th><th>severity</th><th>where (m)</th><th>peak G</th><th>duration (s)</th><th>governing case</th><th>cases</th><th>reason</th></tr>");
+    let fails = r
+        .danger_zones
+        .iter()
+        .filter(|z| z.severity == Severity::Fail)
+        .count();
+    for (i, z) in r.danger_zones.iter().enumerate() {
+        zone_row(h, r, z, (i < fails).then_some(i + 1));
+    }
+    h.push_str("</table>");
+}
+
+fn zone_row(h: &mut String, r: &CheckResult, z: &CheckZone, number: Option<usize>) {
+    let sev = match z.severity {
+        Severity::Fail => "<span class=\"fail\">fail</span>",
+        Severity::Warning => "warning",
+    };
+    let _ = write!(
+        h,
+        "<tr><td>{}</td><td>{}</td><td>{sev}</td><td>{:.1}-{:.1}</td><td>{:.2}</td><td>{:.3}</td><td>{}</td><td>{} of {}</td><td>{}</td></tr>",
+        number.map_or(String::new(), |n| n.to_string()),
+        z.kind,
+        z.from_m,
+        z.to_m,
+        z.peak_g,
+        z.duration_s,
+        case_label(&r.cases, z.case),
+        z.cases.len(),
+        r.cases.len(),
+        esc(&z.reason)
+    );
+}
+
+fn dispatch_section(h: &mut String, r: &CheckResult) {
+    let d = &r.dispatch;
+    h.push_str("<h2>Dispatch interval</h2>");
+    match d.interval_s {
+        Some(t) => {
+            let _ = write!(
+                h,
+                "<p><strong>{t:.2} s</strong> at least between two riders, so that no rider comes within {} m (centre of mass to centre of mass, along the chute) of the one ahead. Set by {} ahead of {} behind, near {:.1} m.</p>",
+                d.gap_m,
+                d.leader_case
+                    .map_or("?".into(), |i| case_label(&r.cases, i)),
+                d.follower_case
+                    .map_or("?".into(), |i| case_label(&r.cases, i)),
+                d.binding_at_m.unwrap_or(0.0)
+            );
+        }
+        None => {
+            let _ = write!(
+                h,
+                "<p class=\"fail\"><strong>No safe interval</strong>: {} stops in the chute near {:.1} m and blocks it for every rider behind.{}</p>",
+                d.blocked_by_case
+                    .map_or("a rider".into(), |i| case_label(&r.cases, i)),
+                d.blocked_at_m.unwrap_or(0.0),
+                d.interval_without_stops_s
+                    .map_or(String::new(), |t| format!(
+                        " Among the riders who get out, the interval would be {t:.2} s."
+                    ))
+            );
+        }
+    }
+    let _ = write!(
+        h,
+        "<p class=\"note\">Method: {} (position grid {:.3} m).</p>",
+        esc(d.method),
+        d.resolution_m
+    );
+}
+
+fn audit_section(h: &mut String, r: &CheckResult) {
+    h.push_str("<h2>Design audit (geometry, before any ride)</h2>");
+    if r.audit.is_empty() {
+        h.push_str("<p>No findings.</p>");
+        return;
+    }
+    h.push_str("<table><tr><th>kind</th><th>severity</th><th>where (m)</th><th>finding</th></tr>");
+    for f in &r.audit {
+        let other = match (f.other_from_m, f.other_to_m) {
+            (Some(a), Some(b)) => format!(" and {a:.1}-{b:.1}"),
+            _ => String::new(),
+        };
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{:.1}-{:.1}{other}</td><td>{}</td></tr>",
+            esc(&format!("{:?}", f.kind)),
+            esc(&format!("{:?}", f.severity)).to_lowercase(),
+            f.from_m,
+            f.to_m,
+            esc(&f.message)
+        );
+    }
+    h.push_str("</table>");
+}
+
+fn cases_section(h: &mut String, cases: &[CaseResult]) {
+    let _ = write!(h, "<h2>The cases run ({})</h2>", cases.len());
+    h.push_str("<table><tr><th>#</th><th>rider</th><th>mass (kg)</th><th>friction</th><th>push-off (m/s)</th><th>outcome</th><th>time (s)</th><th>exit (m/s)</th><th>max G at (m)</th><th>result</th></tr>");
+    for c in cases {
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{:.1}</td><td>{:.4}</td><td>{:.2}</td><td>{}</td><td>{:.2}</td><td>{}</td><td>{:.2} at {:.1}</td><td>{}</td></tr>",
+            c.index,
+            esc(&c.rider),
+            c.mass_kg,
+            c.friction,
+            c.start_speed_mps,
+            c.outcome,
+            c.ride_time_s,
+            c.exit_speed_mps.map_or("-".into(), |v| format!("{v:.2}")),
+            c.max_g,
+            c.max_g_at_m,
+            if c.pass {
+                "<span class=\"pass\">pass</span>".to_string()
+            } else {
+                format!("<span class=\"fail\">fail ({})</span>", c.fails)
+            }
+        );
+    }
+    h.push_str("</table>");
+}

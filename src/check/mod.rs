@@ -1,0 +1,215 @@
+//! The acceptance check (issue 5): the design audit, then the whole rider
+//! population down the design in parallel, each ride judged by the chosen rule
+//! set and boiled down at once to what the check needs (its summary and zones,
+//! its maxima per chute bin, its arrival times on the dispatch grid), so a
+//! 1,000-ride sample never holds 1,000 series. One verdict over all of it.
+//!
+//! Deterministic whatever the thread count: the cases are made before any ride,
+//! each ride is deterministic, and every reduction (worst per bin, earliest and
+//! latest arrival per grid node) breaks ties by case index, so the result does
+//! not depend on the order rides finish in.
+//!
+//! The HTTP service calls [`CheckRequest::from_json`] on the `POST
+//! /api/v1/checks` body and [`run`] in a blocking task with an [`Observer`] that
+//! reports progress (the fraction of rides done) and can cancel; [`html::report`]
+//! renders the result as the printable report.
+
+/// The shortest safe dispatch interval.
+pub mod dispatch;
+/// The worst case per chute position.
+pub mod envelope;
+/// The printable HTML report.
+pub mod html;
+/// The rider population: grid or seeded sample.
+pub mod population;
+/// The request and its options.
+pub mod request;
+/// The result document.
+pub mod result;
+/// Inline SVG pictures for the report.
+mod svg;
+/// Value lists and ranges in the options.
+mod values;
+
+pub use population::{Case, Population};
+pub use request::{CheckOptions, CheckRequest};
+pub use result::CheckResult;
+
+use crate::geometry::audit::{AuditOptions, audit_with};
+use crate::input::InputError;
+use crate::safety::DangerZone;
+use crate::sim::{self, Observer, Outcome, RunError};
+use dispatch::{Arrivals, Dispatcher, Grid, Trace};
+use envelope::{Bins, Envelope, RideBins};
+use rayon::prelude::*;
+use result::{CaseResult, CheckVerdict, DesignInfo, RunSettings, Software};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Why a check produced no result.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckError {
+    /// The options do not fit this design (paths relative to `options`).
+    #[error("{0}")]
+    Input(#[from] InputError),
+    /// The observer asked to stop.
+    #[error("the check was interrupted")]
+    Interrupted,
+}
+
+/// What one ride leaves behind.
+struct Digest {
+    summary: CaseResult,
+    zones: Vec<DangerZone>,
+    bins: RideBins,
+    arrivals: Arrivals,
+    /// Where it stopped, if it stopped in the chute.
+    stopped_at_m: Option<f64>,
+}
+
+/// A ride observer that stops when the check is cancelled.
+struct Cancel<'a>(&'a AtomicBool);
+
+impl Observer for Cancel<'_> {
+    fn progress(&mut self, _fraction: f64) -> bool {
+        !self.0.load(Ordering::Relaxed)
+    }
+}
+
+fn ride_case(
+    req: &CheckRequest,
+    case: &Case,
+    bins: &Bins,
+    grid: &Grid,
+    cancel: &AtomicBool,
+) -> Result<Digest, RunError> {
+    let opts = req.options.ride_options(case);
+    let ride = sim::run(&req.design.axis, &opts, &mut Cancel(cancel))?;
+    let judged = req.options.rules.judge(&ride, &opts);
+    let stopped = !matches!(ride.outcome, Outcome::Exited | Outcome::Ejected);
+    Ok(Digest {
+        summary: CaseResult::of(case, &ride, &judged.g_filtered, &judged.zones),
+        bins: RideBins::of(&ride, &judged.g_filtered, bins),
+        arrivals: Arrivals::of(&Trace::of(&ride), grid),
+        zones: judged.zones,
+        stopped_at_m: stopped.then_some(ride.end_s_m),
+    })
+}
+
+/// Runs the check; `obs` hears the fraction of rides done after each ride and
+/// may stop the check by answering `false`.
+pub fn run(req: &CheckRequest, obs: &mut dyn Observer) -> Result<CheckResult, CheckError> {
+    let o = &req.options;
+    let axis = &req.design.axis;
+    o.sim.validate_for(axis)?;
+    let (friction, start_speed_mps) = o.population.ranges();
+    let audit = audit_with(
+        &req.design,
+        &AuditOptions {
+            friction,
+            start_speed_mps,
+            wall_margin_m: o.wall_margin_m,
+            ..AuditOptions::default()
+        },
+    );
+    let cases = o.population.cases();
+    let n = cases.len();
+    let bins = Bins::new(axis.length_m(), o.bin_m);
+    let grid = Grid::new(o.sim.start_s_m, axis.length_m(), o.dispatch_gap_m);
+
+    let mut envelope = Envelope::new(bins);
+    let mut all = Dispatcher::new(grid);
+    let mut moving = Dispatcher::new(grid);
+    let mut summaries: Vec<Option<CaseResult>> = vec![None; n];
+    let mut zones: Vec<Vec<DangerZone>> = vec![Vec::new(); n];
+    let mut stops: Vec<(usize, f64)> = Vec::new();
+    let mut first_error: Option<(usize, RunError)> = None;
+    let cancel = AtomicBool::new(false);
+    let (tx, rx) = std::sync::mpsc::channel::<(usize, Result<Digest, RunError>)>();
+    std::thread::scope(|scope| {
+        let (cases, bins, grid, cancel) = (&cases, &bins, &grid, &cancel);
+        scope.spawn(move || {
+            cases.par_iter().for_each_with(tx, |tx, case| {
+                if !cancel.load(Ordering::Relaxed) {
+                    let d = ride_case(req, case, bins, grid, cancel);
+                    // The receiver lives until every sender is gone.
+                    let _ = tx.send((case.index, d));
+                }
+            });
+        });
+        let mut done = 0usize;
+        for (i, d) in rx {
+            done += 1;
+            match d {
+                Ok(d) => {
+                    envelope.add(i, &d.bins);
+                    all.add(i, &d.arrivals);
+                    if let Some(at) = d.stopped_at_m {
+                        stops.push((i, at));
+                    } else {
+                        moving.add(i, &d.arrivals);
+                    }
+                    summaries[i] = Some(d.summary);
+                    zones[i] = d.zones;
+                }
+                Err(e) => {
+                    if first_error.as_ref().is_none_or(|(j, _)| i < *j) {
+                        first_error = Some((i, e));
+                    }
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            }
+            if !obs.progress(done as f64 / n as f64) {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        }
+    });
+    if let Some((_, e)) = first_error {
+        return Err(match e {
+            RunError::Input(e) => CheckError::Input(e),
+            RunError::Interrupted => CheckError::Interrupted,
+        });
+    }
+    let Some(cases_out) = summaries.into_iter().collect::<Option<Vec<CaseResult>>>() else {
+        return Err(CheckError::Interrupted);
+    };
+    let mut dispatch = all.finish(&stops);
+    dispatch.interval_without_stops_s = moving.finish(&[]).interval_s;
+    let rule_set = o.rules.info(o.rule_overrides.clone());
+    let danger_zones = result::merge_zones(&cases_out, &zones);
+    let verdict = CheckVerdict::new(&rule_set, &cases_out, &danger_zones, &audit);
+    let envelope = envelope.finish(axis);
+    let (population, sample_count, sample_seed) = match &o.population {
+        Population::Grid { .. } => ("grid", None, None),
+        Population::Sample { count, seed, .. } => ("sample", Some(*count), Some(*seed)),
+    };
+    Ok(CheckResult {
+        design: DesignInfo {
+            name: req.design.name.clone(),
+            sha256: req.design_sha256.clone(),
+            slide_length_m: axis.length_m(),
+            drop_m: axis.drop_m(),
+        },
+        software: Software::this(),
+        rule_set,
+        verdict,
+        danger_zones,
+        audit,
+        dispatch,
+        settings: RunSettings {
+            dt_s: o.sim.dt_s,
+            g_filter_hz: o.sim.g_filter_hz,
+            max_time_s: o.sim.max_time_s,
+            start_s_m: o.sim.start_s_m,
+            sample_interval_s: o.sim.sample_interval_s,
+            bin_m: o.bin_m,
+            dispatch_gap_m: o.dispatch_gap_m,
+            wall_margin_m: o.wall_margin_m,
+            population,
+            sample_count,
+            sample_seed,
+        },
+        governing: envelope.governing(),
+        cases: cases_out,
+        envelope,
+    })
+}

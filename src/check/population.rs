@@ -1,0 +1,282 @@
+//! The rider population of a check: a grid of riders × friction × push-off
+//! speed, or a seeded random sample of rider mass, friction and push-off.
+//!
+//! # Reproducible sampling
+//! The sample draws from ChaCha8 (crate `chacha20`, RustCrypto), seeded with
+//! `seed_from_u64` (rand_core's documented PCG32 expansion of the u64 into the
+//! 32-byte key). Both are specified algorithms whose output the crates treat as
+//! a value-breaking change, so a seed gives the same cases on every platform.
+//! Each draw is a u64 turned into `[0, 1)` as `(x >> 11) · 2⁻⁵³` (here, not by a
+//! distribution crate whose algorithm could change); per case in the order mass,
+//! friction, push-off. Cases are drawn once, in order, before any ride runs, so
+//! the thread count cannot change them.
+
+use crate::rider::Rider;
+use chacha20::ChaCha8Rng;
+use rand_core::{Rng, SeedableRng};
+use serde::Serialize;
+
+/// One ride of the population.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Position in the population, from 0.
+    pub index: usize,
+    pub rider: Rider,
+    /// Coulomb friction, overriding the design's everywhere.
+    pub friction: f64,
+    /// Push-off speed along the tangent (m/s).
+    pub start_speed_mps: f64,
+}
+
+impl Case {
+    /// `adult, friction 0.05, push-off 2 m/s`.
+    pub fn label(&self) -> String {
+        format!(
+            "{}, friction {}, push-off {} m/s",
+            self.rider.name,
+            round(self.friction, 4),
+            round(self.start_speed_mps, 3)
+        )
+    }
+}
+
+fn round(x: f64, digits: i32) -> f64 {
+    let f = 10f64.powi(digits);
+    (x * f).round() / f
+}
+
+/// A closed range of a sampled quantity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Range {
+    pub from: f64,
+    pub to: f64,
+}
+
+/// How the cases are made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Population {
+    /// Every rider at every friction at every push-off speed (riders outermost).
+    Grid {
+        riders: Vec<Rider>,
+        friction: Vec<f64>,
+        start_speed_mps: Vec<f64>,
+    },
+    /// `count` cases drawn uniformly from the ranges (module docs).
+    Sample {
+        count: usize,
+        seed: u64,
+        mass_kg: Range,
+        friction: Range,
+        start_speed_mps: Range,
+    },
+}
+
+/// The default grid's riders, friction and push-off speeds (issue 5).
+pub const DEFAULT_RIDERS: &[&str] = &["child", "adult", "heavy"];
+pub const DEFAULT_FRICTION: &[f64] = &[0.05, 0.08, 0.12];
+pub const DEFAULT_START_SPEEDS_MPS: &[f64] = &[0.0, 1.0, 2.0];
+/// Lightest and heaviest sampled rider (kg): the presets span 25-120 kg and
+/// riders are extrapolated from them at most this far (see [`rider_of_mass`]).
+pub const SAMPLE_MASS_LIMITS_KG: (f64, f64) = (20.0, 150.0);
+
+impl Default for Population {
+    fn default() -> Self {
+        Population::Grid {
+            riders: DEFAULT_RIDERS
+                .iter()
+                .filter_map(|n| Rider::preset(n))
+                .collect(),
+            friction: DEFAULT_FRICTION.to_vec(),
+            start_speed_mps: DEFAULT_START_SPEEDS_MPS.to_vec(),
+        }
+    }
+}
+
+impl Population {
+    /// How many cases it makes.
+    pub fn len(&self) -> usize {
+        match self {
+            Population::Grid {
+                riders,
+                friction,
+                start_speed_mps,
+            } => riders.len() * friction.len() * start_speed_mps.len(),
+            Population::Sample { count, .. } => *count,
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Lowest and highest friction and push-off speed, for the audit.
+    pub fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let span = |v: &[f64]| {
+            v.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                })
+        };
+        match self {
+            Population::Grid {
+                friction,
+                start_speed_mps,
+                ..
+            } => (span(friction), span(start_speed_mps)),
+            Population::Sample {
+                friction,
+                start_speed_mps,
+                ..
+            } => (
+                (friction.from, friction.to),
+                (start_speed_mps.from, start_speed_mps.to),
+            ),
+        }
+    }
+
+    /// The cases, in a fixed order.
+    pub fn cases(&self) -> Vec<Case> {
+        match self {
+            Population::Grid {
+                riders,
+                friction,
+                start_speed_mps,
+            } => {
+                let mut out = Vec::with_capacity(self.len());
+                for r in riders {
+                    for &f in friction {
+                        for &v in start_speed_mps {
+                            out.push(Case {
+                                index: out.len(),
+                                rider: r.clone(),
+                                friction: f,
+                                start_speed_mps: v,
+                            });
+                        }
+                    }
+                }
+                out
+            }
+            Population::Sample {
+                count,
+                seed,
+                mass_kg,
+                friction,
+                start_speed_mps,
+            } => {
+                let mut rng = ChaCha8Rng::seed_from_u64(*seed);
+                let mut draw = |r: &Range| {
+                    let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+                    r.from + (r.to - r.from) * u
+                };
+                (0..*count)
+                    .map(|index| {
+                        let m = draw(mass_kg);
+                        let f = draw(friction);
+                        let v = draw(start_speed_mps);
+                        Case {
+                            index,
+                            rider: rider_of_mass(m),
+                            friction: f,
+                            start_speed_mps: v,
+                        }
+                    })
+                    .collect()
+            }
+        }
+    }
+}
+
+/// A rider of `mass_kg` between the presets: sphere positions and radius and
+/// the principal moments of inertia interpolated linearly in mass between the
+/// two neighbouring presets (child 25 kg, adult 75 kg, heavy 120 kg),
+/// extrapolated along the end segments outside them; stiffness and damping by
+/// the presets' rule ([`Rider::with_default_contact`]). At a preset's mass it
+/// is that preset (but for the name). Meant for `SAMPLE_MASS_LIMITS_KG`.
+pub fn rider_of_mass(mass_kg: f64) -> Rider {
+    let anchors: Vec<Rider> = DEFAULT_RIDERS
+        .iter()
+        .filter_map(|n| Rider::preset(n))
+        .collect();
+    let k = if mass_kg <= anchors[1].mass_kg { 0 } else { 1 };
+    let (a, b) = (&anchors[k], &anchors[k + 1]);
+    let lam = (mass_kg - a.mass_kg) / (b.mass_kg - a.mass_kg);
+    // This form gives each preset's numbers exactly at lam = 0 and 1.
+    let mix = |x: f64, y: f64| x * (1.0 - lam) + y * lam;
+    let inertia = [0, 1, 2].map(|i| mix(a.inertia_kgm2[i], b.inertia_kgm2[i]));
+    let spheres = a
+        .spheres_m
+        .iter()
+        .zip(&b.spheres_m)
+        .map(|(p, q)| [0, 1, 2].map(|i| mix(p[i], q[i])))
+        .collect();
+    Rider::with_default_contact(
+        format!("{mass_kg:.1} kg"),
+        mass_kg,
+        inertia,
+        spheres,
+        mix(a.sphere_radius_m, b.sphere_radius_m),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_grid_is_27_cases_riders_outermost() {
+        let c = Population::default().cases();
+        assert_eq!(c.len(), 27);
+        assert_eq!(c[0].label(), "child, friction 0.05, push-off 0 m/s");
+        assert_eq!(c[26].label(), "heavy, friction 0.12, push-off 2 m/s");
+        assert!(c.iter().enumerate().all(|(i, c)| c.index == i));
+    }
+
+    #[test]
+    fn a_seed_gives_the_same_sample_and_another_seed_another() {
+        let p = |seed| Population::Sample {
+            count: 50,
+            seed,
+            mass_kg: Range {
+                from: 25.0,
+                to: 120.0,
+            },
+            friction: Range {
+                from: 0.05,
+                to: 0.12,
+            },
+            start_speed_mps: Range { from: 0.0, to: 2.0 },
+        };
+        let a = p(7).cases();
+        assert_eq!(a, p(7).cases());
+        assert_ne!(a, p(8).cases());
+        assert!(a.iter().all(|c| (25.0..=120.0).contains(&c.rider.mass_kg)
+            && (0.05..=0.12).contains(&c.friction)
+            && (0.0..=2.0).contains(&c.start_speed_mps)));
+        // Pinned: ChaCha8 from seed_from_u64(7), first draw scaled to 25-120 kg.
+        // If this changes, the sampling algorithm changed: a breaking change.
+        assert_eq!(
+            format!("{:.9}", a[0].rider.mass_kg),
+            PINNED_FIRST_MASS_SEED7
+        );
+    }
+
+    const PINNED_FIRST_MASS_SEED7: &str = "39.990629217";
+
+    #[test]
+    fn rider_of_mass_is_the_preset_at_its_mass() {
+        for name in DEFAULT_RIDERS {
+            let p = Rider::preset(name).unwrap();
+            let r = rider_of_mass(p.mass_kg);
+            assert_eq!(r.inertia_kgm2, p.inertia_kgm2);
+            assert_eq!(r.sphere_radius_m, p.sphere_radius_m);
+            for (a, b) in r.spheres_m.iter().zip(&p.spheres_m) {
+                for i in 0..3 {
+                    assert!((a[i] - b[i]).abs() < 1e-12);
+                }
+            }
+        }
+        let light = rider_of_mass(SAMPLE_MASS_LIMITS_KG.0);
+        assert!(light.inertia_kgm2.iter().all(|&i| i > 0.0) && light.sphere_radius_m > 0.0);
+    }
+}

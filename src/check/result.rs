@@ -1,0 +1,329 @@
+//! The check result: one verdict over the population, with the cases run, the
+//! danger zones merged over the population (each naming the case that governs
+//! it), the envelope, the audit and the dispatch interval.
+
+use super::dispatch::Dispatch;
+use super::envelope::{EnvelopeOut, Governing};
+use super::population::Case;
+use crate::geometry::audit::{Finding, FindingSeverity};
+use crate::safety::rulebook::RuleSetInfo;
+use crate::safety::{DangerZone, Severity, ZoneKind};
+use crate::sim::Ride;
+use serde::Serialize;
+
+/// The design as the result names it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignInfo {
+    pub name: String,
+    /// SHA-256 of the design's canonical JSON.
+    pub sha256: String,
+    pub slide_length_m: f64,
+    pub drop_m: f64,
+}
+
+/// Which program judged it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Software {
+    pub name: &'static str,
+    pub version: &'static str,
+}
+
+impl Software {
+    pub fn this() -> Software {
+        Software {
+            name: env!("CARGO_PKG_NAME"),
+            version: env!("CARGO_PKG_VERSION"),
+        }
+    }
+}
+
+/// One ride of the population, summarised.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaseResult {
+    pub index: usize,
+    pub rider: String,
+    pub mass_kg: f64,
+    pub friction: f64,
+    pub start_speed_mps: f64,
+    /// `exited`, `stalled`, `ejected`, `time_limit`, `diverged`.
+    pub outcome: &'static str,
+    pub ride_time_s: f64,
+    pub exit_speed_mps: Option<f64>,
+    pub max_speed_mps: f64,
+    /// Highest filtered G (g) and where (m).
+    pub max_g: f64,
+    pub max_g_at_m: f64,
+    /// Time with no contact at all (s).
+    pub airborne_time_s: f64,
+    pub pass: bool,
+    /// Failing and warning zones of this ride.
+    pub fails: usize,
+    pub warnings: usize,
+}
+
+impl CaseResult {
+    pub fn of(case: &Case, ride: &Ride, g_filtered: &[f64], zones: &[DangerZone]) -> CaseResult {
+        let (i, max_g) =
+            g_filtered
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |m, (i, &g)| if g > m.1 { (i, g) } else { m },
+                );
+        let fails = zones
+            .iter()
+            .filter(|z| z.severity == Severity::Fail)
+            .count();
+        let air = ride.steps.contacts.iter().filter(|&&c| c == 0).count() as f64 * ride.dt_s;
+        CaseResult {
+            index: case.index,
+            rider: case.rider.name.clone(),
+            mass_kg: case.rider.mass_kg,
+            friction: case.friction,
+            start_speed_mps: case.start_speed_mps,
+            outcome: ride.outcome.as_str(),
+            ride_time_s: ride.end_t_s,
+            exit_speed_mps: ride.exit_speed_mps,
+            max_speed_mps: ride.max_speed_mps,
+            max_g,
+            max_g_at_m: ride.steps.s_m.get(i).copied().unwrap_or(0.0),
+            airborne_time_s: air,
+            pass: fails == 0,
+            fails,
+            warnings: zones.len() - fails,
+        }
+    }
+
+    /// `adult, friction 0.05, push-off 2 m/s`.
+    pub fn label(&self) -> String {
+        format!(
+            "{}, friction {}, push-off {} m/s",
+            self.rider,
+            (self.friction * 1e4).round() / 1e4,
+            (self.start_speed_mps * 1e3).round() / 1e3
+        )
+    }
+}
+
+/// A danger zone over the population: the zones of one kind whose chute
+/// stretches overlap, merged, told by the case that governs it (the worst).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckZone {
+    pub kind: &'static str,
+    pub severity: Severity,
+    pub rule: &'static str,
+    /// The union of the merged stretches (m).
+    pub from_m: f64,
+    pub to_m: f64,
+    /// The governing case's zone: times (s), peak filtered G (g) and where (m),
+    /// duration (s) and reason.
+    pub t_from_s: f64,
+    pub t_to_s: f64,
+    pub peak_g: f64,
+    pub peak_at_m: f64,
+    pub duration_s: f64,
+    pub reason: String,
+    /// The governing case, and what it is.
+    pub case: usize,
+    pub rider: String,
+    pub friction: f64,
+    pub start_speed_mps: f64,
+    /// Every case with a zone of this kind here.
+    pub cases: Vec<usize>,
+}
+
+/// Zones of one kind less than this apart along the chute are one stretch (m).
+pub const MERGE_GAP_M: f64 = 0.5;
+
+/// How bad a zone is, to pick the governing case: G for G zones, exit speed
+/// for run-out zones, duration for the rest.
+fn badness(z: &DangerZone, c: &CaseResult) -> f64 {
+    match z.kind {
+        ZoneKind::GLimit | ZoneKind::GDuration | ZoneKind::GBrief | ZoneKind::GEnvelope => z.peak_g,
+        ZoneKind::ExitSpeed => c.exit_speed_mps.unwrap_or(0.0),
+        _ => z.duration_s,
+    }
+}
+
+/// Merges every case's zones (`zones[i]` belongs to `cases[i]`), failures first,
+/// then by position.
+pub fn merge_zones(cases: &[CaseResult], zones: &[Vec<DangerZone>]) -> Vec<CheckZone> {
+    let mut all: Vec<(usize, &DangerZone)> = zones
+        .iter()
+        .enumerate()
+        .flat_map(|(i, zs)| zs.iter().map(move |z| (i, z)))
+        .collect();
+    all.sort_by(|a, b| {
+        (a.1.kind, a.1.severity, a.1.rule)
+            .cmp(&(b.1.kind, b.1.severity, b.1.rule))
+            .then(a.1.from_m.total_cmp(&b.1.from_m))
+            .then(a.0.cmp(&b.0))
+    });
+    let mut out: Vec<(CheckZone, f64)> = Vec::new();
+    for (i, z) in all {
+        let c = &cases[i];
+        let bad = badness(z, c);
+        let same = out.last_mut().filter(|(m, _)| {
+            m.kind == z.kind.as_str()
+                && m.severity == z.severity
+                && m.rule == z.rule
+                && z.from_m <= m.to_m
+        });
+        match same {
+            Some((m, worst)) => {
+                m.to_m = m.to_m.max(z.to_m);
+                if !m.cases.contains(&c.index) {
+                    m.cases.push(c.index);
+                }
+                if bad > *worst || (bad == *worst && c.index < m.case) {
+                    let (from_m, to_m, cases) = (m.from_m, m.to_m, std::mem::take(&mut m.cases));
+                    *m = CheckZone {
+                        from_m,
+                        to_m,
+                        cases,
+                        ..zone(z, c)
+                    };
+                    *worst = bad;
+                }
+            }
+            None => out.push((zone(z, c), bad)),
+        }
+    }
+    let mut zs: Vec<CheckZone> = out.into_iter().map(|(z, _)| z).collect();
+    for z in &mut zs {
+        z.cases.sort_unstable();
+    }
+    zs.sort_by(|a, b| {
+        b.severity
+            .cmp(&a.severity)
+            .then(a.from_m.total_cmp(&b.from_m))
+    });
+    zs
+}
+
+fn zone(z: &DangerZone, c: &CaseResult) -> CheckZone {
+    CheckZone {
+        kind: z.kind.as_str(),
+        severity: z.severity,
+        rule: z.rule,
+        from_m: z.from_m,
+        to_m: z.to_m,
+        t_from_s: z.t_from_s,
+        t_to_s: z.t_to_s,
+        peak_g: z.peak_g,
+        peak_at_m: z.peak_at_m,
+        duration_s: z.duration_s,
+        reason: z.reason.clone(),
+        case: c.index,
+        rider: c.rider.clone(),
+        friction: c.friction,
+        start_speed_mps: c.start_speed_mps,
+        cases: vec![c.index],
+    }
+}
+
+/// Pass or fail over the population, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckVerdict {
+    /// True when no ride of the population has a failing zone.
+    pub pass: bool,
+    pub standard: String,
+    pub rule_set: String,
+    pub rule_set_version: String,
+    /// True for an informative set (outside its standard's scope).
+    pub informative: bool,
+    /// True when the user overrode a limit of the set.
+    pub modified: bool,
+    pub cases_run: usize,
+    pub cases_failed: usize,
+    /// One line per failing merged zone, naming where, why and the governing case.
+    pub reasons: Vec<String>,
+    /// Warning zones and the audit's warnings, one line each.
+    pub warnings: Vec<String>,
+}
+
+impl CheckVerdict {
+    pub fn new(
+        rules: &RuleSetInfo,
+        cases: &[CaseResult],
+        zones: &[CheckZone],
+        audit: &[Finding],
+    ) -> CheckVerdict {
+        let line = |z: &CheckZone| {
+            format!(
+                "{} at {:.1}-{:.1} m: {} [governing case {}: {}; {} of {} cases]",
+                z.kind,
+                z.from_m,
+                z.to_m,
+                z.reason,
+                z.case,
+                cases[z.case].label(),
+                z.cases.len(),
+                cases.len()
+            )
+        };
+        let reasons: Vec<String> = zones
+            .iter()
+            .filter(|z| z.severity == Severity::Fail)
+            .map(line)
+            .collect();
+        let mut warnings: Vec<String> = zones
+            .iter()
+            .filter(|z| z.severity == Severity::Warning)
+            .map(line)
+            .collect();
+        warnings.extend(
+            audit
+                .iter()
+                .filter(|f| f.severity == FindingSeverity::Warning)
+                .map(|f| format!("audit: {}", f.message)),
+        );
+        CheckVerdict {
+            pass: reasons.is_empty(),
+            standard: rules.standard.clone(),
+            rule_set: rules.id.clone(),
+            rule_set_version: rules.version.clone(),
+            informative: rules.informative,
+            modified: !rules.overrides.is_empty(),
+            cases_run: cases.len(),
+            cases_failed: cases.iter().filter(|c| !c.pass).count(),
+            reasons,
+            warnings,
+        }
+    }
+}
+
+/// Ride settings shared by every case.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSettings {
+    pub dt_s: f64,
+    pub g_filter_hz: f64,
+    pub max_time_s: f64,
+    pub start_s_m: f64,
+    pub sample_interval_s: f64,
+    pub bin_m: f64,
+    pub dispatch_gap_m: f64,
+    pub wall_margin_m: f64,
+    /// `grid` or `sample`, and for a sample its count and seed.
+    pub population: &'static str,
+    pub sample_count: Option<usize>,
+    pub sample_seed: Option<u64>,
+}
+
+/// Everything a check found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckResult {
+    pub design: DesignInfo,
+    pub software: Software,
+    pub rule_set: RuleSetInfo,
+    pub verdict: CheckVerdict,
+    pub danger_zones: Vec<CheckZone>,
+    pub audit: Vec<Finding>,
+    pub dispatch: Dispatch,
+    pub settings: RunSettings,
+    pub cases: Vec<CaseResult>,
+    /// Stretches of the chute and the case with the highest G there.
+    pub governing: Vec<Governing>,
+    pub envelope: EnvelopeOut,
+}

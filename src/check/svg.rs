@@ -1,0 +1,273 @@
+//! Inline SVG pictures for the report: the axis seen from above coloured by the
+//! worst-case G, and line charts of the envelope against chute length. Plain
+//! strings, no scripts, so the report prints and archives as it is.
+
+use super::envelope::EnvelopeOut;
+use std::fmt::Write;
+
+/// Colour of a G level: green up to 1 g, through yellow at the safe limit,
+/// orange to red at the never-exceed limit, dark red beyond.
+pub fn g_colour(g: f64, safe: f64, never: f64) -> String {
+    let stops: [(f64, [f64; 3]); 5] = [
+        (1.0, [46.0, 125.0, 50.0]),
+        (safe, [249.0, 168.0, 37.0]),
+        (safe + 1e-6, [239.0, 108.0, 0.0]),
+        (never, [211.0, 47.0, 47.0]),
+        (never + 1e-6, [110.0, 0.0, 30.0]),
+    ];
+    let c = if g <= stops[0].0 {
+        stops[0].1
+    } else if g >= stops[4].0 {
+        stops[4].1
+    } else {
+        let k = stops.windows(2).position(|w| g <= w[1].0).unwrap_or(3);
+        let (a, b) = (stops[k], stops[k + 1]);
+        let lam = ((g - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
+        [0, 1, 2].map(|i| a.1[i] + (b.1[i] - a.1[i]) * lam)
+    };
+    format!("rgb({:.0},{:.0},{:.0})", c[0], c[1], c[2])
+}
+
+/// A marked stretch of the chute (a failing zone), for the top view.
+pub struct Mark {
+    pub from_m: f64,
+    pub to_m: f64,
+    /// Shown on hover; already HTML-escaped.
+    pub label: String,
+}
+
+/// The axis from above (north up), each bin coloured by its worst G, failing
+/// stretches ringed, and a legend marking the safe and never-exceed limits.
+pub fn top_view(env: &EnvelopeOut, marks: &[Mark], safe: f64, never: f64) -> String {
+    let (w, h, pad) = (640.0, 420.0, 20.0);
+    let n = env.x_m.len();
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for k in 0..n {
+        x0 = x0.min(env.x_m[k]);
+        x1 = x1.max(env.x_m[k]);
+        y0 = y0.min(env.y_m[k]);
+        y1 = y1.max(env.y_m[k]);
+    }
+    let sx = (w - 2.0 * pad) / (x1 - x0).max(1.0);
+    let sy = (h - 60.0 - 2.0 * pad) / (y1 - y0).max(1.0);
+    let scale = sx.min(sy);
+    let px = |x: f64| pad + (x - x0) * scale;
+    let py = |y: f64| pad + (y1 - y) * scale;
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}" role="img" aria-label="top view of the axis coloured by worst-case G">"#
+    );
+    for k in 1..n {
+        let g = env.g_filtered.value[k].or(env.g_filtered.value[k - 1]);
+        let colour = g.map_or("#bbb".to_string(), |g| g_colour(g, safe, never));
+        let _ = write!(
+            s,
+            r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="5" stroke-linecap="round"/>"#,
+            px(env.x_m[k - 1]),
+            py(env.y_m[k - 1]),
+            px(env.x_m[k]),
+            py(env.y_m[k]),
+        );
+    }
+    let at = |m: f64| {
+        let k = env
+            .from_m
+            .partition_point(|&f| f <= m)
+            .saturating_sub(1)
+            .min(n - 1);
+        (px(env.x_m[k]), py(env.y_m[k]))
+    };
+    for (i, m) in marks.iter().enumerate() {
+        let (a, b) = (at(m.from_m), at(m.to_m));
+        let (cx, cy) = ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0);
+        let r = 8.0 + ((a.0 - b.0).hypot(a.1 - b.1) / 2.0);
+        let _ = write!(
+            s,
+            r##"<circle cx="{cx:.1}" cy="{cy:.1}" r="{r:.1}" fill="none" stroke="#6e001e" stroke-width="1.5" stroke-dasharray="3 2"><title>{}</title></circle><text x="{:.1}" y="{:.1}" font-size="11" fill="#6e001e">{}</text>"##,
+            m.label,
+            cx + r + 2.0,
+            cy - r,
+            i + 1
+        );
+    }
+    if n > 0 {
+        let (sx, sy) = (px(env.x_m[0]), py(env.y_m[0]));
+        let _ = write!(
+            s,
+            r#"<circle cx="{sx:.1}" cy="{sy:.1}" r="5" fill="black"/><text x="{:.1}" y="{:.1}" font-size="11">start</text>"#,
+            sx + 7.0,
+            sy + 4.0
+        );
+    }
+    legend(&mut s, h - 45.0, w, safe, never);
+    let _ = write!(
+        s,
+        r#"<text x="{:.0}" y="14" font-size="11" text-anchor="end">north up; {:.0} m across</text>"#,
+        w - pad,
+        (w - 2.0 * pad) / scale
+    );
+    s.push_str("</svg>");
+    s
+}
+
+fn legend(s: &mut String, top: f64, w: f64, safe: f64, never: f64) {
+    let (x0, width, gmax) = (40.0, w - 80.0, (never * 1.25).max(5.0));
+    let steps = 100;
+    for i in 0..steps {
+        let g = gmax * i as f64 / steps as f64;
+        let _ = write!(
+            s,
+            r#"<rect x="{:.2}" y="{top:.1}" width="{:.2}" height="10" fill="{}"/>"#,
+            x0 + width * i as f64 / steps as f64,
+            width / steps as f64 + 0.3,
+            g_colour(g, safe, never)
+        );
+    }
+    for (g, label) in [
+        (0.0, "0 g".to_string()),
+        (safe, format!("{safe} g safe")),
+        (never, format!("{never} g never")),
+        (gmax, format!("{gmax} g")),
+    ] {
+        let x = x0 + width * g / gmax;
+        let _ = write!(
+            s,
+            r#"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="black"/><text x="{x:.1}" y="{:.1}" font-size="11" text-anchor="middle">{label}</text>"#,
+            top - 3.0,
+            top + 13.0,
+            top + 26.0
+        );
+    }
+}
+
+/// A tick step of 1, 2 or 5 times a power of ten giving about five ticks.
+fn tick_step(span: f64) -> f64 {
+    let raw = (span / 5.0).max(1e-9);
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|&v| v >= raw)
+        .unwrap_or(10.0 * p)
+}
+
+/// A line chart of `ys` (null where no ride was) against `xs` (m), with
+/// horizontal reference lines.
+pub fn chart(
+    title: &str,
+    unit: &str,
+    xs: &[f64],
+    ys: &[Option<f64>],
+    refs: &[(f64, &str)],
+) -> String {
+    let (w, h) = (640.0, 210.0);
+    let (l, r, t, b) = (50.0, 15.0, 24.0, 30.0);
+    let x_max = xs.last().copied().unwrap_or(1.0).max(1e-9);
+    let y_max = ys
+        .iter()
+        .flatten()
+        .copied()
+        .chain(refs.iter().map(|r| r.0))
+        .fold(0.0f64, f64::max)
+        .max(1e-9)
+        * 1.08;
+    let px = |x: f64| l + (w - l - r) * x / x_max;
+    let py = |y: f64| h - b - (h - t - b) * y / y_max;
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}" role="img" aria-label="{title}"><text x="{l}" y="15" font-size="13" font-weight="bold">{title} ({unit})</text><rect x="{l}" y="{t}" width="{:.1}" height="{:.1}" fill="none" stroke="#999"/>"##,
+        w - l - r,
+        h - t - b
+    );
+    let xs_step = tick_step(x_max);
+    let mut x = 0.0;
+    while x <= x_max + 1e-9 {
+        let _ = write!(
+            s,
+            r##"<line x1="{0:.1}" y1="{1:.1}" x2="{0:.1}" y2="{2:.1}" stroke="#ddd"/><text x="{0:.1}" y="{3:.1}" font-size="10" text-anchor="middle">{4}</text>"##,
+            px(x),
+            t,
+            h - b,
+            h - b + 12.0,
+            (x * 1e6).round() / 1e6
+        );
+        x += xs_step;
+    }
+    let _ = write!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" font-size="10" text-anchor="end">chute length (m)</text>"#,
+        w - r,
+        h - 4.0
+    );
+    let ys_step = tick_step(y_max);
+    let mut y = 0.0;
+    while y <= y_max + 1e-9 {
+        let _ = write!(
+            s,
+            r##"<line x1="{l}" y1="{0:.1}" x2="{1:.1}" y2="{0:.1}" stroke="#eee"/><text x="{2:.1}" y="{3:.1}" font-size="10" text-anchor="end">{4}</text>"##,
+            py(y),
+            w - r,
+            l - 4.0,
+            py(y) + 3.0,
+            (y * 1e6).round() / 1e6
+        );
+        y += ys_step;
+    }
+    for (v, label) in refs {
+        let _ = write!(
+            s,
+            r##"<line x1="{l}" y1="{0:.1}" x2="{1:.1}" y2="{0:.1}" stroke="#c62828" stroke-dasharray="5 3"/><text x="{1:.1}" y="{2:.1}" font-size="10" text-anchor="end" fill="#c62828">{label}</text>"##,
+            py(*v),
+            w - r - 2.0,
+            py(*v) - 3.0
+        );
+    }
+    // One polyline per stretch the population reached.
+    let mut run: Vec<String> = Vec::new();
+    let flush = |run: &mut Vec<String>, s: &mut String| {
+        if run.len() > 1 {
+            let _ = write!(
+                s,
+                r##"<polyline fill="none" stroke="#1565c0" stroke-width="1.6" points="{}"/>"##,
+                run.join(" ")
+            );
+        }
+        run.clear();
+    };
+    for (x, y) in xs.iter().zip(ys) {
+        match y {
+            Some(y) => run.push(format!("{:.1},{:.1}", px(*x), py(*y))),
+            None => flush(&mut run, &mut s),
+        }
+    }
+    flush(&mut run, &mut s);
+    s.push_str("</svg>");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colours_change_at_the_limits() {
+        assert_eq!(g_colour(0.5, 2.6, 4.0), "rgb(46,125,50)");
+        assert_eq!(g_colour(2.6, 2.6, 4.0), "rgb(249,168,37)");
+        assert_eq!(g_colour(4.0, 2.6, 4.0), "rgb(211,47,47)");
+        assert_eq!(g_colour(9.0, 2.6, 4.0), "rgb(110,0,30)");
+    }
+
+    #[test]
+    fn ticks_are_round() {
+        assert_eq!(tick_step(91.0), 20.0);
+        assert_eq!(tick_step(4.2), 1.0);
+        assert_eq!(tick_step(0.3), 0.1);
+    }
+}

@@ -1,0 +1,171 @@
+//! The acceptance check (issue 5) end to end: verdicts and governing cases on
+//! the example designs, each rule triggered by a design made to break it, the
+//! dispatch interval against hand-worked cases and a brute force, and the
+//! command line's exit codes and report.
+
+/// The command line: exit codes, messages, report, thread-count independence.
+#[path = "check/cli.rs"]
+mod cli;
+/// The dispatch interval.
+#[path = "check/dispatch.rs"]
+mod dispatch;
+/// Each rule of the rule sets, triggered by a design made to break it.
+#[path = "check/rules.rs"]
+mod rules;
+
+use serde_json::{Value, json};
+use slidecheck::check::{self, CheckRequest, CheckResult};
+use slidecheck::sim::NoObserver;
+
+/// An example design's JSON.
+pub fn example(name: &str) -> Value {
+    let path = format!(
+        "{}/examples/designs/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    serde_json::from_str(&text).unwrap()
+}
+
+/// Runs a check of `design` with `options`.
+pub fn run(design: Value, options: Value) -> CheckResult {
+    let req = CheckRequest::from_json(&json!({"design": design, "options": options})).unwrap();
+    check::run(&req, &mut NoObserver).unwrap()
+}
+
+/// One adult at the default friction with the default push-off.
+pub fn one_adult() -> Value {
+    json!({"riders": ["adult"], "friction": [0.08], "start_speed_mps": [1.0]})
+}
+
+/// The fail zones' kinds.
+pub fn fail_kinds(r: &CheckResult) -> Vec<&'static str> {
+    r.danger_zones
+        .iter()
+        .filter(|z| z.severity == slidecheck::safety::Severity::Fail)
+        .map(|z| z.kind)
+        .collect()
+}
+
+#[test]
+fn speed_slide_fails_in_its_tight_bend_with_the_governing_case() {
+    let r = run(example("speed-slide"), Value::Null);
+    assert!(!r.verdict.pass);
+    assert_eq!(r.verdict.cases_run, 27);
+    // The 2.5 m bend: after a 16 m straight, a 12 m bend of 27° and a 6 m straight.
+    let from = 16.0 + 12.0 * 27f64.to_radians() + 6.0;
+    let to = from + 2.5 * std::f64::consts::FRAC_PI_2;
+    let z = r
+        .danger_zones
+        .iter()
+        .find(|z| z.kind == "g_limit" && z.from_m < to && z.to_m > from)
+        .expect("a g_limit zone in the 2.5 m bend");
+    let c = &r.cases[z.case];
+    assert_eq!(
+        (z.rider.as_str(), z.friction, z.start_speed_mps),
+        (c.rider.as_str(), c.friction, c.start_speed_mps)
+    );
+    assert!(!c.pass && c.max_g >= z.peak_g - 1e-12 && z.peak_g > 4.0);
+    assert!(z.cases.contains(&z.case));
+    let line = r
+        .verdict
+        .reasons
+        .iter()
+        .find(|l| l.starts_with("g_limit at"))
+        .unwrap();
+    assert!(
+        line.contains(&format!("governing case {}: {}", z.case, c.label())),
+        "{line}"
+    );
+}
+
+#[test]
+fn the_short_family_tube_passes_for_the_whole_population() {
+    let r = run(example("family-short"), Value::Null);
+    assert!(r.verdict.pass, "{:#?}", r.verdict.reasons);
+    assert_eq!(r.cases.len(), 27);
+    for c in &r.cases {
+        assert_eq!(c.outcome, "exited", "{}", c.label());
+        assert!(c.exit_speed_mps.is_some_and(|v| v <= 10.0));
+    }
+    assert!(r.dispatch.interval_s.is_some_and(|t| t > 0.0));
+}
+
+#[test]
+fn the_family_tube_fails_only_by_run_out_speed_at_the_lowest_friction() {
+    // Found by the population: at friction 0.05 riders leave the 91 m tube
+    // faster than 10 m/s. At the design friction (0.08) and above it passes.
+    let r = run(example("family-tube"), Value::Null);
+    assert!(!r.verdict.pass);
+    assert!(
+        fail_kinds(&r).iter().all(|k| *k == "exit_speed"),
+        "{:?}",
+        fail_kinds(&r)
+    );
+    assert!(
+        r.cases
+            .iter()
+            .filter(|c| !c.pass)
+            .all(|c| c.friction == 0.05)
+    );
+    let r = run(example("family-tube"), json!({"friction": [0.08, 0.12]}));
+    assert!(r.verdict.pass, "{:#?}", r.verdict.reasons);
+}
+
+#[test]
+fn the_envelope_is_the_worst_of_the_rides() {
+    let r = run(example("family-short"), Value::Null);
+    let e = &r.envelope;
+    let env_max = e
+        .g_filtered
+        .value
+        .iter()
+        .flatten()
+        .copied()
+        .fold(f64::MIN, f64::max);
+    let ride_max = r.cases.iter().map(|c| c.max_g).fold(f64::MIN, f64::max);
+    // Both are maxima of the same per-step filtered G: equal to the last bit.
+    assert_eq!(env_max, ride_max);
+    let k = e
+        .g_filtered
+        .value
+        .iter()
+        .position(|v| *v == Some(env_max))
+        .unwrap();
+    let c = e.g_filtered.case[k].unwrap();
+    assert_eq!(r.cases[c].max_g, env_max);
+    // Governing stretches tile the chute without gaps.
+    let g = &r.governing;
+    assert_eq!(g[0].from_m, 0.0);
+    assert!(g.windows(2).all(|w| (w[0].to_m - w[1].from_m).abs() < 1e-9));
+    assert!((g[g.len() - 1].to_m - r.design.slide_length_m).abs() < 1e-9);
+}
+
+#[test]
+fn a_seeded_sample_is_the_same_sample_every_time() {
+    let opts = |seed: u64| json!({"sample": {"count": 6, "seed": seed}});
+    let a = run(example("family-short"), opts(3));
+    assert_eq!(a, run(example("family-short"), opts(3)));
+    let b = run(example("family-short"), opts(4));
+    assert_ne!(a.cases[0].mass_kg, b.cases[0].mass_kg);
+    assert_eq!(a.settings.sample_seed, Some(3));
+}
+
+#[test]
+fn request_errors_name_the_field_under_design_and_options() {
+    let mut d = example("family-short");
+    d["elements"][1]["bend_radius_m"] = json!(0.4);
+    let body =
+        json!({"design": d, "options": {"friction": [0.05, -1], "limits": {"g_nope.limit_g": 1}}});
+    let e = CheckRequest::from_json(&body).unwrap_err();
+    let fields: Vec<&str> = e.errors.iter().map(|f| f.field.as_str()).collect();
+    assert!(
+        fields.contains(&"design.elements[1].bend_radius_m"),
+        "{fields:?}"
+    );
+    assert!(fields.contains(&"options.friction[1]"), "{fields:?}");
+    assert!(
+        fields.contains(&"options.limits.g_nope.limit_g"),
+        "{fields:?}"
+    );
+}
