@@ -169,3 +169,36 @@ fn request_errors_name_the_field_under_design_and_options() {
         "{fields:?}"
     );
 }
+
+/// Counts progress reports and stops the check after `stop_after` of them.
+struct Progress {
+    seen: Vec<f64>,
+    stop_after: usize,
+}
+
+impl slidecheck::sim::Observer for Progress {
+    fn progress(&mut self, fraction: f64) -> bool {
+        self.seen.push(fraction);
+        self.seen.len() < self.stop_after
+    }
+}
+
+#[test]
+fn progress_rises_to_one_and_an_observer_can_stop_the_check() {
+    let req = CheckRequest::from_json(&json!({"design": example("family-short")})).unwrap();
+    let mut p = Progress {
+        seen: Vec::new(),
+        stop_after: usize::MAX,
+    };
+    check::run(&req, &mut p).unwrap();
+    assert_eq!(p.seen.len(), 27);
+    assert!(p.seen.windows(2).all(|w| w[0] < w[1]) && p.seen[26] == 1.0);
+    let mut stop = Progress {
+        seen: Vec::new(),
+        stop_after: 2,
+    };
+    assert!(matches!(
+        check::run(&req, &mut stop),
+        Err(check::CheckError::Interrupted)
+    ));
+}

@@ -123,6 +123,7 @@ pub fn run(req: &CheckRequest, obs: &mut dyn Observer) -> Result<CheckResult, Ch
     let mut zones: Vec<Vec<DangerZone>> = vec![Vec::new(); n];
     let mut stops: Vec<(usize, f64)> = Vec::new();
     let mut first_error: Option<(usize, RunError)> = None;
+    let mut stopped = false;
     let cancel = AtomicBool::new(false);
     let (tx, rx) = std::sync::mpsc::channel::<(usize, Result<Digest, RunError>)>();
     std::thread::scope(|scope| {
@@ -158,11 +159,15 @@ pub fn run(req: &CheckRequest, obs: &mut dyn Observer) -> Result<CheckResult, Ch
                     cancel.store(true, Ordering::Relaxed);
                 }
             }
-            if !obs.progress(done as f64 / n as f64) {
+            if !stopped && !obs.progress(done as f64 / n as f64) {
+                stopped = true;
                 cancel.store(true, Ordering::Relaxed);
             }
         }
     });
+    if stopped {
+        return Err(CheckError::Interrupted);
+    }
     if let Some((_, e)) = first_error {
         return Err(match e {
             RunError::Input(e) => CheckError::Input(e),
