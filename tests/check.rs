@@ -42,8 +42,8 @@ pub fn one_adult() -> Value {
 pub fn fail_kinds(r: &CheckResult) -> Vec<&'static str> {
     r.danger_zones
         .iter()
-        .filter(|z| z.severity == slidecheck::safety::Severity::Fail)
-        .map(|z| z.kind)
+        .filter(|z| z.zone.severity == slidecheck::safety::Severity::Fail)
+        .map(|z| z.zone.kind)
         .collect()
 }
 
@@ -58,14 +58,14 @@ fn speed_slide_fails_in_its_tight_bend_with_the_governing_case() {
     let z = r
         .danger_zones
         .iter()
-        .find(|z| z.kind == "g_limit" && z.from_m < to && z.to_m > from)
+        .find(|z| z.zone.kind == "g_limit" && z.zone.from_m < to && z.zone.to_m > from)
         .expect("a g_limit zone in the 2.5 m bend");
     let c = &r.cases[z.case];
     assert_eq!(
         (z.rider.as_str(), z.friction, z.start_speed_mps),
         (c.rider.as_str(), c.friction, c.start_speed_mps)
     );
-    assert!(!c.pass && c.max_g >= z.peak_g - 1e-12 && z.peak_g > 4.0);
+    assert!(!c.pass && c.max_g >= z.zone.peak_g - 1e-12 && z.zone.peak_g > 4.0);
     assert!(z.cases.contains(&z.case));
     let line = r
         .verdict
@@ -145,7 +145,11 @@ fn the_envelope_is_the_worst_of_the_rides() {
 fn a_seeded_sample_is_the_same_sample_every_time() {
     let opts = |seed: u64| json!({"sample": {"count": 6, "seed": seed}});
     let a = run(example("family-short"), opts(3));
-    assert_eq!(a, run(example("family-short"), opts(3)));
+    let again = run(example("family-short"), opts(3));
+    assert_eq!(
+        serde_json::to_value(&a).unwrap(),
+        serde_json::to_value(&again).unwrap()
+    );
     let b = run(example("family-short"), opts(4));
     assert_ne!(a.cases[0].mass_kg, b.cases[0].mass_kg);
     assert_eq!(a.settings.sample_seed, Some(3));

@@ -170,11 +170,14 @@ fn pictures(h: &mut String, r: &CheckResult) {
     let marks: Vec<Mark> = r
         .danger_zones
         .iter()
-        .filter(|z| z.severity == Severity::Fail)
+        .filter(|z| z.zone.severity == Severity::Fail)
         .map(|z| Mark {
-            from_m: z.from_m,
-            to_m: z.to_m,
-            label: esc(&format!("{} at {:.1}-{:.1} m", z.kind, z.from_m, z.to_m)),
+            from_m: z.zone.from_m,
+            to_m: z.zone.to_m,
+            label: esc(&format!(
+                "{} at {:.1}-{:.1} m",
+                z.zone.kind, z.zone.from_m, z.zone.to_m
+            )),
         })
         .collect();
     h.push_str("<h2>The axis from above, coloured by the worst G of the population</h2>");
@@ -232,7 +235,7 @@ fn zones_section(h: &mut String, r: &CheckResult) {
     let fails = r
         .danger_zones
         .iter()
-        .filter(|z| z.severity == Severity::Fail)
+        .filter(|z| z.zone.severity == Severity::Fail)
         .count();
     for (i, z) in r.danger_zones.iter().enumerate() {
         zone_row(h, r, z, (i < fails).then_some(i + 1));
@@ -241,7 +244,7 @@ fn zones_section(h: &mut String, r: &CheckResult) {
 }
 
 fn zone_row(h: &mut String, r: &CheckResult, z: &CheckZone, number: Option<usize>) {
-    let sev = match z.severity {
+    let sev = match z.zone.severity {
         Severity::Fail => "<span class=\"fail\">fail</span>",
         Severity::Warning => "warning",
     };
@@ -249,15 +252,15 @@ fn zone_row(h: &mut String, r: &CheckResult, z: &CheckZone, number: Option<usize
         h,
         "<tr><td>{}</td><td>{}</td><td>{sev}</td><td>{:.1}-{:.1}</td><td>{:.2}</td><td>{:.3}</td><td>{}</td><td>{} of {}</td><td>{}</td></tr>",
         number.map_or(String::new(), |n| n.to_string()),
-        z.kind,
-        z.from_m,
-        z.to_m,
-        z.peak_g,
-        z.duration_s,
+        z.zone.kind,
+        z.zone.from_m,
+        z.zone.to_m,
+        z.zone.peak_g,
+        z.zone.duration_s,
         case_label(&r.cases, z.case),
         z.cases.len(),
         r.cases.len(),
-        esc(&z.reason)
+        esc(&z.zone.reason)
     );
 }
 

@@ -6,6 +6,7 @@ use super::dispatch::Dispatch;
 use super::envelope::{EnvelopeOut, Governing};
 use super::population::Case;
 use crate::geometry::audit::{Finding, FindingSeverity};
+use crate::report::ZoneOut;
 use crate::safety::rulebook::RuleSetInfo;
 use crate::safety::{DangerZone, Severity, ZoneKind};
 use crate::sim::Ride;
@@ -108,22 +109,12 @@ impl CaseResult {
 
 /// A danger zone over the population: the zones of one kind whose chute
 /// stretches overlap, merged, told by the case that governs it (the worst).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct CheckZone {
-    pub kind: &'static str,
-    pub severity: Severity,
-    pub rule: &'static str,
-    /// The union of the merged stretches (m).
-    pub from_m: f64,
-    pub to_m: f64,
-    /// The governing case's zone: times (s), peak filtered G (g) and where (m),
-    /// duration (s) and reason.
-    pub t_from_s: f64,
-    pub t_to_s: f64,
-    pub peak_g: f64,
-    pub peak_at_m: f64,
-    pub duration_s: f64,
-    pub reason: String,
+    /// The governing case's zone as a single ride reports it (contract.md
+    /// fields), but `from_m`/`to_m` the union of the merged stretches (m).
+    #[serde(flatten)]
+    pub zone: ZoneOut,
     /// The governing case, and what it is.
     pub case: usize,
     pub rider: String,
@@ -165,25 +156,25 @@ pub fn merge_zones(cases: &[CaseResult], zones: &[Vec<DangerZone>]) -> Vec<Check
         let c = &cases[i];
         let bad = badness(z, c);
         let same = out.last_mut().filter(|(m, _)| {
-            m.kind == z.kind.as_str()
-                && m.severity == z.severity
-                && m.rule == z.rule
-                && z.from_m <= m.to_m
+            m.zone.kind == z.kind.as_str()
+                && m.zone.severity == z.severity
+                && m.zone.rule == z.rule
+                && z.from_m <= m.zone.to_m + MERGE_GAP_M
         });
         match same {
             Some((m, worst)) => {
-                m.to_m = m.to_m.max(z.to_m);
+                m.zone.to_m = m.zone.to_m.max(z.to_m);
                 if !m.cases.contains(&c.index) {
                     m.cases.push(c.index);
                 }
                 if bad > *worst || (bad == *worst && c.index < m.case) {
-                    let (from_m, to_m, cases) = (m.from_m, m.to_m, std::mem::take(&mut m.cases));
+                    let (from_m, to_m) = (m.zone.from_m, m.zone.to_m);
+                    let cases = std::mem::take(&mut m.cases);
                     *m = CheckZone {
-                        from_m,
-                        to_m,
                         cases,
                         ..zone(z, c)
                     };
+                    (m.zone.from_m, m.zone.to_m) = (from_m, to_m);
                     *worst = bad;
                 }
             }
@@ -195,26 +186,14 @@ pub fn merge_zones(cases: &[CaseResult], zones: &[Vec<DangerZone>]) -> Vec<Check
         z.cases.sort_unstable();
     }
     zs.sort_by(|a, b| {
-        b.severity
-            .cmp(&a.severity)
-            .then(a.from_m.total_cmp(&b.from_m))
+        (b.zone.severity.cmp(&a.zone.severity)).then(a.zone.from_m.total_cmp(&b.zone.from_m))
     });
     zs
 }
 
 fn zone(z: &DangerZone, c: &CaseResult) -> CheckZone {
     CheckZone {
-        kind: z.kind.as_str(),
-        severity: z.severity,
-        rule: z.rule,
-        from_m: z.from_m,
-        to_m: z.to_m,
-        t_from_s: z.t_from_s,
-        t_to_s: z.t_to_s,
-        peak_g: z.peak_g,
-        peak_at_m: z.peak_at_m,
-        duration_s: z.duration_s,
-        reason: z.reason.clone(),
+        zone: ZoneOut::from(z),
         case: c.index,
         rider: c.rider.clone(),
         friction: c.friction,
@@ -253,10 +232,10 @@ impl CheckVerdict {
         let line = |z: &CheckZone| {
             format!(
                 "{} at {:.1}-{:.1} m: {} [governing case {}: {}; {} of {} cases]",
-                z.kind,
-                z.from_m,
-                z.to_m,
-                z.reason,
+                z.zone.kind,
+                z.zone.from_m,
+                z.zone.to_m,
+                z.zone.reason,
                 z.case,
                 cases[z.case].label(),
                 z.cases.len(),
@@ -265,12 +244,12 @@ impl CheckVerdict {
         };
         let reasons: Vec<String> = zones
             .iter()
-            .filter(|z| z.severity == Severity::Fail)
+            .filter(|z| z.zone.severity == Severity::Fail)
             .map(line)
             .collect();
         let mut warnings: Vec<String> = zones
             .iter()
-            .filter(|z| z.severity == Severity::Warning)
+            .filter(|z| z.zone.severity == Severity::Warning)
             .map(line)
             .collect();
         warnings.extend(
@@ -312,7 +291,7 @@ pub struct RunSettings {
 }
 
 /// Everything a check found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct CheckResult {
     pub design: DesignInfo,
     pub software: Software,

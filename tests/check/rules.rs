@@ -31,8 +31,12 @@ fn g_never_and_g_duration_break_in_the_speed_slide_bend() {
     let r = run(example("speed-slide"), one_adult());
     let k = fail_kinds(&r);
     assert!(k.contains(&"g_limit") && k.contains(&"g_duration"), "{k:?}");
-    let z = r.danger_zones.iter().find(|z| z.kind == "g_limit").unwrap();
-    assert!(z.peak_g > 4.0 && z.rule == "g_never");
+    let z = r
+        .danger_zones
+        .iter()
+        .find(|z| z.zone.kind == "g_limit")
+        .unwrap();
+    assert!(z.zone.peak_g > 4.0 && z.zone.rule == "g_never");
 }
 
 #[test]
@@ -51,9 +55,9 @@ fn g_duration_alone_between_the_safe_and_the_never_exceed_level() {
     let z = r
         .danger_zones
         .iter()
-        .find(|z| z.kind == "g_duration")
+        .find(|z| z.zone.kind == "g_duration")
         .unwrap();
-    assert!(z.peak_g > 2.6 && z.peak_g <= 4.0 && z.duration_s >= 0.1);
+    assert!(z.zone.peak_g > 2.6 && z.zone.peak_g <= 4.0 && z.zone.duration_s >= 0.1);
 }
 
 #[test]
@@ -68,8 +72,12 @@ fn g_brief_is_a_warning_when_the_allowed_duration_covers_it() {
         "{:#?}",
         r.verdict.reasons
     );
-    let z = r.danger_zones.iter().find(|z| z.kind == "g_brief").unwrap();
-    assert_eq!(z.severity, Severity::Warning);
+    let z = r
+        .danger_zones
+        .iter()
+        .find(|z| z.zone.kind == "g_brief")
+        .unwrap();
+    assert_eq!(z.zone.severity, Severity::Warning);
     assert_eq!(r.rule_set.overrides[0].was, 0.1);
 }
 
@@ -83,9 +91,9 @@ fn airborne_over_a_crest_into_a_steep_drop() {
     let z = r
         .danger_zones
         .iter()
-        .find(|z| z.kind == "airborne" && z.severity == Severity::Fail)
+        .find(|z| z.zone.kind == "airborne" && z.zone.severity == Severity::Fail)
         .unwrap();
-    assert!(z.duration_s > 0.25);
+    assert!(z.zone.duration_s > 0.25);
 }
 
 #[test]
@@ -147,9 +155,9 @@ fn rollover_stays_a_warning() {
     let z = r
         .danger_zones
         .iter()
-        .find(|z| z.kind == "rollover")
+        .find(|z| z.zone.kind == "rollover")
         .unwrap();
-    assert_eq!(z.severity, Severity::Warning);
+    assert_eq!(z.zone.severity, Severity::Warning);
     assert!(!fail_kinds(&r).contains(&"rollover"));
 }
 
@@ -165,8 +173,8 @@ fn the_body_axis_set_breaks_its_envelopes_and_says_it_is_informative() {
     let z = r
         .danger_zones
         .iter()
-        .find(|z| z.kind == "g_envelope")
+        .find(|z| z.zone.kind == "g_envelope")
         .unwrap();
-    assert!(["gx", "gy", "gz_positive", "gz_negative"].contains(&z.rule));
-    assert!(z.reason.contains("Rohde"), "{}", z.reason);
+    assert!(["gx", "gy", "gz_positive", "gz_negative"].contains(&z.zone.rule));
+    assert!(z.zone.reason.contains("Rohde"), "{}", z.zone.reason);
 }
