@@ -225,6 +225,14 @@ impl CheckArgs {
                 }
             },
         };
+        // A population flag replaces the file's population of the other kind.
+        if self.sample.is_some() {
+            for k in ["riders", "friction", "start_speed_mps"] {
+                o.remove(k);
+            }
+        } else if self.riders.is_some() || self.friction.is_some() || self.start_speeds.is_some() {
+            o.remove("sample");
+        }
         let mut set = |k: &str, v: Value| {
             o.insert(k.into(), v);
         };

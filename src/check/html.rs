@@ -4,6 +4,7 @@
 
 use super::result::{CaseResult, CheckResult, CheckZone};
 use super::svg::{self, Mark};
+use crate::geometry::audit::FindingSeverity;
 use crate::safety::Severity;
 use std::fmt::Write;
 
@@ -317,8 +318,11 @@ fn audit_section(h: &mut String, r: &CheckResult) {
         let _ = write!(
             h,
             "<tr><td>{}</td><td>{}</td><td>{:.1}-{:.1}{other}</td><td>{}</td></tr>",
-            esc(&format!("{:?}", f.kind)),
-            esc(&format!("{:?}", f.severity)).to_lowercase(),
+            f.kind.as_str(),
+            match f.severity {
+                FindingSeverity::Info => "info",
+                FindingSeverity::Warning => "warning",
+            },
             f.from_m,
             f.to_m,
             esc(&f.message)

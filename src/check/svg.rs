@@ -105,6 +105,17 @@ pub fn top_view(env: &EnvelopeOut, marks: &[Mark], safe: f64, never: f64) -> Str
             sy + 4.0
         );
     }
+    if n > 1 {
+        let (ex, ey) = (px(env.x_m[n - 1]), py(env.y_m[n - 1]));
+        let _ = write!(
+            s,
+            r#"<rect x="{:.1}" y="{:.1}" width="8" height="8" fill="black"/><text x="{:.1}" y="{:.1}" font-size="11">end</text>"#,
+            ex - 4.0,
+            ey - 4.0,
+            ex + 7.0,
+            ey + 4.0
+        );
+    }
     legend(&mut s, h - 45.0, w, safe, never);
     let _ = write!(
         s,

@@ -41,6 +41,20 @@ pub enum FindingKind {
     SlopeProfile,
 }
 
+impl FindingKind {
+    /// The name as serialised (`curvature_jump`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FindingKind::CurvatureJump => "curvature_jump",
+            FindingKind::SelfIntersection => "self_intersection",
+            FindingKind::SelfProximity => "self_proximity",
+            FindingKind::Rising => "rising",
+            FindingKind::StallRisk => "stall_risk",
+            FindingKind::SlopeProfile => "slope_profile",
+        }
+    }
+}
+
 /// How much a finding matters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
