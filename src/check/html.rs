@@ -153,6 +153,9 @@ fn verdict_section(h: &mut String, r: &CheckResult) {
         }
         h.push_str("</ol>");
     }
+    if r.danger_zones.iter().any(|z| z.zone.kind == "rollover") {
+        h.push_str("<p class=\"note\">Rollover is a warning: the three-sphere rider model turns over more readily than a real body after big swings (a known limit of the model). While turned over its back no longer meets the wall, so body-axis components (-Gz in particular) there describe the model more than a rider.</p>");
+    }
     if !v.warnings.is_empty() {
         h.push_str("<p>Warnings (do not fail the check):</p><ul>");
         for line in &v.warnings {
