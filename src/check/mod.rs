@@ -22,6 +22,8 @@ pub mod envelope;
 pub mod html;
 /// The rider population: grid or seeded sample.
 pub mod population;
+/// Reading the population from the options.
+mod population_input;
 /// The request and its options.
 pub mod request;
 /// The result document.
