@@ -10,6 +10,10 @@ use super::{Section, Vec3};
 /// the rider's reach, and a generous value costs nothing.
 pub(crate) const EXTENSION_M: f64 = 1000.0;
 
+/// How far beyond the largest tube radius a projection may land before the
+/// warm start counts as lost (m): deeper than any sphere sinks into the wall.
+const LOST_MARGIN_M: f64 = 0.1;
+
 /// The section frame at a point of the axis: tangent, horizontal left, and up
 /// (`u = t × l`). Where the tangent is vertical the left vector is carried over.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,7 +56,8 @@ pub struct Axis {
     pub(crate) spans: Vec<Span>,
     length_m: f64,
     /// A point farther than this from its projection means the warm start lost
-    /// track (for contact spheres, which live inside the tube): search globally.
+    /// track (contact spheres live inside the tube, at most a few centimetres
+    /// into the wall): search globally.
     lost_dist_m: f64,
 }
 
@@ -95,7 +100,7 @@ impl Axis {
             segs,
             spans,
             length_m,
-            lost_dist_m: 1.5 * max_r,
+            lost_dist_m: max_r + LOST_MARGIN_M,
         }
     }
 
@@ -189,7 +194,7 @@ impl Axis {
 
     /// Largest tube radius anywhere on the axis (m).
     pub fn max_tube_radius_m(&self) -> f64 {
-        self.lost_dist_m / 1.5
+        self.lost_dist_m - LOST_MARGIN_M
     }
 
     /// Where the properties change: `(s_from, section)` pairs in order; the first

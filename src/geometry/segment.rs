@@ -150,11 +150,14 @@ impl Segment {
                 ..
             } => {
                 let w = q - c;
-                // Angle of q around the centre, measured from the start point direction -n0.
-                let mut theta = w.dot(t0).atan2(-w.dot(n0));
+                // In-plane coordinates of q around the centre, from the start
+                // point's direction -n0 towards t0.
+                let (x, y) = (-w.dot(n0), w.dot(t0));
+                let mut theta = atan2(y, x);
                 if theta < 0.0 {
                     theta += std::f64::consts::TAU;
                 }
+                let rho = (x * x + y * y).sqrt();
                 let (phi, clamped) = if theta <= *angle {
                     (theta, 0)
                 } else if theta - angle < std::f64::consts::TAU - theta {
@@ -162,10 +165,15 @@ impl Segment {
                 } else {
                     (0.0, -1)
                 };
-                let sigma = phi * r;
-                let point = c + (t0 * phi.sin() - n0 * phi.cos()) * *r;
+                // The nearest point without trigonometry where q is inside the
+                // angle: the in-plane direction scaled to the radius.
+                let point = if clamped == 0 && rho > 1e-12 {
+                    c + (t0 * y - n0 * x) * (r / rho)
+                } else {
+                    c + (t0 * phi.sin() - n0 * phi.cos()) * *r
+                };
                 Local {
-                    sigma,
+                    sigma: phi * r,
                     point,
                     dist2: (q - point).norm_squared(),
                     clamped,
@@ -277,6 +285,57 @@ pub(crate) fn cubic_arclen(b: &Vec3, c: &Vec3, d: &Vec3, u: f64) -> f64 {
     sum * half
 }
 
+/// (-1)^k / (2k+1).
+const ATAN_TAYLOR: [f64; 11] = [
+    1.0,
+    -1.0 / 3.0,
+    1.0 / 5.0,
+    -1.0 / 7.0,
+    1.0 / 9.0,
+    -1.0 / 11.0,
+    1.0 / 13.0,
+    -1.0 / 15.0,
+    1.0 / 17.0,
+    -1.0 / 19.0,
+    1.0 / 21.0,
+];
+
+/// `y.atan2(x)` to within 1e-10 rad, about five times cheaper than libm's: the
+/// arc projection calls it for every contact sphere at every step. The argument
+/// is reduced to |a| <= tan(π/8) and atan's Taylor series is cut after a^21,
+/// whose remainder there is below 0.4143^23 / 23 < 7e-11.
+#[inline]
+pub(crate) fn atan2(y: f64, x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let (ax, ay) = (x.abs(), y.abs());
+    let (lo, hi) = if ax > ay { (ay, ax) } else { (ax, ay) };
+    if hi == 0.0 {
+        return 0.0;
+    }
+    let mut a = lo / hi;
+    let big = a > std::f64::consts::SQRT_2 - 1.0;
+    if big {
+        a = (a - 1.0) / (a + 1.0);
+    }
+    // atan(a) = a Σ (-1)^k a^(2k) / (2k+1), k = 0..=10, by Horner in z = a².
+    let z = a * a;
+    let mut poly = ATAN_TAYLOR[10];
+    for c in ATAN_TAYLOR[..10].iter().rev() {
+        poly = c + z * poly;
+    }
+    let mut r = a * poly;
+    if big {
+        r += FRAC_PI_4;
+    }
+    if ay > ax {
+        r = FRAC_PI_2 - r;
+    }
+    if x < 0.0 {
+        r = PI - r;
+    }
+    if y < 0.0 { -r } else { r }
+}
+
 fn clamp(raw: f64, len: f64) -> (f64, i8) {
     if raw <= 0.0 {
         (0.0, -1)
@@ -347,6 +406,23 @@ mod tests {
         let seg_d = Vec3::new(0.0, 0.0, 0.0);
         let l = cubic_arclen(&seg_b, &seg_c, &seg_d, 2.0);
         assert_relative_eq!(l, 2.0 + 0.05 * 4.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn fast_atan2_matches_libm_everywhere() {
+        // A dense sweep of directions and magnitudes, the axes and zero included.
+        let mut worst: f64 = 0.0;
+        for i in 0..=20_000 {
+            let ang = -std::f64::consts::PI + i as f64 * std::f64::consts::TAU / 20_000.0;
+            for r in [1e-9, 0.3, 1.0, 7.0, 1e6] {
+                let (y, x) = (r * ang.sin(), r * ang.cos());
+                worst = worst.max((atan2(y, x) - y.atan2(x)).abs());
+            }
+        }
+        for (y, x) in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (1.0, 1.0), (0.0, 0.0)] {
+            worst = worst.max((atan2(y, x) - f64::atan2(y, x)).abs());
+        }
+        assert!(worst < 1e-10, "worst error {worst}");
     }
 
     #[test]

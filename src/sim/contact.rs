@@ -3,7 +3,7 @@
 //! the resulting accelerations.
 
 use super::body::{Body, RiderConsts};
-use crate::geometry::{Axis, Hint, Vec3};
+use crate::geometry::{Axis, AxisPoint, Hint, Vec3};
 use crate::rider::{G, MAX_SPHERES};
 
 /// Friction regularisation speed (m/s): below it the Coulomb force fades
@@ -14,7 +14,7 @@ use crate::rider::{G, MAX_SPHERES};
 pub const FRICTION_REG_MPS: f64 = 0.01;
 
 /// What one force evaluation found.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub struct Eval {
     /// Acceleration of the centre of mass, world frame (m/s²).
     pub linacc: Vec3,
@@ -25,6 +25,9 @@ pub struct Eval {
     /// How many contact zones (spheres, and the hull) touch the wall with a
     /// positive normal force.
     pub contacts: u8,
+    /// The centre of mass projected onto the axis (for the hull, and reused by
+    /// the ride loop so it is projected once per step).
+    pub com: AxisPoint,
 }
 
 /// Per-sphere warm starts for the axis projection.
@@ -47,13 +50,15 @@ pub fn evaluate(
     body: &Body,
     hints: &mut Hints,
 ) -> Eval {
-    let angvel_world = body.rot * body.angvel;
+    // One matrix for every rotation below: cheaper than rotating by the quaternion.
+    let rm = body.rot.to_rotation_matrix();
+    let angvel_world = rm * body.angvel;
     let mut force = Vec3::zeros();
     let mut torque = Vec3::zeros();
     let mut contacts = 0u8;
     let r = rc.sphere_radius_m;
     for (i, p) in rc.spheres().iter().enumerate() {
-        let arm = body.rot * p;
+        let arm = rm * p;
         let ap = axis.project(&(body.pos + arm), hints.0[i]);
         hints.0[i] = Hint(ap.seg);
         if let Some(f) = contact_force(axis, rc, friction, body, &angvel_world, &arm, r, &ap) {
@@ -62,11 +67,12 @@ pub fn evaluate(
             contacts += 1;
         }
     }
+    let com = axis.project(&body.pos, hints.0[MAX_SPHERES - 1]);
+    hints.0[MAX_SPHERES - 1] = Hint(com.seg);
     if rc.hull_radius_m > 0.0 {
         // The body hull at the centre of mass: touches only when the rider is
         // turned far from lying on its back (module docs of `rider`).
-        let ap = axis.project(&body.pos, hints.0[MAX_SPHERES - 1]);
-        hints.0[MAX_SPHERES - 1] = Hint(ap.seg);
+        let ap = com;
         if let Some(f) = contact_force(
             axis,
             rc,
@@ -85,13 +91,14 @@ pub fn evaluate(
     let linacc = force / rc.mass_kg - Vec3::new(0.0, 0.0, G);
     // Euler's equations in the body frame: I ω' = τ - ω × I ω.
     let w = body.angvel;
-    let tau = body.rot.inverse_transform_vector(&torque);
+    let tau = rm.inverse_transform_vector(&torque);
     let angacc = (tau - w.cross(&rc.inertia.component_mul(&w))).component_mul(&rc.inv_inertia);
     Eval {
         linacc,
         angacc,
         contact_force: force,
         contacts,
+        com,
     }
 }
 

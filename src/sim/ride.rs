@@ -8,7 +8,7 @@ use super::integrator::Simulator;
 use super::options::{STALL_MIN_ADVANCE_M, STALL_WINDOW_S, SimOptions};
 use super::rest::rest_pose;
 use super::series::{Series, Snapshot, Steps};
-use crate::geometry::{Axis, AxisPoint, Hint};
+use crate::geometry::{Axis, AxisPoint};
 use crate::input::InputError;
 use serde::Serialize;
 
@@ -117,7 +117,7 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
     let mass = rc.mass_kg;
     let w = mass * crate::rider::G;
 
-    let mut ap = axis.project(&sim.body().pos, axis.hint_at(opts.start_s_m));
+    let mut ap = sim.eval().com;
     steps.push(
         ap.s,
         sim.eval().contact_force.norm() / w,
@@ -150,7 +150,7 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
         sim.step();
         let t = n as f64 * dt;
         let body = *sim.body();
-        ap = axis.project(&body.pos, Hint(ap.seg));
+        ap = sim.eval().com;
         let g = sim.eval().contact_force.norm() / w;
         steps.push(ap.s, g, sim.eval().contacts);
         let speed = body.linvel.norm();
@@ -160,13 +160,18 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
         // Samples due in (t_prev, t], interpolated between the two steps.
         while (next_sample as f64) * interval <= t + 1e-9 * dt {
             let ts = next_sample as f64 * interval;
-            let a = match prev_snap {
-                Some((k, s)) if k == n - 1 => s,
-                _ => Snapshot::of(axis, t_prev, &prev_body, &prev_eval, &prev_ap, mass),
-            };
             let b = Snapshot::of(axis, t, &body, sim.eval(), &ap, mass);
             let lam = ((ts - t_prev) / dt).clamp(0.0, 1.0);
-            let mut s = a.lerp(&b, lam);
+            // On the step itself (dt divides the interval) no interpolation.
+            let mut s = if lam > 1.0 - 1e-9 {
+                b
+            } else {
+                let a = match prev_snap {
+                    Some((k, s)) if k == n - 1 => s,
+                    _ => Snapshot::of(axis, t_prev, &prev_body, &prev_eval, &prev_ap, mass),
+                };
+                a.lerp(&b, lam)
+            };
             s.t_s = ts;
             series.push(&s);
             prev_snap = Some((n, b));
