@@ -22,11 +22,17 @@ fn ride(c: &mut Criterion) {
         once.outcome
     );
     c.bench_function("family_tube_adult_ride", |b| {
-        b.iter(|| sim::run(black_box(&design.axis), black_box(&opts), &mut NoObserver).expect("the ride runs"))
+        b.iter(|| {
+            sim::run(black_box(&design.axis), black_box(&opts), &mut NoObserver)
+                .expect("the ride runs")
+        })
     });
     let rules = slidecheck::safety::RuleSet::en1069();
     c.bench_function("family_tube_adult_simulate_and_judge", |b| {
-        b.iter(|| slidecheck::report::simulate(black_box(&design), &opts, &rules, &mut NoObserver).expect("the ride runs"))
+        b.iter(|| {
+            slidecheck::report::simulate(black_box(&design), &opts, &rules, &mut NoObserver)
+                .expect("the ride runs")
+        })
     });
 }
 

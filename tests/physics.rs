@@ -67,8 +67,14 @@ fn straight_incline_matches_closed_form_with_and_without_friction() {
             let f = incline_factor(&rider, 0.5, mu, a.cos());
             let v2 = 1.0 + 2.0 * G * len * (a.sin() - f * mu * a.cos());
             let err = (v * v - v2) / v2;
-            eprintln!("incline {slope}° μ={mu} {preset}: f = {f:.4}, v = {v:.4} m/s, closed form {:.4} m/s, v² error {err:+.3e}", v2.sqrt());
-            assert!(err.abs() < 3e-4, "{preset} on {slope}° μ={mu}: v² off by {err:.2e}");
+            eprintln!(
+                "incline {slope}° μ={mu} {preset}: f = {f:.4}, v = {v:.4} m/s, closed form {:.4} m/s, v² error {err:+.3e}",
+                v2.sqrt()
+            );
+            assert!(
+                err.abs() < 3e-4,
+                "{preset} on {slope}° μ={mu}: v² off by {err:.2e}"
+            );
         }
     }
 }
@@ -130,7 +136,10 @@ fn horizontal_bend_g_is_the_banked_equilibrium_on_average() {
     let rc = radius + rho * phi.sin();
     let g_eq = (1.0 + (v * v / (G * rc)).powi(2)).sqrt();
     let err = (g - g_eq) / g_eq;
-    eprintln!("horizontal bend R={radius} v={v:.3}: mean G {g:.4}, closed form {g_eq:.4} (φ = {:.1}°, ρ = {rho:.3} m), error {err:+.3e}", phi.to_degrees());
+    eprintln!(
+        "horizontal bend R={radius} v={v:.3}: mean G {g:.4}, closed form {g_eq:.4} (φ = {:.1}°, ρ = {rho:.3} m), error {err:+.3e}",
+        phi.to_degrees()
+    );
     assert!(err.abs() < 0.03, "G off by {err:.3e}");
 }
 
@@ -160,7 +169,10 @@ fn dip_bottom_g_is_cos_slope_plus_centripetal() {
     let v = s.speed_mps[i];
     let g_closed = 1.0 + v * v / (G * (radius - rho));
     let err = (s.g_filtered[i] - g_closed) / g_closed;
-    eprintln!("dip R={radius}: at the bottom v = {v:.3} m/s, G {:.4}, closed form {g_closed:.4}, error {err:+.3e}", s.g_filtered[i]);
+    eprintln!(
+        "dip R={radius}: at the bottom v = {v:.3} m/s, G {:.4}, closed form {g_closed:.4}, error {err:+.3e}",
+        s.g_filtered[i]
+    );
     assert!(err.abs() < 0.02, "G off by {err:.3e}");
 }
 
@@ -223,7 +235,8 @@ fn energy_is_conserved_without_friction_and_damping() {
     let worst = |dt: f64| {
         let rc = slidecheck::sim::body::RiderConsts::new(&rider);
         let rest = slidecheck::sim::rest::rest_pose(&d.axis, &rc, 0.0, 1.0).unwrap();
-        let mut sim = slidecheck::sim::Simulator::new(&d.axis, rc, Some(0.0), dt, rest.body, rest.hints);
+        let mut sim =
+            slidecheck::sim::Simulator::new(&d.axis, rc, Some(0.0), dt, rest.body, rest.hints);
         let e0 = sim.energy_j();
         let mut worst: f64 = 0.0;
         while sim.eval().com.s < d.axis.length_m() && sim.time_s() < 60.0 {
@@ -233,7 +246,10 @@ fn energy_is_conserved_without_friction_and_damping() {
         worst
     };
     let (w1, w2) = (worst(0.002), worst(0.001));
-    eprintln!("energy: worst |ΔE| {w1:.3} J at dt 0.002, {w2:.3} J at dt 0.001, of {release:.0} J released ({:.2e})", w1 / release);
+    eprintln!(
+        "energy: worst |ΔE| {w1:.3} J at dt 0.002, {w2:.3} J at dt 0.001, of {release:.0} J released ({:.2e})",
+        w1 / release
+    );
     assert!(w1 / release < 1e-3);
     assert!(w1 / w2 > 3.0, "not second order: {w1} vs {w2}");
 }
@@ -254,17 +270,29 @@ fn damping_and_friction_only_remove_energy() {
     while sim.eval().com.s < d.axis.length_m() && sim.time_s() < 60.0 {
         sim.step();
         let e = sim.energy_j();
-        assert!(e - low < 1e-3 * release, "energy rose by {} J at t = {}", e - low, sim.time_s());
+        assert!(
+            e - low < 1e-3 * release,
+            "energy rose by {} J at t = {}",
+            e - low,
+            sim.time_s()
+        );
         low = low.min(e);
     }
-    assert!(low < start - 0.5 * release, "friction should take most of the energy");
+    assert!(
+        low < start - 0.5 * release,
+        "friction should take most of the energy"
+    );
 }
 
 /// The element axis of `d` sampled every `step_m` as CAD points.
 fn as_points(d: &Design, step_m: f64, friction: f64) -> Design {
     let n = (d.axis.length_m() / step_m).ceil() as usize;
     let pts: Vec<[f64; 3]> = (0..=n)
-        .map(|i| d.axis.point_at(d.axis.length_m() * i as f64 / n as f64).into())
+        .map(|i| {
+            d.axis
+                .point_at(d.axis.length_m() * i as f64 / n as f64)
+                .into()
+        })
         .collect();
     design(json!({"tube_radius_m": 0.5, "friction": friction, "points": pts}))
 }
@@ -294,8 +322,14 @@ fn the_same_design_as_elements_and_as_points_gives_the_same_ride() {
     let (sa, sb) = (&a.summary, &b.summary);
     eprintln!(
         "elements vs points: exit {:.4} / {:.4} m/s, time {:.4} / {:.4} s, max G {:.4} / {:.4}, length {:.5} / {:.5} m",
-        sa.exit_speed_mps.unwrap(), sb.exit_speed_mps.unwrap(), sa.ride_time_s, sb.ride_time_s,
-        sa.max_g, sb.max_g, sa.slide_length_m, sb.slide_length_m
+        sa.exit_speed_mps.unwrap(),
+        sb.exit_speed_mps.unwrap(),
+        sa.ride_time_s,
+        sb.ride_time_s,
+        sa.max_g,
+        sb.max_g,
+        sa.slide_length_m,
+        sb.slide_length_m
     );
     assert!(rel(sa.slide_length_m, sb.slide_length_m) < 1e-4);
     assert!(rel(sa.exit_speed_mps.unwrap(), sb.exit_speed_mps.unwrap()) < 1e-3);
@@ -318,7 +352,9 @@ fn halving_dt_changes_exit_speed_and_peak_g_within_bounds() {
     let dg12 = rel(s1.max_g, s2.max_g);
     let dg23 = rel(s2.max_g, s3.max_g);
     let dt12 = rel(s1.ride_time_s, s2.ride_time_s);
-    eprintln!("dt halving: exit speed {dv12:.2e} then {dv23:.2e}; peak G {dg12:.2e} then {dg23:.2e}; ride time {dt12:.2e}");
+    eprintln!(
+        "dt halving: exit speed {dv12:.2e} then {dv23:.2e}; peak G {dg12:.2e} then {dg23:.2e}; ride time {dt12:.2e}"
+    );
     assert!(dv12 < 2e-4 && dg12 < 2e-3 && dt12 < 1e-4);
     assert!(dv23 < dv12 && dg23 <= dg12.max(1e-4));
 }

@@ -54,7 +54,10 @@ fn check(d: &Design, seed: u64, n: usize, max_r: f64) -> (f64, f64) {
     for _ in 0..n {
         let s0 = rng.next() * len;
         let f = d.axis.frame_at(s0);
-        let (ang, rad) = (rng.next() * std::f64::consts::TAU, max_r * rng.next().sqrt());
+        let (ang, rad) = (
+            rng.next() * std::f64::consts::TAU,
+            max_r * rng.next().sqrt(),
+        );
         let q = d.axis.point_at(s0) + (f.l * ang.cos() + f.u * ang.sin()) * rad;
         let hint = d.axis.hint_at(s0 + (rng.next() - 0.5) * 0.6);
         let p = d.axis.project(&q, hint);
@@ -63,7 +66,10 @@ fn check(d: &Design, seed: u64, n: usize, max_r: f64) -> (f64, f64) {
         worst_d = worst_d.max(p.dist - bd);
         worst_s = worst_s.max((p.s - bs).abs());
         assert!((p.point - q).norm() - p.dist < 1e-9);
-        assert!((d.axis.point_at(p.s) - p.point).norm() < 1e-6, "point and s disagree");
+        assert!(
+            (d.axis.point_at(p.s) - p.point).norm() < 1e-6,
+            "point and s disagree"
+        );
     }
     (worst_d, worst_s)
 }
@@ -110,7 +116,11 @@ fn projection_keeps_to_its_own_coil_of_a_tight_helix() {
     let q = d.axis.point_at(s0) + Vec3::new(0.0, 0.0, -0.45);
     let coil = 2.0 * std::f64::consts::PI * 2.5;
     let p = d.axis.project(&q, d.axis.hint_at(s0 + coil));
-    assert!((p.s - s0).abs() < 0.05, "jumped to s = {} instead of {s0}", p.s);
+    assert!(
+        (p.s - s0).abs() < 0.05,
+        "jumped to s = {} instead of {s0}",
+        p.s
+    );
 }
 
 #[test]

@@ -419,7 +419,14 @@ mod tests {
                 worst = worst.max((atan2(y, x) - y.atan2(x)).abs());
             }
         }
-        for (y, x) in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (1.0, 1.0), (0.0, 0.0)] {
+        for (y, x) in [
+            (0.0, 1.0),
+            (1.0, 0.0),
+            (0.0, -1.0),
+            (-1.0, 0.0),
+            (1.0, 1.0),
+            (0.0, 0.0),
+        ] {
             worst = worst.max((atan2(y, x) - f64::atan2(y, x)).abs());
         }
         assert!(worst < 1e-10, "worst error {worst}");

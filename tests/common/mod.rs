@@ -12,7 +12,10 @@ pub fn design(v: Value) -> Design {
 }
 
 pub fn example(name: &str) -> Design {
-    let path = format!("{}/examples/designs/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/examples/designs/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     Design::from_json_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
 }

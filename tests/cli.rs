@@ -1,0 +1,180 @@
+//! The `slidecheck simulate` command line, through the real binary.
+
+use serde_json::Value;
+use std::process::{Command, Output};
+
+fn slidecheck(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_slidecheck"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const FAMILY: &str = "examples/designs/family-tube.json";
+
+#[test]
+fn simulate_prints_the_contract_result() {
+    let o = slidecheck(&["simulate", FAMILY]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in [
+        "outcome",
+        "ride_time_s",
+        "exit_speed_mps",
+        "max_speed_mps",
+        "max_g",
+        "max_g_at_m",
+        "max_g_raw",
+        "slide_length_m",
+        "drop_m",
+    ] {
+        assert!(r["summary"].get(k).is_some(), "summary.{k} missing");
+    }
+    assert_eq!(r["summary"]["outcome"], "exited");
+    assert_eq!(r["verdict"]["standard"], "EN 1069-1");
+    assert!(r["verdict"]["pass"].is_boolean());
+    assert!(r["danger_zones"].is_array());
+    let series = &r["series"];
+    let n = series["t_s"].as_array().unwrap().len();
+    for k in [
+        "t_s",
+        "s_m",
+        "x_m",
+        "y_m",
+        "z_m",
+        "speed_mps",
+        "g",
+        "g_filtered",
+        "contacts",
+        "roll_deg",
+        "pitch_deg",
+    ] {
+        assert_eq!(series[k].as_array().map(Vec::len), Some(n), "series.{k}");
+    }
+    // Fixed 0.01 s sampling whatever dt is.
+    assert_eq!(series["t_s"][1].as_f64(), Some(0.01));
+    assert_eq!(series["t_s"][100].as_f64(), Some(1.0));
+}
+
+#[test]
+fn summary_flag_leaves_the_series_out_and_flags_reach_the_ride() {
+    let o = slidecheck(&[
+        "simulate",
+        FAMILY,
+        "--summary",
+        "--rider",
+        "child",
+        "--friction",
+        "0.05",
+        "--start-speed",
+        "2",
+        "--dt",
+        "0.001",
+        "--g-filter",
+        "0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(r.get("series").is_none());
+    assert_eq!(r["summary"]["rider"], "child");
+    assert_eq!(r["summary"]["dt_s"], 0.001);
+    // Without the filter the judged G is the raw G.
+    assert_eq!(r["summary"]["max_g"], r["summary"]["max_g_raw"]);
+}
+
+#[test]
+fn sampling_stays_fixed_for_an_odd_dt() {
+    let o = slidecheck(&["simulate", FAMILY, "--dt", "0.0017"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let t = r["series"]["t_s"].as_array().unwrap();
+    for (i, x) in t.iter().enumerate().take(500) {
+        assert!((x.as_f64().unwrap() - i as f64 * 0.01).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn the_same_input_gives_the_same_bytes() {
+    let a = slidecheck(&["simulate", "examples/designs/helix-points.json"]);
+    let b = slidecheck(&["simulate", "examples/designs/helix-points.json"]);
+    assert!(a.status.success());
+    assert_eq!(a.stdout, b.stdout);
+}
+
+#[test]
+fn invalid_design_exits_2_naming_the_field() {
+    let dir = std::env::temp_dir().join(format!("slidecheck-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, r#"{"elements": [{"type": "straight", "length_m": 5}, {"type": "bend", "bend_radius_m": 0.3, "angle_deg": 90, "turn_deg": 0}]}"#).unwrap();
+    let o = slidecheck(&["simulate", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("elements[1].bend_radius_m: 0.3 must exceed the tube radius 0.5"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(o.stdout.is_empty());
+    std::fs::write(&bad, "{not json").unwrap();
+    let o = slidecheck(&["simulate", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("not valid JSON"), "{}", stderr(&o));
+}
+
+#[test]
+fn invalid_options_and_files_exit_2() {
+    let o = slidecheck(&["simulate", FAMILY, "--dt", "0.5"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--dt (dt_s)"), "{}", stderr(&o));
+    let o = slidecheck(&["simulate", FAMILY, "--start-s", "5000"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("start_s_m"), "{}", stderr(&o));
+    let o = slidecheck(&["simulate", FAMILY, "--rider", "giant"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--rider giant"), "{}", stderr(&o));
+    let o = slidecheck(&["simulate", "no/such/design.json"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("cannot read"), "{}", stderr(&o));
+    let o = slidecheck(&["simulate", FAMILY, "--friction", "abc"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn custom_rider_from_a_file() {
+    let dir = std::env::temp_dir().join(format!("slidecheck-rider-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rider = dir.join("rider.json");
+    std::fs::write(&rider, r#"{"name": "teen", "mass_kg": 50, "inertia_kgm2": [0.8, 10, 10.3], "spheres_m": [[0.8, 0, -0.09], [-0.38, 0.13, -0.09], [-0.38, -0.13, -0.09]], "sphere_radius_m": 0.045}"#).unwrap();
+    let o = slidecheck(&[
+        "simulate",
+        FAMILY,
+        "--summary",
+        "--rider",
+        rider.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["summary"]["rider"], "teen");
+    std::fs::write(&rider, r#"{"mass_kg": -5}"#).unwrap();
+    let o = slidecheck(&["simulate", FAMILY, "--rider", rider.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("rider.mass_kg"), "{}", stderr(&o));
+}
+
+#[test]
+fn every_example_design_simulates() {
+    for name in ["family-tube", "speed-slide", "helix-points", "half-pipe"] {
+        let path = format!("examples/designs/{name}.json");
+        let o = slidecheck(&["simulate", &path, "--summary"]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let pass = r["verdict"]["pass"].as_bool().unwrap();
+        // The speed slide is the failing example; the rest pass for the adult.
+        assert_eq!(pass, name != "speed-slide", "{name}: {}", r["verdict"]);
+    }
+}
