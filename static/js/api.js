@@ -1,0 +1,54 @@
+// The HTTP API (openapi.yaml) as the page uses it. Errors come back as
+// application/problem+json; `ApiError` keeps its title, detail and field errors.
+
+export class ApiError extends Error {
+  constructor(status, problem) {
+    super(problem.detail || problem.title || `HTTP ${status}`);
+    this.status = status;
+    this.title = problem.title || `HTTP ${status}`;
+    this.detail = problem.detail || '';
+    this.errors = Array.isArray(problem.errors) ? problem.errors : [];
+  }
+}
+
+async function call(method, path, body) {
+  const init = { method, headers: { Accept: 'application/json' } };
+  if (body !== undefined) {
+    init.headers['Content-Type'] = 'application/json';
+    init.body = typeof body === 'string' ? body : JSON.stringify(body);
+  }
+  const res = await fetch(path, init);
+  const text = await res.text();
+  let data = null;
+  try { data = text ? JSON.parse(text) : null; } catch { data = { detail: text }; }
+  if (!res.ok) throw new ApiError(res.status, data || {});
+  return data;
+}
+
+export const api = {
+  examples: () => call('GET', '/api/v1/examples'),
+  example: (name) => call('GET', `/api/v1/examples/${encodeURIComponent(name)}`),
+  geometry: (design) => call('POST', '/api/v1/geometry', { design }),
+  submit: (design, options) => call('POST', '/api/v1/simulations', { design, options }),
+  job: (id) => call('GET', `/api/v1/simulations/${encodeURIComponent(id)}`),
+  series: (id) => call('GET', `/api/v1/simulations/${encodeURIComponent(id)}/series`),
+  design: (id) => call('GET', `/api/v1/simulations/${encodeURIComponent(id)}/design`),
+};
+
+// The geometry preview's samples as columns: s, x, y, z, tube radius, open angle.
+export function axisColumns(geometry) {
+  const samples = geometry.samples || geometry.axis || [];
+  const col = (f) => samples.map(f);
+  return {
+    s: col((p) => p.s_m),
+    x: col((p) => p.point_m[0]),
+    y: col((p) => p.point_m[1]),
+    z: col((p) => p.point_m[2]),
+    t: col((p) => p.tangent),
+    r: col((p) => p.tube_radius_m),
+    open: col((p) => p.open_angle_deg),
+    length: geometry.length_m ?? (samples.length ? samples[samples.length - 1].s_m : 0),
+    drop: geometry.drop_m,
+    audit: geometry.audit || [],
+  };
+}

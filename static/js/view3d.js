@@ -1,0 +1,157 @@
+// A 3D view of the tube coloured by G, drawn on a 2D canvas (no library): the
+// tube is a mesh of rings around the axis, sorted back to front and shaded.
+// Drag to orbit, wheel or +/- to zoom, arrow keys to turn.
+import { gColour } from './colour.js';
+import { nearestIndex } from './thin.js';
+
+const RING = 12;
+
+function frames(t) {
+  // Section frames as in the contract: l = normalize(z × t), carried where t is vertical.
+  let carry = [0, 1, 0];
+  return t.map((tt) => {
+    let l = [-tt[1], tt[0], 0];
+    const n = Math.hypot(l[0], l[1]);
+    if (n > 1e-9) { l = [l[0] / n, l[1] / n, 0]; carry = l; } else { l = carry; }
+    const u = [tt[1] * l[2] - tt[2] * l[1], tt[2] * l[0] - tt[0] * l[2], tt[0] * l[1] - tt[1] * l[0]];
+    return { l, u };
+  });
+}
+
+export function createView3d(canvas, bus) {
+  const ctx = canvas.getContext('2d');
+  let mesh = null;
+  let cam = { yaw: -0.6, pitch: 0.5, zoom: 1 };
+  let cursorPoint = null;
+  let highlight = null;
+
+  function build(axis, gAxis, ride) {
+    const n = axis.s.length;
+    const step = Math.max(1, Math.floor(n / 300));
+    const idx = [];
+    for (let i = 0; i < n; i += step) idx.push(i);
+    if (idx[idx.length - 1] !== n - 1) idx.push(n - 1);
+    const fr = frames(idx.map((i) => axis.t[i]));
+    const rings = idx.map((i, k) => {
+      const c = [axis.x[i], axis.y[i], axis.z[i]];
+      const { l, u } = fr[k];
+      const r = axis.r[i];
+      const open = (axis.open[i] * Math.PI) / 180;
+      const pts = [];
+      for (let j = 0; j <= RING; j++) {
+        // Around the section from the lowest point (-u), within the open angle.
+        const a = -open + (2 * open * j) / RING;
+        const cl = Math.sin(a), cu = -Math.cos(a);
+        pts.push([c[0] + r * (cl * l[0] + cu * u[0]), c[1] + r * (cl * l[1] + cu * u[1]), c[2] + r * (cl * l[2] + cu * u[2])]);
+      }
+      return { s: axis.s[i], g: gAxis ? gAxis[i] : NaN, pts };
+    });
+    const all = rings.flatMap((r) => r.pts);
+    const lo = [0, 1, 2].map((k) => Math.min(...all.map((p) => p[k])));
+    const hi = [0, 1, 2].map((k) => Math.max(...all.map((p) => p[k])));
+    const centre = lo.map((v, k) => (v + hi[k]) / 2);
+    const size = Math.max(...hi.map((v, k) => v - lo[k]), 1);
+    const path = ride ? ride.x.map((x, i) => [x, ride.y[i], ride.z[i]]) : [];
+    mesh = { rings, centre, size, path, ride };
+    render();
+  }
+
+  function project() {
+    const w = canvas.clientWidth || 600, h = canvas.clientHeight || 360;
+    if (canvas.width !== w * devicePixelRatio) {
+      canvas.width = w * devicePixelRatio;
+      canvas.height = h * devicePixelRatio;
+    }
+    const [cy, sy, cp, sp] = [Math.cos(cam.yaw), Math.sin(cam.yaw), Math.cos(cam.pitch), Math.sin(cam.pitch)];
+    const scale = (Math.min(w, h) / mesh.size) * 0.9 * cam.zoom;
+    return (p) => {
+      const x = p[0] - mesh.centre[0], y = p[1] - mesh.centre[1], z = p[2] - mesh.centre[2];
+      const x1 = cy * x - sy * y, y1 = sy * x + cy * y;
+      const y2 = cp * y1 - sp * z, z2 = sp * y1 + cp * z;
+      return [w / 2 + x1 * scale, h / 2 - z2 * scale, y2];
+    };
+  }
+
+  function render() {
+    if (!mesh) return;
+    const P = project();
+    const w = canvas.clientWidth || 600, h = canvas.clientHeight || 360;
+    ctx.setTransform(devicePixelRatio, 0, 0, devicePixelRatio, 0, 0);
+    ctx.clearRect(0, 0, w, h);
+    const quads = [];
+    const proj = mesh.rings.map((r) => r.pts.map(P));
+    for (let i = 0; i + 1 < mesh.rings.length; i++) {
+      const hl = highlight && mesh.rings[i].s >= highlight.from_m - 0.3 && mesh.rings[i].s <= highlight.to_m + 0.3;
+      for (let j = 0; j < RING; j++) {
+        const q = [proj[i][j], proj[i][j + 1], proj[i + 1][j + 1], proj[i + 1][j]];
+        const depth = (q[0][2] + q[1][2] + q[2][2] + q[3][2]) / 4;
+        // Shade by the screen-space facing of the quad.
+        const ax = q[1][0] - q[0][0], ay = q[1][1] - q[0][1], bx = q[3][0] - q[0][0], by = q[3][1] - q[0][1];
+        const facing = Math.abs(ax * by - ay * bx);
+        quads.push({ q, depth, colour: hl ? '#f6ad55' : gColour(mesh.rings[i].g), shade: j / RING, facing });
+      }
+    }
+    quads.sort((a, b) => b.depth - a.depth);
+    for (const { q, colour, shade } of quads) {
+      ctx.beginPath();
+      ctx.moveTo(q[0][0], q[0][1]);
+      for (let k = 1; k < 4; k++) ctx.lineTo(q[k][0], q[k][1]);
+      ctx.closePath();
+      ctx.fillStyle = colour;
+      ctx.globalAlpha = 0.55 + 0.4 * Math.abs(Math.sin(Math.PI * shade));
+      ctx.fill();
+    }
+    ctx.globalAlpha = 1;
+    if (mesh.path.length > 1) {
+      ctx.beginPath();
+      mesh.path.forEach((p, i) => { const [x, y] = P(p); if (i) ctx.lineTo(x, y); else ctx.moveTo(x, y); });
+      ctx.strokeStyle = '#ffffff';
+      ctx.lineWidth = 1.5;
+      ctx.stroke();
+    }
+    if (cursorPoint) {
+      const [x, y] = P(cursorPoint);
+      ctx.beginPath();
+      ctx.arc(x, y, 6, 0, 2 * Math.PI);
+      ctx.strokeStyle = '#63b3ed';
+      ctx.lineWidth = 3;
+      ctx.stroke();
+    }
+  }
+
+  let drag = null;
+  canvas.addEventListener('pointerdown', (e) => { drag = [e.clientX, e.clientY]; canvas.setPointerCapture(e.pointerId); });
+  canvas.addEventListener('pointerup', () => { drag = null; });
+  canvas.addEventListener('pointermove', (e) => {
+    if (!drag) return;
+    cam.yaw += (e.clientX - drag[0]) * 0.01;
+    cam.pitch = Math.max(-1.5, Math.min(1.5, cam.pitch + (e.clientY - drag[1]) * 0.01));
+    drag = [e.clientX, e.clientY];
+    render();
+  });
+  canvas.addEventListener('wheel', (e) => {
+    e.preventDefault();
+    cam.zoom = Math.max(0.3, Math.min(12, cam.zoom * (e.deltaY < 0 ? 1.15 : 1 / 1.15)));
+    render();
+  }, { passive: false });
+  canvas.addEventListener('keydown', (e) => {
+    const k = { ArrowLeft: ['yaw', -0.1], ArrowRight: ['yaw', 0.1], ArrowUp: ['pitch', 0.1], ArrowDown: ['pitch', -0.1] }[e.key];
+    if (k) { cam[k[0]] += k[1]; e.preventDefault(); }
+    else if (e.key === '+' || e.key === '=') cam.zoom *= 1.15;
+    else if (e.key === '-') cam.zoom /= 1.15;
+    else return;
+    render();
+  });
+  bus.on('cursor', (s) => {
+    if (!mesh) return;
+    if (s == null) cursorPoint = null;
+    else if (mesh.ride && mesh.ride.s.length) {
+      const k = mesh.ride.sOrder[nearestIndex(mesh.ride.sSorted, s)];
+      cursorPoint = mesh.path[k];
+    }
+    render();
+  });
+  bus.on('highlight', (z) => { highlight = z; render(); });
+  window.addEventListener('resize', render);
+  return { build, get camera() { return cam; } };
+}

@@ -1,0 +1,45 @@
+// The danger-zone table: one row per zone, with data-zone-kind and
+// data-zone-severity for scripts; clicking (or Enter on) a row highlights its
+// stretch in every view.
+export function drawZones(tbody, zones, bus) {
+  tbody.innerHTML = '';
+  if (!zones.length) {
+    const tr = document.createElement('tr');
+    tr.innerHTML = '<td colspan="6" class="muted">No danger zones.</td>';
+    tbody.appendChild(tr);
+    return;
+  }
+  let selected = null;
+  for (const z of zones) {
+    const tr = document.createElement('tr');
+    tr.dataset.zoneKind = z.kind;
+    tr.dataset.zoneSeverity = z.severity;
+    tr.dataset.fromM = z.from_m;
+    tr.dataset.toM = z.to_m;
+    tr.tabIndex = 0;
+    const cells = [
+      z.kind,
+      z.severity,
+      `${z.from_m.toFixed(1)}–${z.to_m.toFixed(1)}`,
+      z.peak_g.toFixed(2),
+      z.duration_s.toFixed(3),
+      z.reason || '',
+    ];
+    for (const c of cells) {
+      const td = document.createElement('td');
+      td.textContent = c;
+      tr.appendChild(td);
+    }
+    const pick = () => {
+      if (selected) selected.classList.remove('selected');
+      if (selected === tr) { selected = null; bus.emit('highlight', null); return; }
+      selected = tr;
+      tr.classList.add('selected');
+      bus.emit('highlight', z);
+      bus.emit('cursor', (z.from_m + z.to_m) / 2);
+    };
+    tr.addEventListener('click', pick);
+    tr.addEventListener('keydown', (e) => { if (e.key === 'Enter' || e.key === ' ') { e.preventDefault(); pick(); } });
+    tbody.appendChild(tr);
+  }
+}
