@@ -29,7 +29,8 @@ enum Command {
 
 #[derive(Args)]
 struct SimulateArgs {
-    /// The design JSON file (`-` reads standard input).
+    /// The design JSON file (`-` reads standard input), or a CAD centreline
+    /// `.csv` (x,y,z per line).
     design: PathBuf,
     #[command(flatten)]
     ride: RideArgs,
@@ -108,10 +109,23 @@ fn read_text(path: &Path) -> Result<String, Invalid> {
         .map_err(|e| Invalid(format!("cannot read {}: {e}", path.display())))
 }
 
+/// A design from a JSON file, or from a CAD centreline CSV (`.csv`: x,y,z per line).
 fn load_design(path: &Path) -> Result<Design, Invalid> {
     let text = read_text(path)?;
-    Design::from_json_str(&text)
-        .map_err(|e| Invalid::input(&format!("design {}", path.display()), &e))
+    let what = format!("design {}", path.display());
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let v = slidecheck::geometry::csv::design_from_csv(&text, &name)
+            .map_err(|e| Invalid::input(&what, &e))?;
+        return Design::from_json(&v).map_err(|e| Invalid::input(&what, &e));
+    }
+    Design::from_json_str(&text).map_err(|e| Invalid::input(&what, &e))
 }
 
 /// The flag that sets each option, for messages.

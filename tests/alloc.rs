@@ -38,7 +38,11 @@ fn allocations_for(design: &Design, max_time_s: f64) -> (usize, usize) {
 
 #[test]
 fn a_longer_ride_allocates_no_more() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/designs/family-tube.json")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/designs/family-tube.json"
+    ))
+    .unwrap();
     let design = Design::from_json_str(&text).unwrap();
     let (short, n_short) = allocations_for(&design, 4.0);
     let (long, n_long) = allocations_for(&design, 12.0);

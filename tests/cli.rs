@@ -178,3 +178,30 @@ fn every_example_design_simulates() {
         assert_eq!(pass, name != "speed-slide", "{name}: {}", r["verdict"]);
     }
 }
+
+#[test]
+fn a_cad_centreline_csv_is_a_design() {
+    let dir = std::env::temp_dir().join(format!("slidecheck-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("centreline.csv");
+    let mut text = String::from("x,y,z\n");
+    for i in 0..60 {
+        text.push_str(&format!(
+            "{},0,{}\n",
+            i as f64 * 0.5,
+            10.0 - i as f64 * 0.05
+        ));
+    }
+    std::fs::write(&csv, &text).unwrap();
+    let o = slidecheck(&["simulate", csv.to_str().unwrap(), "--summary"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        (r["summary"]["slide_length_m"].as_f64().unwrap() - 29.5 * (1.0f64 + 0.01).sqrt()).abs()
+            < 1e-3
+    );
+    std::fs::write(&csv, "0,0,1\n1,0,0.9\nbad line here\n").unwrap();
+    let o = slidecheck(&["simulate", csv.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("csv line 3"), "{}", stderr(&o));
+}

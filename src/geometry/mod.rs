@@ -5,6 +5,8 @@
 pub mod axis;
 /// Elements laid end to end, or the spline fitted, and geometric checks.
 mod build;
+/// CAD centrelines as CSV, read into a points design.
+pub mod csv;
 /// The design document read and validated.
 pub mod design;
 /// Documented size limits.

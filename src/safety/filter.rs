@@ -51,7 +51,7 @@ pub fn zero_phase_lowpass(x: &[f64], fs: f64, cutoff_hz: f64) -> Vec<f64> {
     let c = butterworth2(fc, fs);
     let n = x.len();
     // One period of the cut-off, at least 3 samples, at most the signal.
-    let pad = ((fs / cutoff_hz).ceil() as usize).clamp(3, n - 1);
+    let pad = ((fs / cutoff_hz).ceil() as usize).max(3).min(n - 1);
     let mut buf = Vec::with_capacity(n + 2 * pad);
     let (first, last) = (x[0], x[n - 1]);
     buf.extend((1..=pad).rev().map(|i| 2.0 * first - x[i]));
@@ -90,6 +90,16 @@ mod tests {
         assert!(amplitude(50.0, fs, 5.0) < 1e-3);
         let flat = zero_phase_lowpass(&[2.6; 100], fs, 5.0);
         assert!(flat.iter().all(|v| (v - 2.6).abs() < 1e-12));
+    }
+
+    #[test]
+    fn two_and_three_samples_are_filtered_without_panicking() {
+        // Regression (found by tests/fuzz.rs): a ride ended after one step.
+        for n in 2..5 {
+            let y = zero_phase_lowpass(&vec![1.5; n], 500.0, 5.0);
+            assert_eq!(y.len(), n);
+            assert!(y.iter().all(|v| (v - 1.5).abs() < 1e-12));
+        }
     }
 
     #[test]
