@@ -1,7 +1,7 @@
 //! `slidecheck check`: flags become the same `options` object the HTTP API
 //! takes, so the command line and the service validate (and answer) alike.
 
-use crate::{Invalid, read_text};
+use crate::{Invalid, design_value, read_text};
 use clap::Args;
 use serde_json::{Map, Value, json};
 use slidecheck::check::{self, CheckRequest, html};
@@ -12,7 +12,8 @@ use std::process::ExitCode;
 
 #[derive(Args)]
 pub struct CheckArgs {
-    /// The design JSON file (`-` reads standard input).
+    /// The design JSON file (`-` reads standard input), or a CAD centreline
+    /// `.csv` (x,y,z per line).
     design: PathBuf,
     /// Print the whole result as JSON instead of a summary.
     #[arg(long)]
@@ -307,13 +308,7 @@ impl CheckArgs {
 
 /// Runs the check; the exit code is the verdict.
 pub fn check(a: &CheckArgs) -> Result<ExitCode, Invalid> {
-    let text = read_text(&a.design)?;
-    let design: Value = serde_json::from_str(&text).map_err(|e| {
-        Invalid(format!(
-            "invalid design {}:\n  not valid JSON: {e}",
-            a.design.display()
-        ))
-    })?;
+    let design = design_value(&a.design)?;
     let body = json!({"design": design, "options": a.options()?});
     let req = CheckRequest::from_json(&body).map_err(|e| errors(&a.design, &e))?;
     let result = match check::run(&req, &mut NoObserver) {
