@@ -161,11 +161,26 @@ paths:
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/Conflict'}
         default: {$ref: '#/components/responses/Internal'}
+  /api/v1/simulations/{id}/design:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [simulations]
+      operationId: getSimulationDesign
+      summary: The design a job was submitted with, as posted.
+      responses:
+        '200':
+          description: The design.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Design'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        default: {$ref: '#/components/responses/Internal'}
   /api/v1/geometry:
     post:
       tags: [geometry]
       operationId: previewGeometry
-      summary: The validated axis sampled for drawing, without simulating.
+      summary: The validated axis sampled for drawing, and the design audit, without simulating.
       description: |
         The body is a bare design or `{"design": {..}}`; error paths follow the
         body (`elements[3].bend_radius_m`, or `design.elements[3].bend_radius_m`).
@@ -613,8 +628,23 @@ components:
           items: {$ref: '#/components/schemas/AxisSample'}
         audit:
           type: array
-          description: The design audit's findings (curvature jumps, self-intersection, slope profile); empty until the audit is wired in.
-          items: {type: object}
+          description: The design audit's findings, in order along the chute.
+          items: {$ref: '#/components/schemas/Finding'}
+    Finding:
+      type: object
+      description: One design-audit finding, located on the chute.
+      required: [kind, severity, from_m, to_m, value, unit, message]
+      additionalProperties: false
+      properties:
+        kind: {type: string, enum: [curvature_jump, self_intersection, self_proximity, rising, stall_risk, slope_profile]}
+        severity: {type: string, enum: [info, warning]}
+        from_m: {type: number}
+        to_m: {type: number}
+        other_from_m: {type: number, description: For self-proximity, the other part of the axis.}
+        other_to_m: {type: number}
+        value: {type: number, description: 'The measured value, in `unit`.'}
+        unit: {type: string}
+        message: {type: string}
     AxisSample:
       type: object
       required: [s_m, point_m, tangent, curvature_per_m, slope_deg, tube_radius_m, open_angle_deg, friction]

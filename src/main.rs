@@ -1,5 +1,10 @@
 //! The `slidecheck` command line: parse, call the library, print.
 
+/// The `check` command's flags, turned into a check request.
+mod check_cli;
+/// The `serve` command's flags, turned into the service's configuration.
+mod serve_cli;
+
 use clap::{Args, Parser, Subcommand};
 use slidecheck::geometry::Design;
 use slidecheck::input::InputError;
@@ -25,51 +30,17 @@ struct Cli {
 enum Command {
     /// Simulate one rider down a design and print the result JSON.
     Simulate(SimulateArgs),
+    /// The acceptance check over the rider population: exit 0 pass, 1 fail,
+    /// 2 invalid input.
+    Check(Box<check_cli::CheckArgs>),
     /// Run the HTTP service (and the review page) until ctrl-c or SIGTERM.
-    Serve(ServeArgs),
-}
-
-/// `serve`: the token (`SLIDECHECK_API_TOKEN`) and CORS origins
-/// (`SLIDECHECK_CORS_ORIGINS`) come from the environment.
-#[derive(Args)]
-#[command(
-    after_help = "Environment: SLIDECHECK_API_TOKEN (bearer token for submitting and \
-cancelling jobs; unset = open), SLIDECHECK_CORS_ORIGINS ('*' or a comma-separated list; \
-unset = no CORS), SLIDECHECK_LOG_FORMAT=json, RUST_LOG (default info)."
-)]
-struct ServeArgs {
-    /// Address to listen on; port 0 picks a free one.
-    #[arg(long, default_value = "127.0.0.1:8080", value_name = "HOST:PORT")]
-    addr: String,
-    /// Directory of the embedded database.
-    #[arg(long, default_value = "./slidecheck-data", value_name = "DIR")]
-    data: PathBuf,
-    /// Directory of the review page.
-    #[arg(long, default_value = "static", value_name = "DIR")]
-    static_dir: PathBuf,
-    /// Worker threads running jobs [default: the number of cores].
-    #[arg(long, value_name = "N")]
-    workers: Option<usize>,
-    /// Jobs that may wait for a worker before submissions get 429.
-    #[arg(long, value_name = "N", default_value_t = slidecheck::service::config::DEFAULT_QUEUE_CAPACITY)]
-    queue_capacity: usize,
-    /// Request body limit (bytes).
-    #[arg(long, value_name = "BYTES", default_value_t = slidecheck::service::config::DEFAULT_MAX_BODY_BYTES)]
-    max_body_bytes: usize,
-    /// Wall-clock cap per job (s).
-    #[arg(long, value_name = "S", default_value_t = slidecheck::service::config::DEFAULT_JOB_WALL_TIME_S)]
-    job_wall_time: f64,
-    /// Cap on `?wait=S` (s).
-    #[arg(long, value_name = "S", default_value_t = slidecheck::service::config::DEFAULT_MAX_WAIT_S)]
-    max_wait: f64,
-    /// How long running jobs may take to finish at shutdown (s).
-    #[arg(long, value_name = "S", default_value_t = slidecheck::service::config::DEFAULT_SHUTDOWN_GRACE_S)]
-    shutdown_grace: f64,
+    Serve(serve_cli::ServeArgs),
 }
 
 #[derive(Args)]
 struct SimulateArgs {
-    /// The design JSON file (`-` reads standard input).
+    /// The design JSON file (`-` reads standard input), or a CAD centreline
+    /// `.csv` (x,y,z per line).
     design: PathBuf,
     #[command(flatten)]
     ride: RideArgs,
@@ -127,7 +98,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let run = match cli.command {
         Command::Simulate(a) => simulate(&a),
-        Command::Serve(a) => serve(a),
+        Command::Check(a) => check_cli::check(&a),
+        Command::Serve(a) => serve_cli::serve(a),
     };
     match run {
         Ok(code) => code,
@@ -149,10 +121,30 @@ fn read_text(path: &Path) -> Result<String, Invalid> {
         .map_err(|e| Invalid(format!("cannot read {}: {e}", path.display())))
 }
 
-fn load_design(path: &Path) -> Result<Design, Invalid> {
+/// A design document from a JSON file, or from a CAD centreline CSV (`.csv`:
+/// x,y,z per line), not yet validated.
+fn design_value(path: &Path) -> Result<serde_json::Value, Invalid> {
     let text = read_text(path)?;
-    Design::from_json_str(&text)
-        .map_err(|e| Invalid::input(&format!("design {}", path.display()), &e))
+    let what = format!("design {}", path.display());
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        return slidecheck::geometry::csv::design_from_csv(&text, &name)
+            .map_err(|e| Invalid::input(&what, &e));
+    }
+    serde_json::from_str(&text)
+        .map_err(|e| Invalid(format!("invalid {what}:\n  not valid JSON: {e}")))
+}
+
+/// A validated design from a JSON or CSV file (see [`design_value`]).
+fn load_design(path: &Path) -> Result<Design, Invalid> {
+    let v = design_value(path)?;
+    Design::from_json(&v).map_err(|e| Invalid::input(&format!("design {}", path.display()), &e))
 }
 
 /// The flag that sets each option, for messages.
@@ -242,24 +234,5 @@ fn simulate(a: &SimulateArgs) -> Result<ExitCode, Invalid> {
     }
     .map_err(|e| Invalid(format!("cannot write the result: {e}")))?;
     println!("{json}");
-    Ok(ExitCode::SUCCESS)
-}
-
-fn serve(a: ServeArgs) -> Result<ExitCode, Invalid> {
-    let d = slidecheck::service::Config::default();
-    let config = slidecheck::service::Config {
-        addr: a.addr,
-        data_dir: a.data,
-        static_dir: a.static_dir,
-        workers: a.workers.unwrap_or(d.workers),
-        queue_capacity: a.queue_capacity,
-        max_body_bytes: a.max_body_bytes,
-        max_wait_s: a.max_wait,
-        job_wall_time_s: a.job_wall_time,
-        shutdown_grace_s: a.shutdown_grace,
-        ..d
-    }
-    .with_env();
-    slidecheck::service::serve(config).map_err(|e| Invalid(e.to_string()))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -98,6 +98,8 @@ fn submit_poll_result_and_series_as_json_and_csv() {
             .take(s_m.len() - 2)
             .all(|w| (w[1] - w[0]).abs() >= 5.0)
     );
+    let posted = s.get(&format!("/api/v1/simulations/{id}/design")).json();
+    assert_eq!(posted, family(), "the design as posted");
     let thin_csv = s.get(&format!(
         "/api/v1/simulations/{id}/series?format=csv&step_m=5"
     ));

@@ -174,6 +174,13 @@ fn every_documented_operation_answers_as_documented() {
         )),
     );
     c.check("get", SERIES, &s.get("/api/v1/simulations/nope/series"));
+    const DESIGN: &str = "/api/v1/simulations/{id}/design";
+    c.check(
+        "get",
+        DESIGN,
+        &s.get(&format!("/api/v1/simulations/{id}/design")),
+    );
+    c.check("get", DESIGN, &s.get("/api/v1/simulations/nope/design"));
 
     // A queued and a running job, the queue full, a series not ready, cancels.
     let slow = s.post(SIMS, &slow_request(40));
@@ -287,24 +294,7 @@ fn the_example_designs_match_the_documented_design_schema() {
     let mut root = c.doc.clone();
     root["$ref"] = json!("#/components/schemas/SimulationRequest");
     let v = jsonschema::draft202012::new(&root).unwrap_or_else(|e| panic!("{e}"));
-    for (name, text) in [
-        (
-            "family-tube",
-            include_str!("../../examples/designs/family-tube.json"),
-        ),
-        (
-            "speed-slide",
-            include_str!("../../examples/designs/speed-slide.json"),
-        ),
-        (
-            "helix-points",
-            include_str!("../../examples/designs/helix-points.json"),
-        ),
-        (
-            "half-pipe",
-            include_str!("../../examples/designs/half-pipe.json"),
-        ),
-    ] {
+    for (name, text) in slidecheck::service::routes::examples::EXAMPLES {
         let design: Value = serde_json::from_str(text).unwrap_or(Value::Null);
         let req = json!({"design": design, "options": {"rider": "child", "dt_s": 0.001}});
         let errors: Vec<String> = v

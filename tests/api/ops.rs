@@ -52,7 +52,13 @@ fn examples_are_listed_and_post_as_they_are() {
         .unwrap_or_default();
     assert_eq!(
         names,
-        ["family-tube", "speed-slide", "helix-points", "half-pipe"]
+        [
+            "family-tube",
+            "family-short",
+            "speed-slide",
+            "helix-points",
+            "half-pipe"
+        ]
     );
     for n in names {
         let d = s.get(&format!("/api/v1/examples/{n}"));
@@ -80,7 +86,17 @@ fn geometry_preview_samples_the_axis() {
     assert!((samples[samples.len() - 1]["s_m"].as_f64().unwrap_or(0.0) - len).abs() < 1e-9);
     assert_eq!(samples[0]["point_m"], json!([0.0, 0.0, 12.0]));
     assert!(doc["joints_m"].as_array().is_some_and(|j| !j.is_empty()));
-    assert_eq!(doc["audit"], json!([]));
+    // The family tube enters its bends without transition curves.
+    let audit = doc["audit"].as_array().cloned().unwrap_or_default();
+    assert!(
+        audit.iter().any(|f| f["kind"] == "curvature_jump"),
+        "{audit:?}"
+    );
+    assert!(
+        audit
+            .iter()
+            .all(|f| f["message"].as_str().is_some_and(|m| !m.is_empty()))
+    );
     // Wrapped the same.
     let w = s
         .post("/api/v1/geometry?step_m=1", &json!({"design": family()}))

@@ -17,6 +17,10 @@ pub const EXAMPLES: &[(&str, &str)] = &[
         include_str!("../../../examples/designs/family-tube.json"),
     ),
     (
+        "family-short",
+        include_str!("../../../examples/designs/family-short.json"),
+    ),
+    (
         "speed-slide",
         include_str!("../../../examples/designs/speed-slide.json"),
     ),
@@ -73,6 +77,27 @@ async fn one(Path(name): Path<String>) -> Result<Response, Problem> {
 mod tests {
     use super::*;
     use crate::geometry::Design;
+
+    #[test]
+    fn every_file_in_examples_designs_is_offered() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/designs");
+        let mut files: Vec<String> = std::fs::read_dir(dir)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter_map(|e| {
+                e.file_name()
+                    .to_str()?
+                    .strip_suffix(".json")
+                    .map(String::from)
+            })
+            .collect();
+        files.sort();
+        let mut offered: Vec<String> = EXAMPLES.iter().map(|e| e.0.to_string()).collect();
+        offered.sort();
+        assert!(!files.is_empty());
+        assert_eq!(files, offered);
+    }
 
     #[test]
     fn every_example_is_a_valid_design() {

@@ -1,7 +1,8 @@
-//! `POST /api/v1/geometry`: the validated axis sampled for drawing, answered
-//! at once without simulating.
+//! `POST /api/v1/geometry`: the validated axis sampled for drawing and the
+//! design audit, answered at once without simulating.
 
 use super::{AppState, blocking};
+use crate::geometry::audit::{Finding, audit};
 use crate::geometry::{AxisSample, Design};
 use crate::input::InputError;
 use crate::service::extract::{JsonBody, Query, check_range};
@@ -37,9 +38,9 @@ pub struct Geometry {
     /// Chute lengths of the joints between elements (m).
     pub joints_m: Vec<f64>,
     pub samples: Vec<AxisSample>,
-    /// The design audit's findings. Empty until the audit (geometry's
-    /// `audit` module, built in parallel) is wired in here.
-    pub audit: Vec<Value>,
+    /// The design audit's findings (curvature jumps, self-proximity, slope
+    /// profile), in order along the chute.
+    pub audit: Vec<Finding>,
 }
 
 /// A bare design, or `{"design": {..}}`; paths in errors follow the body.
@@ -77,7 +78,7 @@ async fn geometry(
             step_m,
             joints_m: axis.joints().collect(),
             samples: axis.sample(step_m),
-            audit: Vec::new(),
+            audit: audit(&design),
         })
     })
     .await?;

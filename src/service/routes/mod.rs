@@ -3,7 +3,7 @@
 //! and problem answers for unknown routes and methods.
 
 /// `/api/v1/examples`: the example designs, embedded.
-mod examples;
+pub mod examples;
 /// `POST /api/v1/geometry`: the axis sampled for drawing.
 mod geometry;
 /// The job document and waiting for a job to end.

@@ -26,6 +26,7 @@ pub fn router() -> Router<AppState> {
         .route("/api/v1/simulations", get(list).post(submit))
         .route("/api/v1/simulations/{id}", get(read).delete(cancel))
         .route("/api/v1/simulations/{id}/series", get(series))
+        .route("/api/v1/simulations/{id}/design", get(design))
 }
 
 /// The JSON answer with a status and, for a job, its `Location`.
@@ -210,4 +211,25 @@ async fn series(
         );
     }
     Ok(res)
+}
+
+/// The design the job was submitted with, as posted (the review page redraws it).
+async fn design(State(st): State<AppState>, Path(id): Path<String>) -> Result<Response, Problem> {
+    let s = st.clone();
+    let design = blocking(move || {
+        load(&s, &id)?;
+        let input = s
+            .jobs
+            .store()
+            .input(&id)?
+            .ok_or_else(|| Problem::internal(&format!("job {id} has no stored input")))?;
+        let mut body: serde_json::Value =
+            serde_json::from_str(&input).map_err(|e| Problem::internal(&e))?;
+        Ok(body
+            .get_mut("design")
+            .map(serde_json::Value::take)
+            .unwrap_or_default())
+    })
+    .await?;
+    Ok(axum::Json(design).into_response())
 }
