@@ -5,15 +5,14 @@
 FROM rust:1-slim-bookworm AS build
 WORKDIR /src
 # Cache the dependencies: build once with the manifest only.
+# (The benches are copied because the manifest names them.)
 COPY Cargo.toml Cargo.lock ./
-RUN mkdir -p src benches && echo 'fn main() {}' > src/main.rs && touch src/lib.rs \
-    && for b in ride service; do echo 'fn main() {}' > benches/$b.rs; done \
-    && cargo build --release --locked && rm -rf src benches
+COPY benches benches
+RUN mkdir -p src && echo 'fn main() {}' > src/main.rs && touch src/lib.rs \
+    && cargo build --release --locked && rm -rf src
 COPY . .
-# Make sure the real sources are newer than the cached placeholder build; the
-# review page directory may not exist yet in a checkout.
-RUN touch src/main.rs src/lib.rs && mkdir -p static \
-    && cargo build --release --locked --bin slidecheck
+# Make sure the real sources are newer than the cached placeholder build.
+RUN touch src/main.rs src/lib.rs && cargo build --release --locked --bin slidecheck
 
 FROM debian:bookworm-slim
 RUN useradd --system --uid 10001 --home-dir /app --shell /usr/sbin/nologin slidecheck \
