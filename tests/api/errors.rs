@@ -230,16 +230,7 @@ fn no_mutation_of_a_valid_request_is_a_5xx() {
             answered += 1;
         }
     }
-    for field in [
-        "rider",
-        "g_filter_hz",
-        "start_s_m",
-        "start_speed_mps",
-        "dt_s",
-        "max_time_s",
-        "friction",
-        "sample_interval_s",
-    ] {
+    for &field in slidecheck::sim::options::OPTION_FIELDS {
         for b in &bad {
             let body = json!({"design": design, "options": {field: b}});
             let r = s.post("/api/v1/simulations", &body);

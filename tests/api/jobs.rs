@@ -53,16 +53,7 @@ fn submit_poll_result_and_series_as_json_and_csv() {
     let sj = series.json();
     let n = sj["t_s"].as_array().map_or(0, Vec::len);
     assert!(n > 1000, "a 14.7 s ride sampled every 10 ms, got {n}");
-    for col in [
-        "s_m",
-        "x_m",
-        "y_m",
-        "z_m",
-        "speed_mps",
-        "g",
-        "g_filtered",
-        "contacts",
-    ] {
+    for col in slidecheck::service::series::COLUMN_ORDER {
         assert_eq!(sj[col].as_array().map_or(0, Vec::len), n, "{col}");
     }
 
