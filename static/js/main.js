@@ -67,24 +67,39 @@ async function preview() {
   try {
     const geometry = await api.geometry(design);
     showErrors(errBox, null);
-    current = { design, axis: axisColumns(geometry) };
-    const a = current.axis;
-    const info = $('geometry-info');
-    info.innerHTML = `<p>Axis ${a.length.toFixed(1)} m long, ${a.drop != null ? a.drop.toFixed(1) + ' m drop' : ''}.</p>`;
-    if (a.audit.length) {
-      const ul = document.createElement('ul');
-      for (const f of a.audit) {
-        const li = document.createElement('li');
-        li.textContent = f.message || f.detail || JSON.stringify(f);
-        ul.appendChild(li);
-      }
-      info.appendChild(ul);
-    }
-    topView.draw(a, null, null);
-    sideView.draw(a, null, null);
-    view3d.build(a, null, null);
+    showGeometry(design, geometry);
+    topView.draw(current.axis, null, null);
+    sideView.draw(current.axis, null, null);
+    view3d.build(current.axis, null, null);
   } catch (e) {
     showErrors(errBox, e);
+  }
+}
+
+// Remembers the design and its sampled axis, and says what the preview found.
+function showGeometry(design, geometry) {
+  current = { design, axis: axisColumns(geometry) };
+  const a = current.axis;
+  const info = $('geometry-info');
+  info.innerHTML = '';
+  const p = document.createElement('p');
+  p.textContent = `${geometry.name ? geometry.name + ': ' : ''}axis ${a.length.toFixed(1)} m long${a.drop != null ? `, ${a.drop.toFixed(1)} m drop` : ''}.`;
+  info.appendChild(p);
+  if (a.audit.length) {
+    // The design audit's findings, folded: a long list would push the ride
+    // controls out of sight.
+    const det = document.createElement('details');
+    det.className = 'audit';
+    const sum = document.createElement('summary');
+    sum.textContent = `Design audit: ${a.audit.length} finding${a.audit.length === 1 ? '' : 's'}`;
+    const ul = document.createElement('ul');
+    for (const f of a.audit) {
+      const li = document.createElement('li');
+      li.textContent = f.message || f.detail || JSON.stringify(f);
+      ul.appendChild(li);
+    }
+    det.append(sum, ul);
+    info.appendChild(det);
   }
 }
 
@@ -153,7 +168,8 @@ async function openSimulation(id) {
     if (token !== pollToken) return;
     if (!current.design || JSON.stringify(current.design) !== JSON.stringify(design)) {
       $('design-text').value = JSON.stringify(design, null, 2);
-      current = { design, axis: axisColumns(await api.geometry(design)) };
+      $('example').value = '';
+      showGeometry(design, await api.geometry(design));
     }
     showResult(id, job.result, series);
   } catch (e) {
@@ -209,6 +225,9 @@ function showResult(id, result, series) {
   const pick = (col) => idx.map((i) => col[i]);
   const thin = {};
   for (const k of Object.keys(series)) if (Array.isArray(series[k])) thin[k] = pick(series[k]);
+  // Angles are reported in (-180, 180]; drawn unwrapped, a full turn of the
+  // rider reads as a turn, not as a jump across the chart.
+  for (const k of ['roll_deg', 'yaw_deg', 'wall_angle_deg']) if (thin[k]) thin[k] = unwrapDeg(thin[k]);
   const order = thin.s_m.map((_, i) => i).sort((a, b) => thin.s_m[a] - thin.s_m[b]);
   const ride = { s: thin.s_m, x: thin.x_m, y: thin.y_m, z: thin.z_m, sOrder: order, sSorted: order.map((i) => thin.s_m[i]) };
   const gAxis = gAlongAxis(current.axis.s, series.s_m, series.g_filtered);
@@ -223,6 +242,16 @@ function showResult(id, result, series) {
   a.href = link;
   a.textContent = link;
   $('share').append('Link to this result: ', a);
+}
+
+function unwrapDeg(v) {
+  const out = v.slice();
+  for (let i = 1; i < out.length; i++) {
+    let d = out[i] - out[i - 1];
+    d -= 360 * Math.round(d / 360);
+    out[i] = out[i - 1] + d;
+  }
+  return out;
 }
 
 function route() {

@@ -56,6 +56,8 @@ export function createView3d(canvas, bus) {
     render();
   }
 
+  // The camera: orbit by yaw and pitch about the mesh centre; the view is
+  // fitted to the projected extent of the tube, then zoomed.
   function project() {
     const w = canvas.clientWidth || 600, h = canvas.clientHeight || 360;
     if (canvas.width !== w * devicePixelRatio) {
@@ -63,12 +65,24 @@ export function createView3d(canvas, bus) {
       canvas.height = h * devicePixelRatio;
     }
     const [cy, sy, cp, sp] = [Math.cos(cam.yaw), Math.sin(cam.yaw), Math.cos(cam.pitch), Math.sin(cam.pitch)];
-    const scale = (Math.min(w, h) / mesh.size) * 0.9 * cam.zoom;
-    return (p) => {
+    const rot = (p) => {
       const x = p[0] - mesh.centre[0], y = p[1] - mesh.centre[1], z = p[2] - mesh.centre[2];
       const x1 = cy * x - sy * y, y1 = sy * x + cy * y;
-      const y2 = cp * y1 - sp * z, z2 = sp * y1 + cp * z;
-      return [w / 2 + x1 * scale, h / 2 - z2 * scale, y2];
+      return [x1, sp * y1 + cp * z, cp * y1 - sp * z];
+    };
+    let [x0, x1, y0, y1] = [Infinity, -Infinity, Infinity, -Infinity];
+    for (const r of mesh.rings) {
+      for (const p of r.pts) {
+        const q = rot(p);
+        x0 = Math.min(x0, q[0]); x1 = Math.max(x1, q[0]);
+        y0 = Math.min(y0, q[1]); y1 = Math.max(y1, q[1]);
+      }
+    }
+    const scale = 0.9 * Math.min(w / Math.max(x1 - x0, 1e-6), h / Math.max(y1 - y0, 1e-6)) * cam.zoom;
+    const [mx, my] = [(x0 + x1) / 2, (y0 + y1) / 2];
+    return (p) => {
+      const q = rot(p);
+      return [w / 2 + (q[0] - mx) * scale, h / 2 - (q[1] - my) * scale, q[2]];
     };
   }
 

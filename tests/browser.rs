@@ -1,0 +1,449 @@
+//! The review page in a real headless Chromium, driven over WebDriver
+//! (fantoccini, talking to Debian's chromedriver) against a real server on
+//! port 0 serving `static/`. `.ci/run` installs `chromium` and `chromium-driver`
+//! with apt when they are missing; without them this test fails and says so.
+//!
+//! Screenshots land in `tests/artifacts/` (kept out of git).
+
+use fantoccini::{Client, ClientBuilder, Locator};
+use serde_json::{Value, json};
+use slidecheck::service::{Config, Running};
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
+
+struct Driver(Child);
+impl Drop for Driver {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn free_port() -> u16 {
+    TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free port")
+}
+
+fn start_driver() -> (Driver, u16) {
+    for p in [CHROMIUM, CHROMEDRIVER] {
+        assert!(
+            Path::new(p).exists(),
+            "{p} is missing: install Debian's chromium and chromium-driver (`apt-get install -y chromium chromium-driver`; `bash .ci/run` does it)"
+        );
+    }
+    let port = free_port();
+    let child = Command::new(CHROMEDRIVER)
+        .arg(format!("--port={port}"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("chromedriver starts");
+    let t0 = Instant::now();
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "chromedriver did not listen"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    (Driver(child), port)
+}
+
+async fn browser(port: u16, profile: &Path, width: u32, height: u32) -> Client {
+    let caps = json!({
+        "goog:chromeOptions": {
+            "binary": CHROMIUM,
+            "args": [
+                "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                "--disable-quic", "--no-first-run", "--disable-background-networking",
+                "--disable-component-update", "--disable-sync",
+                format!("--window-size={width},{height}"),
+                format!("--user-data-dir={}", profile.display()),
+            ]
+        }
+    });
+    let caps = caps.as_object().cloned().expect("an object");
+    ClientBuilder::new(hyper_util::client::legacy::connect::HttpConnector::new())
+        .capabilities(caps)
+        .connect(&format!("http://127.0.0.1:{port}"))
+        .await
+        .expect("a WebDriver session")
+}
+
+async fn server(data: &Path) -> Running {
+    let config = Config {
+        addr: "127.0.0.1:0".into(),
+        data_dir: data.to_path_buf(),
+        static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
+        workers: 2,
+        ..Config::default()
+    };
+    slidecheck::service::start(config)
+        .await
+        .expect("the service starts")
+}
+
+/// Evaluates `expr` in the page until it is truthy (or panics after `secs`).
+async fn wait_js(c: &Client, expr: &str, secs: u64) -> Value {
+    let t0 = Instant::now();
+    loop {
+        let v = c
+            .execute(&format!("return ({expr});"), vec![])
+            .await
+            .expect("script runs");
+        if !(v.is_null() || v == json!(false) || v == json!(0) || v == json!("")) {
+            return v;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(secs),
+            "timed out waiting for: {expr}"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+async fn js(c: &Client, body: &str) -> Value {
+    c.execute(body, vec![]).await.expect("script runs")
+}
+
+/// `fetch` from inside the page (same origin), parsed as JSON.
+async fn fetch_json(c: &Client, path: &str) -> Value {
+    c.execute_async(
+        "const [p, done] = arguments; fetch(p).then(r => r.json()).then(done, e => done({error: String(e)}));",
+        vec![json!(path)],
+    )
+    .await
+    .expect("fetch runs")
+}
+
+fn artifacts() -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/artifacts");
+    std::fs::create_dir_all(&d).expect("artifacts dir");
+    d
+}
+
+/// A screenshot of the whole page: the window is made tall enough for it,
+/// then put back.
+async fn screenshot(c: &Client, name: &str) {
+    let (w, h) = c.get_window_size().await.expect("window size");
+    let full = js(
+        c,
+        "window.scrollTo(0, 0); return document.documentElement.scrollHeight;",
+    )
+    .await;
+    let full_h = full.as_u64().unwrap_or(h).clamp(h, 6000) as u32;
+    c.set_window_size(w as u32, full_h + 120)
+        .await
+        .expect("resize");
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let png = c.screenshot().await.expect("a screenshot");
+    c.set_window_size(w as u32, h as u32)
+        .await
+        .expect("resize back");
+    assert!(
+        png.len() > 10_000,
+        "screenshot {name} is suspiciously small"
+    );
+    std::fs::write(artifacts().join(name), png).expect("screenshot written");
+}
+
+async fn no_page_errors(c: &Client) {
+    let errs = js(c, "return window.slidecheckErrors;").await;
+    assert_eq!(errs, json!([]), "the page logged errors");
+}
+
+/// Picks an example, waits for its geometry preview, runs it, waits for the
+/// verdict; returns the simulation id.
+async fn run_example(c: &Client, name: &str) -> String {
+    wait_js(
+        c,
+        &format!(
+            "[...document.querySelectorAll('#example option')].some(o => o.value === '{name}')"
+        ),
+        20,
+    )
+    .await;
+    c.find(Locator::Css("#example"))
+        .await
+        .expect("picker")
+        .select_by_value(name)
+        .await
+        .expect("select");
+    wait_js(
+        c,
+        "document.querySelectorAll('#top-view .axis-layer line').length > 20",
+        20,
+    )
+    .await;
+    js(
+        c,
+        "document.getElementById('verdict').removeAttribute('data-verdict');",
+    )
+    .await;
+    c.find(Locator::Css("#run"))
+        .await
+        .expect("run button")
+        .click()
+        .await
+        .expect("click");
+    wait_js(c, "document.getElementById('verdict').dataset.verdict", 90).await;
+    let hash = js(c, "return location.hash;").await;
+    hash.as_str()
+        .and_then(|h| h.strip_prefix("#/simulations/"))
+        .expect("a simulation link")
+        .to_string()
+}
+
+async fn check_result_views(c: &Client, id: &str) {
+    // The axis coloured by G: many segments, several colours.
+    let colours = js(c, "return new Set([...document.querySelectorAll('#top-view .axis-layer line')].map(l => l.getAttribute('stroke'))).size;").await;
+    assert!(
+        colours.as_u64().unwrap_or(0) >= 3,
+        "top view has {colours} colours"
+    );
+    let side = js(
+        c,
+        "return document.querySelectorAll('#side-view .axis-layer line').length;",
+    )
+    .await;
+    assert!(side.as_u64().unwrap_or(0) > 20);
+    assert!(
+        js(
+            c,
+            "return !!document.querySelector('#top-view path.trajectory');"
+        )
+        .await
+            == json!(true)
+    );
+    // The charts: G raw and filtered with both rule lines, speed, rotations.
+    let g_paths = js(c, "return [...document.querySelectorAll('svg[data-chart=g] path.series-line')].filter(p => p.getAttribute('d').length > 100).length;").await;
+    assert_eq!(g_paths, json!(2));
+    for r in ["2.6", "4"] {
+        assert!(
+            js(
+                c,
+                &format!(
+                    "return !!document.querySelector('svg[data-chart=g] line[data-ref=\"{r}\"]');"
+                )
+            )
+            .await
+                == json!(true),
+            "no {r} g line"
+        );
+    }
+    for chart in ["speed", "rotation"] {
+        assert!(js(c, &format!("return document.querySelectorAll('svg[data-chart={chart}] path.series-line').length;")).await.as_u64().unwrap_or(0) >= 1);
+    }
+    // The 3D view drew something: non-background pixels in the canvas.
+    let drawn = js(c, "const cv = document.getElementById('view3d'); const d = cv.getContext('2d').getImageData(0, 0, cv.width, cv.height).data; let n = 0; for (let i = 3; i < d.length; i += 4 * 97) if (d[i] > 0) n++; return n;").await;
+    assert!(
+        drawn.as_u64().unwrap_or(0) > 0,
+        "3D view is empty ({drawn})"
+    );
+    // The zone rows are the API's danger zones, in order.
+    let api = fetch_json(c, &format!("/api/v1/simulations/{id}")).await;
+    let want: Vec<(String, String)> = api["result"]["danger_zones"]
+        .as_array()
+        .expect("zones")
+        .iter()
+        .map(|z| {
+            (
+                z["kind"].as_str().unwrap_or("").to_string(),
+                z["severity"].as_str().unwrap_or("").to_string(),
+            )
+        })
+        .collect();
+    let rows = js(c, "return [...document.querySelectorAll('#zones tr[data-zone-kind]')].map(r => [r.dataset.zoneKind, r.dataset.zoneSeverity]);").await;
+    let got: Vec<(String, String)> = serde_json::from_value(rows).expect("rows");
+    assert_eq!(got, want);
+    let verdict = js(
+        c,
+        "return document.getElementById('verdict').dataset.verdict;",
+    )
+    .await;
+    let pass = api["result"]["verdict"]["pass"]
+        .as_bool()
+        .expect("a verdict");
+    assert_eq!(verdict, json!(if pass { "pass" } else { "fail" }));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn review_page_from_example_to_verdict_and_back() {
+    let (_driver, port) = start_driver();
+    let data = tempfile::tempdir().expect("temp dir");
+    let profile = tempfile::tempdir().expect("temp dir");
+    let srv = server(data.path()).await;
+    let base = format!("http://{}", srv.addr);
+    let c = browser(port, profile.path(), 1280, 800).await;
+    c.goto(&format!("{base}/")).await.expect("page loads");
+
+    // A failing example: verdict, views, charts, zones.
+    let id = run_example(&c, "speed-slide").await;
+    assert_eq!(
+        js(
+            &c,
+            "return document.getElementById('verdict').dataset.verdict;"
+        )
+        .await,
+        json!("fail")
+    );
+    check_result_views(&c, &id).await;
+    assert!(
+        js(&c, "return document.querySelector('#verdict').textContent;")
+            .await
+            .as_str()
+            .unwrap_or("")
+            .contains("g_limit")
+    );
+
+    // Clicking a zone highlights its stretch in the axis views and the charts.
+    c.find(Locator::Css("#zones tr[data-zone-kind=g_limit]"))
+        .await
+        .expect("a g_limit row")
+        .click()
+        .await
+        .expect("click");
+    wait_js(&c, "document.querySelectorAll('#top-view .zone-highlight, #side-view .zone-highlight, svg[data-chart] .zone-highlight').length >= 5", 5).await;
+    // The same from the keyboard: Enter on a focused row toggles it.
+    let row = c
+        .find(Locator::Css("#zones tr[data-zone-kind=g_limit]"))
+        .await
+        .expect("row");
+    row.send_keys("\u{E007}").await.expect("Enter");
+    wait_js(
+        &c,
+        "document.querySelectorAll('#top-view .zone-highlight').length === 0",
+        5,
+    )
+    .await;
+
+    // Hovering a chart moves the cursor on the axis views (and back).
+    js(&c, "const s = document.querySelector('svg[data-chart=speed]'); const r = s.getBoundingClientRect(); s.dispatchEvent(new PointerEvent('pointermove', {clientX: r.left + r.width * 0.5, clientY: r.top + r.height / 2, bubbles: true}));").await;
+    wait_js(&c, "document.querySelector('#top-view .cursor').getAttribute('visibility') === 'visible' && document.querySelector('#side-view .cursor').getAttribute('visibility') === 'visible'", 5).await;
+    js(&c, "const s = document.getElementById('top-view'); const l = s.querySelectorAll('.axis-layer line')[10]; const r = l.getBoundingClientRect(); s.dispatchEvent(new PointerEvent('pointermove', {clientX: r.left + r.width / 2, clientY: r.top + r.height / 2, bubbles: true}));").await;
+    wait_js(&c, "document.querySelector('svg[data-chart=g] .cursor').getAttribute('visibility') === 'visible'", 5).await;
+    screenshot(&c, "review-speed-slide.png").await;
+
+    // The link opens the same result directly, in a fresh page.
+    c.goto("about:blank").await.expect("blank");
+    c.goto(&format!("{base}/#/simulations/{id}"))
+        .await
+        .expect("direct link");
+    wait_js(&c, "document.getElementById('verdict').dataset.verdict", 30).await;
+    check_result_views(&c, &id).await;
+    no_page_errors(&c).await;
+
+    // A passing example.
+    let id2 = run_example(&c, "family-tube").await;
+    assert_eq!(
+        js(
+            &c,
+            "return document.getElementById('verdict').dataset.verdict;"
+        )
+        .await,
+        json!("pass")
+    );
+    check_result_views(&c, &id2).await;
+    screenshot(&c, "review-family-tube.png").await;
+
+    // An invalid design: the API's error is shown next to the input, naming the field.
+    js(&c, r#"const t = document.getElementById('design-text'); t.value = JSON.stringify({elements: [{type: 'straight', length_m: 5}, {type: 'bend', bend_radius_m: 0.3, angle_deg: 90, turn_deg: 0}]}); t.dispatchEvent(new Event('input'));"#).await;
+    wait_js(&c, "document.getElementById('design-errors').textContent.includes('elements[1].bend_radius_m')", 10).await;
+
+    // A CAD centreline uploaded as CSV previews at once.
+    let csv = data.path().join("centreline.csv");
+    let mut text = String::from("x,y,z\n");
+    for i in 0..80 {
+        let a = i as f64 * 0.05;
+        text.push_str(&format!(
+            "{:.4},{:.4},{:.4}\n",
+            6.0 * a.sin(),
+            6.0 * (1.0 - a.cos()),
+            12.0 - 0.08 * i as f64
+        ));
+    }
+    std::fs::write(&csv, text).expect("csv written");
+    js(
+        &c,
+        "document.querySelectorAll('#top-view .axis-layer line').forEach(l => l.remove());",
+    )
+    .await;
+    c.find(Locator::Css("#csv-file"))
+        .await
+        .expect("csv input")
+        .send_keys(csv.to_str().expect("utf-8 path"))
+        .await
+        .expect("upload");
+    wait_js(&c, "document.querySelectorAll('#top-view .axis-layer line').length > 20 && document.getElementById('design-text').value.includes('points')", 20).await;
+    no_page_errors(&c).await;
+
+    // Tablet width: nothing wider than the window.
+    c.set_window_size(820, 1180).await.expect("resize");
+    c.goto(&format!("{base}/#/simulations/{id}"))
+        .await
+        .expect("direct link");
+    wait_js(&c, "document.getElementById('verdict').dataset.verdict", 30).await;
+    let overflow = js(
+        &c,
+        "return document.documentElement.scrollWidth - window.innerWidth;",
+    )
+    .await;
+    assert!(
+        overflow.as_i64().unwrap_or(99) <= 1,
+        "page overflows the tablet width by {overflow} px"
+    );
+    screenshot(&c, "review-tablet.png").await;
+    no_page_errors(&c).await;
+
+    c.close().await.expect("session closed");
+    srv.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_sixty_second_ride_is_thinned_for_drawing() {
+    let (_driver, port) = start_driver();
+    let data = tempfile::tempdir().expect("temp dir");
+    let profile = tempfile::tempdir().expect("temp dir");
+    let srv = server(data.path()).await;
+    let base = format!("http://{}", srv.addr);
+    let c = browser(port, profile.path(), 1280, 800).await;
+    c.goto(&format!("{base}/")).await.expect("page loads");
+    // A long gentle slope where friction nearly balances gravity: about a
+    // minute at a little over 1 m/s.
+    let body = json!({
+        "design": {"name": "slow", "friction": 0.08, "start": {"position_m": [0, 0, 10], "heading_deg": 0, "slope_deg": -4.85},
+                    "elements": [{"type": "straight", "length_m": 100}]},
+        "options": {"max_time_s": 120}
+    });
+    let job = c
+        .execute_async(
+            "const [b, done] = arguments; fetch('/api/v1/simulations?wait=60', {method: 'POST', headers: {'Content-Type': 'application/json'}, body: JSON.stringify(b)}).then(r => r.json()).then(done, e => done({error: String(e)}));",
+            vec![body],
+        )
+        .await
+        .expect("submitted");
+    let id = job["id"].as_str().expect("an id").to_string();
+    let ride_s = job["result"]["summary"]["ride_time_s"]
+        .as_f64()
+        .expect("done within the wait");
+    assert!(ride_s > 55.0, "the ride took only {ride_s} s");
+    c.goto(&format!("{base}/#/simulations/{id}"))
+        .await
+        .expect("direct link");
+    wait_js(&c, "document.getElementById('verdict').dataset.verdict", 60).await;
+    // Over 5,000 samples, at most ~1,500 kept per drawn line (thinning keeps
+    // each bucket's first sample and its extremes).
+    let points = js(&c, "return Math.max(...[...document.querySelectorAll('svg[data-chart] path.series-line')].map(p => (p.getAttribute('d').match(/[ML]/g) || []).length));").await;
+    let n = points.as_u64().expect("a count");
+    assert!(n > 500 && n <= 2000, "a chart line has {n} points");
+    no_page_errors(&c).await;
+    c.close().await.expect("session closed");
+    srv.shutdown().await;
+}
