@@ -21,6 +21,20 @@ fn ride(c: &mut Criterion) {
         once.steps.len(),
         once.outcome
     );
+    // Wall time below is what criterion reports; on a shared machine the
+    // thread's own CPU time is the steadier figure, so it is printed too.
+    let n = 200;
+    let t0 = thread_cpu_s();
+    for _ in 0..n {
+        black_box(sim::run(&design.axis, &opts, &mut NoObserver).expect("the ride runs"));
+    }
+    let per_ride = (thread_cpu_s() - t0) / f64::from(n);
+    eprintln!(
+        "family tube: {:.3} ms CPU per ride = {:.0}x real time on one core (target 5,000x: {:.3} ms)",
+        per_ride * 1e3,
+        once.end_t_s / per_ride,
+        once.end_t_s / 5000.0 * 1e3
+    );
     c.bench_function("family_tube_adult_ride", |b| {
         b.iter(|| {
             sim::run(black_box(&design.axis), black_box(&opts), &mut NoObserver)
@@ -34,6 +48,17 @@ fn ride(c: &mut Criterion) {
                 .expect("the ride runs")
         })
     });
+}
+
+/// CPU time of this thread (s).
+fn thread_cpu_s() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through a valid pointer.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
 criterion_group! {

@@ -134,3 +134,41 @@ fn projection_beyond_the_ends_uses_the_straight_continuation() {
     let p = d.axis.project(&q, d.axis.hint_at(19.0));
     assert!((p.s - 22.0).abs() < 1e-9 && p.dist < 1e-9);
 }
+
+#[test]
+fn section_lookup_at_a_projection_agrees_with_lookup_by_s() {
+    // The hot loop looks sections up by segment; check it against the search
+    // by chute length on element designs, CAD points with sections that split
+    // spline intervals, and the continuations.
+    let mut designs = vec![
+        example("family-tube"),
+        example("half-pipe"),
+        example("helix-points"),
+    ];
+    let pts: Vec<[f64; 3]> = (0..40)
+        .map(|i| {
+            [
+                i as f64 * 1.3,
+                0.2 * (i as f64).sin(),
+                30.0 - 0.3 * i as f64,
+            ]
+        })
+        .collect();
+    designs.push(design(json!({"points": pts, "sections": [
+        {"from_m": 3.3, "to_m": 7.9, "open_angle_deg": 90}, {"from_m": 7.9, "to_m": 12.05, "friction": 0.2},
+        {"from_m": 30.71, "to_m": 33.0, "tube_radius_m": 0.6}]})));
+    let mut rng = Rng(5);
+    for d in &designs {
+        for _ in 0..2000 {
+            let s0 = rng.next() * (d.axis.length_m() + 4.0) - 2.0;
+            let q = d.axis.point_at(s0) + Vec3::new(0.1, -0.2, 0.05) * rng.next();
+            let p = d.axis.project(&q, d.axis.hint_at(s0));
+            assert_eq!(
+                d.axis.section_at_point(&p),
+                d.axis.section_at(p.s),
+                "at s = {}",
+                p.s
+            );
+        }
+    }
+}

@@ -55,6 +55,13 @@ pub struct Axis {
     pub(crate) segs: Vec<Segment>,
     pub(crate) spans: Vec<Span>,
     length_m: f64,
+    /// For each segment, the index of the span holding all of it, or
+    /// `usize::MAX` when a section boundary falls inside it: the hot loop's
+    /// section lookup without a search.
+    seg_span: Vec<usize>,
+    /// Smallest tube radius anywhere (m): a sphere nearer the axis than this
+    /// minus its radius touches nothing, whatever its section.
+    min_tube_radius_m: f64,
     /// A point farther than this from its projection means the warm start lost
     /// track (contact spheres live inside the tube, at most a few centimetres
     /// into the wall): search globally.
@@ -96,7 +103,33 @@ impl Axis {
             .iter()
             .map(|s| s.section.tube_radius_m)
             .fold(0.0, f64::max);
+        let min_r = spans
+            .iter()
+            .map(|s| s.section.tube_radius_m)
+            .fold(f64::INFINITY, f64::min);
+        let span_of = |s: f64| spans.partition_point(|sp| sp.s_from <= s).saturating_sub(1);
+        let seg_span = segs
+            .iter()
+            .enumerate()
+            .map(|(i, g)| {
+                // The continuations reach to ±infinity in effect.
+                let (a, b) = match i {
+                    0 => (f64::NEG_INFINITY, g.s0 + g.len),
+                    _ if i == segs.len() - 1 => (g.s0, f64::INFINITY),
+                    _ => (g.s0, g.s0 + g.len),
+                };
+                let k = span_of(a.max(-1e300));
+                let inside = spans.get(k + 1).is_none_or(|next| next.s_from >= b);
+                if inside && (k == 0 || spans[k].s_from <= a) {
+                    k
+                } else {
+                    usize::MAX
+                }
+            })
+            .collect();
         Self {
+            seg_span,
+            min_tube_radius_m: min_r,
             segs,
             spans,
             length_m,
@@ -190,6 +223,21 @@ impl Axis {
     pub fn section_at(&self, s: f64) -> &Section {
         let i = self.spans.partition_point(|sp| sp.s_from <= s);
         &self.spans[i.saturating_sub(1)].section
+    }
+
+    /// Cross-section properties at a projection result: no search when the
+    /// segment lies within one section (always, for element designs).
+    #[inline]
+    pub fn section_at_point(&self, p: &AxisPoint) -> &Section {
+        match self.seg_span.get(p.seg) {
+            Some(&k) if k != usize::MAX => &self.spans[k].section,
+            _ => self.section_at(p.s),
+        }
+    }
+
+    /// Smallest tube radius anywhere on the axis (m).
+    pub fn min_tube_radius_m(&self) -> f64 {
+        self.min_tube_radius_m
     }
 
     /// Largest tube radius anywhere on the axis (m).

@@ -124,7 +124,11 @@ fn contact_force(
     r: f64,
     ap: &crate::geometry::AxisPoint,
 ) -> Option<Contact> {
-    let sec = axis.section_at(ap.s);
+    // Nearer the axis than the narrowest tube allows: no contact, no lookup.
+    if ap.dist + r <= axis.min_tube_radius_m() {
+        return None;
+    }
+    let sec = axis.section_at_point(ap);
     // Penetration of the sphere into the wall (seed's u_i).
     let u = ap.dist + r - sec.tube_radius_m;
     if u <= 0.0 || ap.dist <= 0.0 {

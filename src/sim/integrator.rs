@@ -14,8 +14,24 @@
 
 use super::body::{Body, RiderConsts};
 use super::contact::{self, Eval, Hints};
-use crate::geometry::Axis;
+use crate::geometry::{Axis, Vec3};
 use nalgebra::UnitQuaternion;
+
+/// The unit quaternion of the rotation vector `v` (angle |v| about v/|v|).
+/// Below 0.1 rad (the rider turns less than 0.01 rad per step) by the series
+/// of cos(θ/2) and sin(θ/2)/θ to θ⁶, whose next terms are below 1e-15;
+/// else exactly.
+#[inline]
+fn rotation(v: &Vec3) -> UnitQuaternion<f64> {
+    let t2 = v.norm_squared();
+    if t2 < 0.01 {
+        let w = 1.0 - t2 / 8.0 * (1.0 - t2 / 48.0 * (1.0 - t2 / 120.0));
+        let k = 0.5 - t2 / 48.0 * (1.0 - t2 / 80.0 * (1.0 - t2 / 168.0));
+        UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, v.x * k, v.y * k, v.z * k))
+    } else {
+        UnitQuaternion::from_scaled_axis(*v)
+    }
+}
 
 /// One rider on one axis, stepped in time. Allocates nothing after `new`.
 #[derive(Debug, Clone)]
@@ -61,7 +77,7 @@ impl<'a> Simulator<'a> {
         let e0 = self.eval;
         let pos = b.pos + b.linvel * dt + e0.linacc * (0.5 * dt * dt);
         let w_mid = b.angvel + e0.angacc * (0.5 * dt);
-        let mut rot = b.rot * UnitQuaternion::from_scaled_axis(w_mid * dt);
+        let mut rot = b.rot * rotation(&(w_mid * dt));
         rot.renormalize_fast();
         let predicted = Body {
             pos,
@@ -117,5 +133,25 @@ impl<'a> Simulator<'a> {
             + 0.5 * b.angvel.dot(&self.rc.inertia.component_mul(&b.angvel));
         let pot = m * crate::rider::G * b.pos.z;
         kin + pot + contact::spring_energy(self.axis, &self.rc, b, &self.hints)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn small_rotation_series_matches_the_exact_exponential() {
+        for v in [
+            Vec3::new(1e-4, -2e-4, 3e-5),
+            Vec3::new(0.05, 0.06, -0.04),
+            Vec3::new(0.0, 0.0, 0.0999),
+        ] {
+            let a = rotation(&v);
+            let b = UnitQuaternion::from_scaled_axis(v);
+            assert!((a.coords - b.coords).norm() < 1e-12, "{v:?}");
+        }
+        let big = Vec3::new(0.3, 0.1, 0.2);
+        assert_eq!(rotation(&big), UnitQuaternion::from_scaled_axis(big));
     }
 }

@@ -3,7 +3,7 @@
 
 use super::body::Body;
 use super::contact::Eval;
-use crate::geometry::{Axis, AxisPoint};
+use crate::geometry::{Axis, AxisPoint, fast_atan2};
 use crate::rider::G;
 use serde::Serialize;
 
@@ -76,10 +76,10 @@ impl Snapshot {
         let frame = nalgebra::Matrix3::from_columns(&[f.t, f.l, f.u]);
         let rel = frame.transpose() * body.rot.to_rotation_matrix().matrix();
         let pitch = (-rel[(2, 0)]).clamp(-1.0, 1.0).asin();
-        let roll = rel[(2, 1)].atan2(rel[(2, 2)]);
-        let yaw = rel[(1, 0)].atan2(rel[(0, 0)]);
+        let roll = fast_atan2(rel[(2, 1)], rel[(2, 2)]);
+        let yaw = fast_atan2(rel[(1, 0)], rel[(0, 0)]);
         let d = body.pos - ap.point;
-        let wall = d.dot(&f.l).atan2(-d.dot(&f.u));
+        let wall = fast_atan2(d.dot(&f.l), -d.dot(&f.u));
         // Angle between the belly direction and the way to the axis: 0 lying on
         // the back against the wall, beyond 90 turned over.
         let belly = body.rot * nalgebra::Vector3::z();
