@@ -33,6 +33,9 @@ export const api = {
   job: (id) => call('GET', `/api/v1/simulations/${encodeURIComponent(id)}`),
   series: (id) => call('GET', `/api/v1/simulations/${encodeURIComponent(id)}/series`),
   design: (id) => call('GET', `/api/v1/simulations/${encodeURIComponent(id)}/design`),
+  submitCheck: (design) => call('POST', '/api/v1/checks', { design }),
+  check: (id) => call('GET', `/api/v1/checks/${encodeURIComponent(id)}`),
+  checkDesign: (id) => call('GET', `/api/v1/checks/${encodeURIComponent(id)}/design`),
 };
 
 // The geometry preview's samples as columns: s, x, y, z, tube radius, open angle.

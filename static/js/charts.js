@@ -21,7 +21,7 @@ function niceTicks(lo, hi, n = 5) {
 }
 
 // spec: { title, unit, lines: [{ name, values, colour, width, dash }], refs: [{ value, label, colour }] }
-function chart(container, spec, s, bus) {
+export function chart(container, spec, s, bus) {
   const fig = document.createElement('figure');
   fig.className = 'chart view';
   const cap = document.createElement('figcaption');
@@ -115,4 +115,19 @@ export function drawCharts(container, series, bus) {
       { name: 'wall angle', values: series.wall_angle_deg, colour: '#718096', width: 1, dash: '1 3' },
     ],
   }, s, bus);
+}
+
+// The acceptance check's envelope: the worst case per chute bin.
+export function drawEnvelopeCharts(container, env, bus) {
+  container.innerHTML = '';
+  const s = env.from_m.map((a, i) => (a + env.to_m[i]) / 2);
+  const col = (c) => c.value.map((v) => (v == null ? NaN : v));
+  chart(container, {
+    id: 'g', title: 'Worst filtered G over the population', unit: 'g', zero: true,
+    lines: [{ name: 'worst G', values: col(env.g_filtered), colour: '#c53030', width: 2 }],
+    refs: [{ value: 2.6, label: '2.6 g', colour: '#b7791f' }, { value: 4.0, label: '4.0 g', colour: '#9b2c2c' }],
+  }, s, bus);
+  chart(container, { id: 'speed', title: 'Highest speed over the population', unit: 'm/s', zero: true, lines: [{ name: 'max speed', values: col(env.speed_mps), colour: '#2457c5', width: 2 }] }, s, bus);
+  chart(container, { id: 'wall', title: 'Highest climb up the wall', unit: '°', zero: true, lines: [{ name: 'wall angle', values: col(env.wall_angle_deg), colour: '#2f855a', width: 2 }] }, s, bus);
+  chart(container, { id: 'airborne', title: 'Longest time without contact', unit: 's', zero: true, lines: [{ name: 'airborne', values: col(env.airborne_s), colour: '#805ad5', width: 2 }] }, s, bus);
 }

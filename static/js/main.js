@@ -5,7 +5,7 @@ import { api, ApiError, axisColumns } from './api.js';
 import { createBus } from './bus.js';
 import { legendSvg } from './colour.js';
 import { createAxisView } from './axisview.js';
-import { drawCharts } from './charts.js';
+import { drawCharts, drawEnvelopeCharts } from './charts.js';
 import { createView3d } from './view3d.js';
 import { drawZones } from './zones.js';
 import { designFromCsv, readFile } from './input.js';
@@ -121,7 +121,7 @@ function options() {
   return o;
 }
 
-async function run() {
+async function run(kind) {
   const errBox = $('run-errors');
   showErrors(errBox, null);
   let design;
@@ -132,13 +132,48 @@ async function run() {
     showErrors(errBox, e);
     return;
   }
-  $('run').disabled = true;
+  setBusy(true);
   try {
-    const job = await api.submit(design, options());
-    location.hash = `#/simulations/${job.id}`;
+    if (kind === 'check') {
+      const job = await api.submitCheck(design);
+      location.hash = `#/checks/${job.id}`;
+    } else {
+      const job = await api.submit(design, options());
+      location.hash = `#/simulations/${job.id}`;
+    }
   } catch (e) {
     showErrors(errBox, e);
-    $('run').disabled = false;
+    setBusy(false);
+  }
+}
+
+function setBusy(busy) {
+  $('run').disabled = busy;
+  $('run-check').disabled = busy;
+}
+
+// Polls a job until it ends; `get` reads it. Returns the finished job, or
+// null when another job was opened meanwhile.
+async function waitFor(get, id, token) {
+  let job = await get(id);
+  while (job.status === 'queued' || job.status === 'running') {
+    setProgress(job.progress || 0, `${job.status} ${Math.round((job.progress || 0) * 100)} %`);
+    await new Promise((r) => setTimeout(r, 250));
+    if (token !== pollToken) return null;
+    job = await get(id);
+  }
+  setProgress(null);
+  if (job.status !== 'done') {
+    throw new Error(`Job ${id} is ${job.status}${job.error ? ': ' + (job.error.detail || job.error.title || JSON.stringify(job.error)) : ''}`);
+  }
+  return job;
+}
+
+async function loadDesign(design) {
+  if (!current.design || JSON.stringify(current.design) !== JSON.stringify(design)) {
+    $('design-text').value = JSON.stringify(design, null, 2);
+    $('example').value = '';
+    showGeometry(design, await api.geometry(design));
   }
 }
 
@@ -150,46 +185,55 @@ function setProgress(fraction, text) {
 
 async function openSimulation(id) {
   const token = ++pollToken;
-  $('run').disabled = true;
+  setBusy(true);
   showErrors($('run-errors'), null);
   try {
-    let job = await api.job(id);
-    while (job.status === 'queued' || job.status === 'running') {
-      setProgress(job.progress || 0, `${job.status} ${Math.round((job.progress || 0) * 100)} %`);
-      await new Promise((r) => setTimeout(r, 250));
-      if (token !== pollToken) return;
-      job = await api.job(id);
-    }
-    setProgress(null);
-    if (job.status !== 'done') {
-      throw new Error(`Simulation ${id} is ${job.status}${job.error ? ': ' + (job.error.detail || job.error) : ''}`);
-    }
+    const job = await waitFor(api.job, id, token);
+    if (!job) return;
     const [series, design] = await Promise.all([api.series(id), job.design ? job.design : api.design(id)]);
     if (token !== pollToken) return;
-    if (!current.design || JSON.stringify(current.design) !== JSON.stringify(design)) {
-      $('design-text').value = JSON.stringify(design, null, 2);
-      $('example').value = '';
-      showGeometry(design, await api.geometry(design));
-    }
+    await loadDesign(design);
     showResult(id, job.result, series);
   } catch (e) {
     setProgress(null);
     showErrors($('run-errors'), e);
   } finally {
-    if (token === pollToken) $('run').disabled = false;
+    if (token === pollToken) setBusy(false);
   }
 }
 
-function showResult(id, result, series) {
+async function openCheck(id) {
+  const token = ++pollToken;
+  setBusy(true);
+  showErrors($('run-errors'), null);
+  try {
+    const job = await waitFor(api.check, id, token);
+    if (!job) return;
+    const design = job.design ? job.design : await api.checkDesign(id);
+    if (token !== pollToken) return;
+    await loadDesign(design);
+    showCheck(id, job.result);
+  } catch (e) {
+    setProgress(null);
+    showErrors($('run-errors'), e);
+  } finally {
+    if (token === pollToken) setBusy(false);
+  }
+}
+
+function showVerdict(pass, standard, head, lines) {
   const v = $('verdict');
-  const pass = result.verdict.pass;
   v.dataset.verdict = pass ? 'pass' : 'fail';
   v.innerHTML = '';
   const big = document.createElement('p');
   big.className = 'big';
-  big.textContent = pass ? `PASS (${result.verdict.standard})` : `FAIL (${result.verdict.standard})`;
+  big.textContent = `${pass ? 'PASS' : 'FAIL'} (${standard})`;
   v.appendChild(big);
-  const lines = pass ? result.verdict.warnings || [] : result.verdict.reasons || [];
+  if (head) {
+    const p = document.createElement('p');
+    p.textContent = head;
+    v.appendChild(p);
+  }
   if (lines.length) {
     const h = document.createElement('p');
     h.textContent = pass ? 'Warnings:' : 'Reasons:';
@@ -201,17 +245,9 @@ function showResult(id, result, series) {
     }
     v.append(h, ul);
   }
-  const s = result.summary;
-  const tiles = [
-    ['outcome', s.outcome],
-    ['ride time', `${s.ride_time_s.toFixed(2)} s`],
-    ['exit speed', s.exit_speed_mps == null ? '—' : `${s.exit_speed_mps.toFixed(2)} m/s`],
-    ['max speed', `${s.max_speed_mps.toFixed(2)} m/s`],
-    ['max G (filtered)', `${s.max_g.toFixed(2)} g at ${s.max_g_at_m.toFixed(1)} m`],
-    ['max G (raw)', `${s.max_g_raw.toFixed(2)} g`],
-    ['length / drop', `${s.slide_length_m.toFixed(1)} m / ${s.drop_m.toFixed(1)} m`],
-    ['rider', s.rider],
-  ];
+}
+
+function showTiles(tiles) {
   $('summary').innerHTML = '';
   for (const [k, val] of tiles) {
     const d = document.createElement('div');
@@ -220,6 +256,70 @@ function showResult(id, result, series) {
     d.append(k, b);
     $('summary').appendChild(d);
   }
+}
+
+function showLink(path) {
+  const link = `${location.origin}${location.pathname}#${path}`;
+  $('share').textContent = '';
+  const a = document.createElement('a');
+  a.href = link;
+  a.textContent = link;
+  $('share').append('Link to this result: ', a);
+}
+
+// The acceptance check: one verdict over the population, the axis coloured
+// by the worst case's G, the envelope charts, zones with their governing case.
+function showCheck(id, r) {
+  const v = r.verdict;
+  showVerdict(v.pass, v.standard, `${v.cases_failed} of ${v.cases_run} cases fail (rule set ${v.rule_set} ${v.rule_set_version}).`, v.pass ? v.warnings || [] : v.reasons || []);
+  const d = r.dispatch || {};
+  showTiles([
+    ['cases', `${v.cases_run} (${v.cases_failed} fail)`],
+    ['dispatch interval', d.interval_s == null ? (d.blocked_by_case != null ? `none: case ${d.blocked_by_case} stops` : '—') : `${d.interval_s.toFixed(2)} s (gap ${d.gap_m} m)`],
+    ['length / drop', `${r.design.slide_length_m.toFixed(1)} m / ${r.design.drop_m.toFixed(1)} m`],
+    ['audit findings', String((r.audit || []).length)],
+  ]);
+  const env = r.envelope;
+  const mid = env.from_m.map((a, i) => (a + env.to_m[i]) / 2);
+  const gAxis = current.axis.s.map((s) => {
+    let k = mid.findIndex((m, i) => s >= env.from_m[i] && s <= env.to_m[i]);
+    if (k < 0) k = s < mid[0] ? 0 : mid.length - 1;
+    const g = env.g_filtered.value[k];
+    return g == null ? NaN : g;
+  });
+  topView.draw(current.axis, gAxis, null);
+  sideView.draw(current.axis, gAxis, null);
+  view3d.build(current.axis, gAxis, null);
+  drawEnvelopeCharts($('charts'), env, bus);
+  const zones = r.danger_zones.map((z) => ({
+    ...z,
+    reason: `${z.reason || ''} [governing case ${z.case}: ${z.rider}, friction ${z.friction}, push-off ${z.start_speed_mps} m/s; ${z.cases.length} of ${v.cases_run} cases]`,
+  }));
+  drawZones(document.querySelector('#zones tbody'), zones, bus);
+  $('check-links').innerHTML = '';
+  const a = document.createElement('a');
+  a.href = `/api/v1/checks/${encodeURIComponent(id)}/report`;
+  a.textContent = 'Printable report';
+  a.target = '_blank';
+  $('check-links').append(a);
+  showLink(`/checks/${id}`);
+}
+
+function showResult(id, result, series) {
+  const pass = result.verdict.pass;
+  showVerdict(pass, result.verdict.standard, null, pass ? result.verdict.warnings || [] : result.verdict.reasons || []);
+  $('check-links').innerHTML = '';
+  const s = result.summary;
+  showTiles([
+    ['outcome', s.outcome],
+    ['ride time', `${s.ride_time_s.toFixed(2)} s`],
+    ['exit speed', s.exit_speed_mps == null ? '—' : `${s.exit_speed_mps.toFixed(2)} m/s`],
+    ['max speed', `${s.max_speed_mps.toFixed(2)} m/s`],
+    ['max G (filtered)', `${s.max_g.toFixed(2)} g at ${s.max_g_at_m.toFixed(1)} m`],
+    ['max G (raw)', `${s.max_g_raw.toFixed(2)} g`],
+    ['length / drop', `${s.slide_length_m.toFixed(1)} m / ${s.drop_m.toFixed(1)} m`],
+    ['rider', s.rider],
+  ]);
   // Thin the series for drawing, keeping G peaks.
   const idx = thinIndices(series.t_s.length, DRAW_POINTS, series.g_filtered);
   const pick = (col) => idx.map((i) => col[i]);
@@ -236,12 +336,7 @@ function showResult(id, result, series) {
   view3d.build(current.axis, gAxis, ride);
   drawCharts($('charts'), thin, bus);
   drawZones(document.querySelector('#zones tbody'), result.danger_zones, bus);
-  const link = `${location.origin}${location.pathname}#/simulations/${id}`;
-  $('share').textContent = '';
-  const a = document.createElement('a');
-  a.href = link;
-  a.textContent = link;
-  $('share').append('Link to this result: ', a);
+  showLink(`/simulations/${id}`);
 }
 
 function unwrapDeg(v) {
@@ -255,8 +350,10 @@ function unwrapDeg(v) {
 }
 
 function route() {
-  const m = location.hash.match(/^#\/simulations\/([^/]+)$/);
-  if (m) openSimulation(decodeURIComponent(m[1]));
+  const m = location.hash.match(/^#\/(simulations|checks)\/([^/]+)$/);
+  if (!m) return;
+  const id = decodeURIComponent(m[2]);
+  if (m[1] === 'checks') openCheck(id); else openSimulation(id);
 }
 
 async function init() {
@@ -303,7 +400,8 @@ async function init() {
       showErrors($('design-errors'), err);
     }
   });
-  $('run').addEventListener('click', run);
+  $('run').addEventListener('click', () => run('simulation'));
+  $('run-check').addEventListener('click', () => run('check'));
   window.addEventListener('hashchange', route);
   route();
 }
