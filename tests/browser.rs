@@ -154,6 +154,14 @@ async fn screenshot(c: &Client, name: &str) {
     std::fs::write(artifacts().join(name), png).expect("screenshot written");
 }
 
+async fn verdict(c: &Client) -> Value {
+    js(
+        c,
+        "return document.getElementById('verdict').dataset.verdict;",
+    )
+    .await
+}
+
 async fn no_page_errors(c: &Client) {
     let errs = js(c, "return window.slidecheckErrors;").await;
     assert_eq!(errs, json!([]), "the page logged errors");
@@ -274,29 +282,52 @@ async fn check_result_views(c: &Client, id: &str) {
     assert_eq!(verdict, json!(if pass { "pass" } else { "fail" }));
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn review_page_from_example_to_verdict_and_back() {
-    let (_driver, port) = start_driver();
+/// A server, a browser on its page, and what they need kept alive.
+struct Session {
+    c: Client,
+    base: String,
+    srv: Running,
+    data: tempfile::TempDir,
+    _profile: tempfile::TempDir,
+    _driver: Driver,
+}
+
+async fn session() -> Session {
+    let (driver, port) = start_driver();
     let data = tempfile::tempdir().expect("temp dir");
     let profile = tempfile::tempdir().expect("temp dir");
     let srv = server(data.path()).await;
     let base = format!("http://{}", srv.addr);
     let c = browser(port, profile.path(), 1280, 800).await;
     c.goto(&format!("{base}/")).await.expect("page loads");
+    Session {
+        c,
+        base,
+        srv,
+        data,
+        _profile: profile,
+        _driver: driver,
+    }
+}
+
+impl Session {
+    async fn end(self) {
+        self.c.close().await.expect("session closed");
+        self.srv.shutdown().await;
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn review_page_from_example_to_verdict_and_back() {
+    let sess = session().await;
+    let (c, base) = (&sess.c, sess.base.clone());
 
     // A failing example: verdict, views, charts, zones.
-    let id = run_example(&c, "speed-slide").await;
-    assert_eq!(
-        js(
-            &c,
-            "return document.getElementById('verdict').dataset.verdict;"
-        )
-        .await,
-        json!("fail")
-    );
-    check_result_views(&c, &id).await;
+    let id = run_example(c, "speed-slide").await;
+    assert_eq!(verdict(c).await, json!("fail"));
+    check_result_views(c, &id).await;
     assert!(
-        js(&c, "return document.querySelector('#verdict').textContent;")
+        js(c, "return document.querySelector('#verdict').textContent;")
             .await
             .as_str()
             .unwrap_or("")
@@ -310,7 +341,7 @@ async fn review_page_from_example_to_verdict_and_back() {
         .click()
         .await
         .expect("click");
-    wait_js(&c, "document.querySelectorAll('#top-view .zone-highlight, #side-view .zone-highlight, svg[data-chart] .zone-highlight').length >= 5", 5).await;
+    wait_js(c, "document.querySelectorAll('#top-view .zone-highlight, #side-view .zone-highlight, svg[data-chart] .zone-highlight').length >= 5", 5).await;
     // The same from the keyboard: Enter on a focused row toggles it.
     let row = c
         .find(Locator::Css("#zones tr[data-zone-kind=g_limit]"))
@@ -318,47 +349,40 @@ async fn review_page_from_example_to_verdict_and_back() {
         .expect("row");
     row.send_keys("\u{E007}").await.expect("Enter");
     wait_js(
-        &c,
+        c,
         "document.querySelectorAll('#top-view .zone-highlight').length === 0",
         5,
     )
     .await;
 
     // Hovering a chart moves the cursor on the axis views (and back).
-    js(&c, "const s = document.querySelector('svg[data-chart=speed]'); const r = s.getBoundingClientRect(); s.dispatchEvent(new PointerEvent('pointermove', {clientX: r.left + r.width * 0.5, clientY: r.top + r.height / 2, bubbles: true}));").await;
-    wait_js(&c, "document.querySelector('#top-view .cursor').getAttribute('visibility') === 'visible' && document.querySelector('#side-view .cursor').getAttribute('visibility') === 'visible'", 5).await;
-    js(&c, "const s = document.getElementById('top-view'); const l = s.querySelectorAll('.axis-layer line')[10]; const r = l.getBoundingClientRect(); s.dispatchEvent(new PointerEvent('pointermove', {clientX: r.left + r.width / 2, clientY: r.top + r.height / 2, bubbles: true}));").await;
-    wait_js(&c, "document.querySelector('svg[data-chart=g] .cursor').getAttribute('visibility') === 'visible'", 5).await;
-    screenshot(&c, "review-speed-slide.png").await;
+    js(c, "const s = document.querySelector('svg[data-chart=speed]'); const r = s.getBoundingClientRect(); s.dispatchEvent(new PointerEvent('pointermove', {clientX: r.left + r.width * 0.5, clientY: r.top + r.height / 2, bubbles: true}));").await;
+    wait_js(c, "document.querySelector('#top-view .cursor').getAttribute('visibility') === 'visible' && document.querySelector('#side-view .cursor').getAttribute('visibility') === 'visible'", 5).await;
+    js(c, "const s = document.getElementById('top-view'); const l = s.querySelectorAll('.axis-layer line')[10]; const r = l.getBoundingClientRect(); s.dispatchEvent(new PointerEvent('pointermove', {clientX: r.left + r.width / 2, clientY: r.top + r.height / 2, bubbles: true}));").await;
+    wait_js(c, "document.querySelector('svg[data-chart=g] .cursor').getAttribute('visibility') === 'visible'", 5).await;
+    screenshot(c, "review-speed-slide.png").await;
 
     // The link opens the same result directly, in a fresh page.
     c.goto("about:blank").await.expect("blank");
     c.goto(&format!("{base}/#/simulations/{id}"))
         .await
         .expect("direct link");
-    wait_js(&c, "document.getElementById('verdict').dataset.verdict", 30).await;
-    check_result_views(&c, &id).await;
-    no_page_errors(&c).await;
+    wait_js(c, "document.getElementById('verdict').dataset.verdict", 30).await;
+    check_result_views(c, &id).await;
+    no_page_errors(c).await;
 
     // A passing example.
-    let id2 = run_example(&c, "family-tube").await;
-    assert_eq!(
-        js(
-            &c,
-            "return document.getElementById('verdict').dataset.verdict;"
-        )
-        .await,
-        json!("pass")
-    );
-    check_result_views(&c, &id2).await;
-    screenshot(&c, "review-family-tube.png").await;
+    let id2 = run_example(c, "family-tube").await;
+    assert_eq!(verdict(c).await, json!("pass"));
+    check_result_views(c, &id2).await;
+    screenshot(c, "review-family-tube.png").await;
 
     // An invalid design: the API's error is shown next to the input, naming the field.
-    js(&c, r#"const t = document.getElementById('design-text'); t.value = JSON.stringify({elements: [{type: 'straight', length_m: 5}, {type: 'bend', bend_radius_m: 0.3, angle_deg: 90, turn_deg: 0}]}); t.dispatchEvent(new Event('input'));"#).await;
-    wait_js(&c, "document.getElementById('design-errors').textContent.includes('elements[1].bend_radius_m')", 10).await;
+    js(c, r#"const t = document.getElementById('design-text'); t.value = JSON.stringify({elements: [{type: 'straight', length_m: 5}, {type: 'bend', bend_radius_m: 0.3, angle_deg: 90, turn_deg: 0}]}); t.dispatchEvent(new Event('input'));"#).await;
+    wait_js(c, "document.getElementById('design-errors').textContent.includes('elements[1].bend_radius_m')", 10).await;
 
     // A CAD centreline uploaded as CSV previews at once.
-    let csv = data.path().join("centreline.csv");
+    let csv = sess.data.path().join("centreline.csv");
     let mut text = String::from("x,y,z\n");
     for i in 0..80 {
         let a = i as f64 * 0.05;
@@ -371,7 +395,7 @@ async fn review_page_from_example_to_verdict_and_back() {
     }
     std::fs::write(&csv, text).expect("csv written");
     js(
-        &c,
+        c,
         "document.querySelectorAll('#top-view .axis-layer line').forEach(l => l.remove());",
     )
     .await;
@@ -381,17 +405,17 @@ async fn review_page_from_example_to_verdict_and_back() {
         .send_keys(csv.to_str().expect("utf-8 path"))
         .await
         .expect("upload");
-    wait_js(&c, "document.querySelectorAll('#top-view .axis-layer line').length > 20 && document.getElementById('design-text').value.includes('points')", 20).await;
-    no_page_errors(&c).await;
+    wait_js(c, "document.querySelectorAll('#top-view .axis-layer line').length > 20 && document.getElementById('design-text').value.includes('points')", 20).await;
+    no_page_errors(c).await;
 
     // Tablet width: nothing wider than the window.
     c.set_window_size(820, 1180).await.expect("resize");
     c.goto(&format!("{base}/#/simulations/{id}"))
         .await
         .expect("direct link");
-    wait_js(&c, "document.getElementById('verdict').dataset.verdict", 30).await;
+    wait_js(c, "document.getElementById('verdict').dataset.verdict", 30).await;
     let overflow = js(
-        &c,
+        c,
         "return document.documentElement.scrollWidth - window.innerWidth;",
     )
     .await;
@@ -399,22 +423,16 @@ async fn review_page_from_example_to_verdict_and_back() {
         overflow.as_i64().unwrap_or(99) <= 1,
         "page overflows the tablet width by {overflow} px"
     );
-    screenshot(&c, "review-tablet.png").await;
-    no_page_errors(&c).await;
+    screenshot(c, "review-tablet.png").await;
+    no_page_errors(c).await;
 
-    c.close().await.expect("session closed");
-    srv.shutdown().await;
+    sess.end().await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_sixty_second_ride_is_thinned_for_drawing() {
-    let (_driver, port) = start_driver();
-    let data = tempfile::tempdir().expect("temp dir");
-    let profile = tempfile::tempdir().expect("temp dir");
-    let srv = server(data.path()).await;
-    let base = format!("http://{}", srv.addr);
-    let c = browser(port, profile.path(), 1280, 800).await;
-    c.goto(&format!("{base}/")).await.expect("page loads");
+    let sess = session().await;
+    let (c, base) = (&sess.c, sess.base.clone());
     // A long gentle slope where friction nearly balances gravity: about a
     // minute at a little over 1 m/s.
     let body = json!({
@@ -437,13 +455,12 @@ async fn a_sixty_second_ride_is_thinned_for_drawing() {
     c.goto(&format!("{base}/#/simulations/{id}"))
         .await
         .expect("direct link");
-    wait_js(&c, "document.getElementById('verdict').dataset.verdict", 60).await;
+    wait_js(c, "document.getElementById('verdict').dataset.verdict", 60).await;
     // Over 5,000 samples, at most ~1,500 kept per drawn line (thinning keeps
     // each bucket's first sample and its extremes).
-    let points = js(&c, "return Math.max(...[...document.querySelectorAll('svg[data-chart] path.series-line')].map(p => (p.getAttribute('d').match(/[ML]/g) || []).length));").await;
+    let points = js(c, "return Math.max(...[...document.querySelectorAll('svg[data-chart] path.series-line')].map(p => (p.getAttribute('d').match(/[ML]/g) || []).length));").await;
     let n = points.as_u64().expect("a count");
     assert!(n > 500 && n <= 2000, "a chart line has {n} points");
-    no_page_errors(&c).await;
-    c.close().await.expect("session closed");
-    srv.shutdown().await;
+    no_page_errors(c).await;
+    sess.end().await;
 }
