@@ -28,6 +28,7 @@ servers:
   - url: http://127.0.0.1:8080
 tags:
   - name: simulations
+  - name: checks
   - name: geometry
   - name: examples
   - name: operations
@@ -79,12 +80,8 @@ paths:
       operationId: listSimulations
       summary: The most recent simulation jobs, newest first.
       parameters:
-        - name: limit
-          in: query
-          schema: {type: integer, minimum: 1, maximum: 200, default: 20}
-        - name: status
-          in: query
-          schema: {$ref: '#/components/schemas/JobStatus'}
+        - $ref: '#/components/parameters/ListLimit'
+        - $ref: '#/components/parameters/ListStatus'
       responses:
         '200':
           description: The jobs, without their results.
@@ -168,6 +165,140 @@ paths:
       tags: [simulations]
       operationId: getSimulationDesign
       summary: The design a job was submitted with, as posted.
+      responses:
+        '200':
+          description: The design.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Design'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/checks:
+    post:
+      tags: [checks]
+      operationId: submitCheck
+      summary: Submit an acceptance check over the rider population.
+      description: |
+        The same life cycle as a simulation: validated at once (the command
+        line's `slidecheck check` validation and messages), `202` with the job
+        and its `Location`, deduplicated by content hash (`reused: true`),
+        `?wait=S` for one-call use. By default 27 rides (child, adult, heavy ×
+        friction 0.05, 0.08, 0.12 × push-off 0, 1, 2 m/s); at most
+        `max_check_rides` rides (10 000 by default) and `check_wall_time_s` of
+        wall time (300 s by default), else the job fails with
+        `wall-time-exceeded`. `progress` is the fraction of rides done.
+      security: [{}, {bearerAuth: []}]
+      parameters:
+        - $ref: '#/components/parameters/Wait'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/CheckRequest'}
+      responses:
+        '200':
+          description: The check ended within `?wait=S`.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/CheckJob'}
+        '202':
+          description: Accepted; poll the `Location`.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/CheckJob'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/InvalidInput'}
+        '429': {$ref: '#/components/responses/QueueFull'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+        default: {$ref: '#/components/responses/Internal'}
+    get:
+      tags: [checks]
+      operationId: listChecks
+      summary: The most recent checks, newest first.
+      parameters:
+        - $ref: '#/components/parameters/ListLimit'
+        - $ref: '#/components/parameters/ListStatus'
+      responses:
+        '200':
+          description: The checks, without their results.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/CheckJobList'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/checks/{id}:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [checks]
+      operationId: getCheck
+      summary: A check's status, progress (fraction of rides done) and, once done, its result.
+      parameters:
+        - $ref: '#/components/parameters/Wait'
+      responses:
+        '200':
+          description: The check.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/CheckJob'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        default: {$ref: '#/components/responses/Internal'}
+    delete:
+      tags: [checks]
+      operationId: cancelCheck
+      summary: Cancel a queued or running check (a running one stops within about one ride).
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '200':
+          description: The check, now `cancelled` (also when it already was).
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/CheckJob'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/Conflict'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/checks/{id}/report:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [checks]
+      operationId: getCheckReport
+      summary: The printable report of a done check.
+      description: |
+        One self-contained HTML page (inline CSS and SVG, no scripts, nothing
+        fetched): design name and SHA-256, software version, rule set, the
+        population, the verdict with its reasons, the axis coloured by the
+        worst G, the envelope charts, the danger zones with their governing
+        cases, the dispatch interval, the audit and every case run.
+      responses:
+        '200':
+          description: The report.
+          content:
+            text/html:
+              schema: {type: string}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/Conflict'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/checks/{id}/design:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [checks]
+      operationId: getCheckDesign
+      summary: The design a check was submitted with, as posted.
       responses:
         '200':
           description: The design.
@@ -314,6 +445,14 @@ components:
       description: Seconds to wait before trying again.
       schema: {type: integer, minimum: 1}
   parameters:
+    ListLimit:
+      name: limit
+      in: query
+      schema: {type: integer, minimum: 1, maximum: 200, default: 20}
+    ListStatus:
+      name: status
+      in: query
+      schema: {$ref: '#/components/schemas/JobStatus'}
     JobId:
       name: id
       in: path
@@ -339,12 +478,12 @@ components:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     NotFound:
-      description: No such job, example or route.
+      description: No such job (of this kind), example or route.
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     Conflict:
-      description: The job is not in a state that allows this (cancel a finished job; the series of an unfinished one).
+      description: The job is not in a state that allows this (cancel a finished job; the series or report of an unfinished one).
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
@@ -440,6 +579,248 @@ components:
           type: array
           items: {$ref: '#/components/schemas/Job'}
         limit: {type: integer}
+    CheckJob:
+      type: object
+      description: A check job; the fields of `Job`, with the check's result and report link.
+      required: [id, kind, status, progress, created_unix_ms, started_unix_ms, finished_unix_ms, attempts, links]
+      additionalProperties: false
+      properties:
+        id: {type: string}
+        kind: {type: string, enum: [check]}
+        status: {$ref: '#/components/schemas/JobStatus'}
+        progress: {type: number, minimum: 0, maximum: 1, description: Fraction of the rides done.}
+        created_unix_ms: {type: integer}
+        started_unix_ms: {type: [integer, 'null']}
+        finished_unix_ms: {type: [integer, 'null']}
+        attempts: {type: integer, minimum: 0}
+        reused: {type: boolean}
+        result: {$ref: '#/components/schemas/CheckResult'}
+        error: {$ref: '#/components/schemas/Problem'}
+        links:
+          type: object
+          required: [self]
+          additionalProperties: false
+          properties:
+            self: {type: string}
+            report: {type: string, description: The HTML report, once done.}
+    CheckJobList:
+      type: object
+      required: [jobs, limit]
+      additionalProperties: false
+      properties:
+        jobs:
+          type: array
+          items: {$ref: '#/components/schemas/CheckJob'}
+        limit: {type: integer}
+    CheckRequest:
+      type: object
+      required: [design]
+      additionalProperties: false
+      properties:
+        design: {$ref: '#/components/schemas/Design'}
+        options: {$ref: '#/components/schemas/CheckOptions'}
+    CheckOptions:
+      type: object
+      description: |
+        Named like the flags of `slidecheck check` (README, "Acceptance
+        check"); every field optional. Give either the grid (`riders`,
+        `friction`, `start_speed_mps`) or `sample`. At most 10 000 rides (the
+        service may allow fewer: `max_check_rides`).
+      additionalProperties: false
+      properties:
+        riders:
+          type: array
+          minItems: 1
+          items:
+            oneOf:
+              - {type: string, enum: [adult, child, heavy]}
+              - $ref: '#/components/schemas/Rider'
+        friction: {$ref: '#/components/schemas/ValueList'}
+        start_speed_mps: {$ref: '#/components/schemas/ValueList'}
+        sample:
+          type: object
+          required: [count]
+          additionalProperties: false
+          properties:
+            count: {type: integer, minimum: 1, maximum: 10000}
+            seed: {type: integer, minimum: 0}
+            mass_kg: {$ref: '#/components/schemas/SampleRange'}
+            friction: {$ref: '#/components/schemas/SampleRange'}
+            start_speed_mps: {$ref: '#/components/schemas/SampleRange'}
+        rule_set: {type: string, enum: [en1069-1, astm-f2291], default: en1069-1}
+        rules_toml: {type: string, description: A rule set of your own, as TOML (instead of `rule_set`).}
+        limits:
+          type: object
+          description: 'Limit overrides by dotted path, e.g. `{"g_never.limit_g": 4.5}`.'
+          additionalProperties: {type: number}
+        bin_m: {type: number, minimum: 0.05, maximum: 10, default: 0.5}
+        dispatch_gap_m: {type: number, minimum: 0, maximum: 100, default: 5}
+        wall_margin_m: {type: number, minimum: 0, maximum: 10, default: 0.2}
+        dt_s: {type: number, minimum: 0.00001, maximum: 0.01, default: 0.002}
+        g_filter_hz: {type: number, minimum: 0, maximum: 50}
+        max_time_s: {type: number, exclusiveMinimum: 0, maximum: 600, default: 120}
+        start_s_m: {type: number, minimum: 0, default: 0}
+        sample_interval_s: {type: number, minimum: 0.001, maximum: 1, default: 0.01}
+    ValueList:
+      description: 'A number, a list of numbers, or a range `{"from", "to", "step"}` or `{"from", "to", "count"}` (both ends included).'
+      oneOf:
+        - type: number
+        - type: array
+          minItems: 1
+          items: {type: number}
+        - type: object
+          required: [from, to]
+          additionalProperties: false
+          properties:
+            from: {type: number}
+            to: {type: number}
+            step: {type: number, exclusiveMinimum: 0}
+            count: {type: integer, minimum: 1}
+    SampleRange:
+      type: object
+      required: [from, to]
+      additionalProperties: false
+      properties:
+        from: {type: number}
+        to: {type: number}
+    CheckResult:
+      type: object
+      description: 'The acceptance check over the population (README, "Acceptance check"): the `--json` output of `slidecheck check`.'
+      required: [design, software, rule_set, verdict, danger_zones, audit, dispatch, settings, cases, governing, envelope]
+      properties:
+        design:
+          type: object
+          required: [name, sha256, slide_length_m, drop_m]
+          properties:
+            name: {type: string}
+            sha256: {type: string, description: SHA-256 of the design's canonical JSON.}
+            slide_length_m: {type: number}
+            drop_m: {type: number}
+        software:
+          type: object
+          required: [name, version]
+          properties:
+            name: {type: string}
+            version: {type: string}
+        rule_set:
+          type: object
+          required: [id, standard, version, title, informative, overrides]
+          properties:
+            id: {type: string}
+            standard: {type: string}
+            version: {type: string}
+            title: {type: string}
+            informative: {type: boolean}
+            g_safe_g: {type: [number, 'null']}
+            g_never_g: {type: [number, 'null']}
+            overrides:
+              type: array
+              items:
+                type: object
+                required: [path, value, was]
+                properties:
+                  path: {type: string}
+                  value: {type: number}
+                  was: {type: number}
+        verdict:
+          type: object
+          required: [pass, standard, rule_set, rule_set_version, informative, modified, cases_run, cases_failed, reasons, warnings]
+          properties:
+            pass: {type: boolean, description: True when no ride of the population fails.}
+            standard: {type: string}
+            rule_set: {type: string}
+            rule_set_version: {type: string}
+            informative: {type: boolean}
+            modified: {type: boolean}
+            cases_run: {type: integer}
+            cases_failed: {type: integer}
+            reasons: {type: array, items: {type: string}, description: 'One line per failing zone: where, why, the governing case.'}
+            warnings: {type: array, items: {type: string}}
+        danger_zones:
+          type: array
+          description: Zones merged over the population, each with its governing (worst) case.
+          items:
+            allOf:
+              - $ref: '#/components/schemas/DangerZone'
+              - type: object
+                required: [case, rider, friction, start_speed_mps, cases]
+                properties:
+                  case: {type: integer, description: The governing case's index in `cases`.}
+                  rider: {type: string}
+                  friction: {type: number}
+                  start_speed_mps: {type: number}
+                  cases: {type: array, items: {type: integer}}
+        audit:
+          type: array
+          items: {$ref: '#/components/schemas/Finding'}
+        dispatch:
+          type: object
+          required: [gap_m, interval_s, resolution_m, method]
+          properties:
+            gap_m: {type: number}
+            interval_s: {type: [number, 'null'], description: Null when a rider who stops blocks the chute.}
+            leader_case: {type: [integer, 'null']}
+            follower_case: {type: [integer, 'null']}
+            binding_at_m: {type: [number, 'null']}
+            blocked_by_case: {type: [integer, 'null']}
+            blocked_at_m: {type: [number, 'null']}
+            interval_without_stops_s: {type: [number, 'null']}
+            resolution_m: {type: number}
+            method: {type: string}
+        settings: {type: object}
+        cases:
+          type: array
+          items:
+            type: object
+            required: [index, rider, mass_kg, friction, start_speed_mps, outcome, ride_time_s, exit_speed_mps, max_speed_mps, max_g, max_g_at_m, pass]
+            properties:
+              index: {type: integer}
+              rider: {type: string}
+              mass_kg: {type: number}
+              friction: {type: number}
+              start_speed_mps: {type: number}
+              outcome: {type: string, enum: [exited, stalled, ejected, time_limit, diverged]}
+              ride_time_s: {type: number}
+              exit_speed_mps: {type: [number, 'null']}
+              max_speed_mps: {type: number}
+              max_g: {type: [number, 'null']}
+              max_g_at_m: {type: number}
+              airborne_time_s: {type: number}
+              pass: {type: boolean}
+              fails: {type: integer}
+              warnings: {type: integer}
+        governing:
+          type: array
+          items:
+            type: object
+            required: [from_m, to_m, case, peak_g]
+            properties:
+              from_m: {type: number}
+              to_m: {type: number}
+              case: {type: integer}
+              peak_g: {type: number}
+        envelope:
+          type: object
+          description: The worst case per chute bin over the population; null where no ride reached a bin.
+          required: [bin_m, from_m, to_m, g_filtered, speed_mps, airborne_s, wall_angle_deg]
+          properties:
+            bin_m: {type: number}
+            from_m: {type: array, items: {type: number}}
+            to_m: {type: array, items: {type: number}}
+            x_m: {type: array, items: {type: number}}
+            y_m: {type: array, items: {type: number}}
+            z_m: {type: array, items: {type: number}}
+            g_filtered: {$ref: '#/components/schemas/EnvelopeColumn'}
+            speed_mps: {$ref: '#/components/schemas/EnvelopeColumn'}
+            airborne_s: {$ref: '#/components/schemas/EnvelopeColumn'}
+            wall_angle_deg: {$ref: '#/components/schemas/EnvelopeColumn'}
+    EnvelopeColumn:
+      type: object
+      required: [value, case]
+      additionalProperties: false
+      properties:
+        value: {type: array, items: {type: [number, 'null']}}
+        case: {type: array, items: {type: [integer, 'null']}}
     SimulationRequest:
       type: object
       required: [design]

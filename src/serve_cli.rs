@@ -3,8 +3,10 @@
 use crate::Invalid;
 use clap::Args;
 use slidecheck::service::config::{
-    DEFAULT_JOB_WALL_TIME_S, DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_WAIT_S, DEFAULT_QUEUE_CAPACITY,
-    DEFAULT_SHUTDOWN_GRACE_S,
+    DEFAULT_BODY_READ_TIMEOUT_S, DEFAULT_CHECK_WALL_TIME_S, DEFAULT_HEADER_READ_TIMEOUT_S,
+    DEFAULT_JOB_WALL_TIME_S, DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_CHECK_RIDES,
+    DEFAULT_MAX_CONNECTIONS, DEFAULT_MAX_PARALLEL_BODIES, DEFAULT_MAX_WAIT_S,
+    DEFAULT_QUEUE_CAPACITY, DEFAULT_SHUTDOWN_GRACE_S,
 };
 use slidecheck::service::{Config, serve as run};
 use std::path::PathBuf;
@@ -37,15 +39,37 @@ pub struct ServeArgs {
     /// Request body limit (bytes).
     #[arg(long, value_name = "BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES)]
     max_body_bytes: usize,
-    /// Wall-clock cap per job (s).
+    /// Wall-clock cap per simulation job (s).
     #[arg(long, value_name = "S", default_value_t = DEFAULT_JOB_WALL_TIME_S)]
     job_wall_time: f64,
+    /// Wall-clock cap per acceptance-check job (s).
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_CHECK_WALL_TIME_S)]
+    check_wall_time: f64,
+    /// Most rides one acceptance check may ask for.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_CHECK_RIDES)]
+    max_check_rides: usize,
     /// Cap on `?wait=S` (s).
     #[arg(long, value_name = "S", default_value_t = DEFAULT_MAX_WAIT_S)]
     max_wait: f64,
     /// How long running jobs may take to finish at shutdown (s).
     #[arg(long, value_name = "S", default_value_t = DEFAULT_SHUTDOWN_GRACE_S)]
     shutdown_grace: f64,
+    /// Time a client has to send a request's headers, and the longest a
+    /// keep-alive connection may idle (s).
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_HEADER_READ_TIMEOUT_S)]
+    header_read_timeout: f64,
+    /// Time a client has to send a whole request body after its headers (s).
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_BODY_READ_TIMEOUT_S)]
+    body_read_timeout: f64,
+    /// Connections open at once; further clients wait in the listen backlog.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_CONNECTIONS)]
+    max_connections: usize,
+    /// Request bodies read and parsed at once (bounds their memory).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_PARALLEL_BODIES)]
+    max_parallel_bodies: usize,
+    /// Delete finished jobs this many days after they ended; 0 keeps them all.
+    #[arg(long, value_name = "DAYS", default_value_t = 0.0)]
+    retention_days: f64,
 }
 
 /// Runs the service until ctrl-c or SIGTERM.
@@ -60,10 +84,23 @@ pub fn serve(a: ServeArgs) -> Result<ExitCode, Invalid> {
         max_body_bytes: a.max_body_bytes,
         max_wait_s: a.max_wait,
         job_wall_time_s: a.job_wall_time,
+        check_wall_time_s: a.check_wall_time,
+        max_check_rides: a.max_check_rides,
         shutdown_grace_s: a.shutdown_grace,
+        header_read_timeout_s: a.header_read_timeout,
+        body_read_timeout_s: a.body_read_timeout,
+        max_connections: a.max_connections,
+        max_parallel_bodies: a.max_parallel_bodies,
+        retention_days: a.retention_days,
         ..d
     }
     .with_env();
-    run(config).map_err(|e| Invalid(e.to_string()))?;
-    Ok(ExitCode::SUCCESS)
+    match run(config) {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        Err(e) if e.exit_code() != 2 => {
+            eprintln!("slidecheck serve: {e}");
+            Ok(ExitCode::from(e.exit_code()))
+        }
+        Err(e) => Err(Invalid(e.to_string())),
+    }
 }

@@ -97,9 +97,19 @@ fn ride_case(
     })
 }
 
-/// Runs the check; `obs` hears the fraction of rides done after each ride and
-/// may stop the check by answering `false`.
+/// Runs the check on rayon's global pool; `obs` hears the fraction of rides
+/// done after each ride and may stop the check by answering `false`.
 pub fn run(req: &CheckRequest, obs: &mut dyn Observer) -> Result<CheckResult, CheckError> {
+    run_on(None, req, obs)
+}
+
+/// [`run`] with the rides on `pool` instead of the global pool (the service
+/// runs them on threads of its own, at lower priority than its HTTP threads).
+pub fn run_on(
+    pool: Option<&rayon::ThreadPool>,
+    req: &CheckRequest,
+    obs: &mut dyn Observer,
+) -> Result<CheckResult, CheckError> {
     let o = &req.options;
     let axis = &req.design.axis;
     o.sim.validate_for(axis)?;
@@ -131,13 +141,19 @@ pub fn run(req: &CheckRequest, obs: &mut dyn Observer) -> Result<CheckResult, Ch
     std::thread::scope(|scope| {
         let (cases, bins, grid, cancel) = (&cases, &bins, &grid, &cancel);
         scope.spawn(move || {
-            cases.par_iter().for_each_with(tx, |tx, case| {
-                if !cancel.load(Ordering::Relaxed) {
-                    let d = ride_case(req, case, bins, grid, cancel);
-                    // The receiver lives until every sender is gone.
-                    let _ = tx.send((case.index, d));
-                }
-            });
+            let rides = move || {
+                cases.par_iter().for_each_with(tx, |tx, case| {
+                    if !cancel.load(Ordering::Relaxed) {
+                        let d = ride_case(req, case, bins, grid, cancel);
+                        // The receiver lives until every sender is gone.
+                        let _ = tx.send((case.index, d));
+                    }
+                });
+            };
+            match pool {
+                Some(p) => p.install(rides),
+                None => rides(),
+            }
         });
         let mut done = 0usize;
         for (i, d) in rx {

@@ -15,8 +15,25 @@ pub const DEFAULT_QUEUE_CAPACITY: usize = 256;
 pub const DEFAULT_MAX_WAIT_S: f64 = 60.0;
 /// Default wall-clock cap on one job (s); beyond it the job fails.
 pub const DEFAULT_JOB_WALL_TIME_S: f64 = 120.0;
+/// Default wall-clock cap on one acceptance check (s): a check is up to
+/// thousands of rides (a 1,000-ride sample of a family tube takes about 5 s
+/// on 2 cores, the 27-ride default well under a second), so it gets its own cap.
+pub const DEFAULT_CHECK_WALL_TIME_S: f64 = 300.0;
+/// Default cap on the rides of one check (the core's own limit).
+pub const DEFAULT_MAX_CHECK_RIDES: usize = crate::check::request::MAX_CASES;
 /// Default cap on the simulated time a job may ask for (s), `options.max_time_s`.
 pub const DEFAULT_MAX_SIM_TIME_S: f64 = crate::sim::options::MAX_MAX_TIME_S;
+/// Default time a client has to send a request's headers (s); also the
+/// longest a keep-alive connection may idle between requests.
+pub const DEFAULT_HEADER_READ_TIMEOUT_S: f64 = 10.0;
+/// Default time a client has to send a whole request body (s), from the end
+/// of its headers: 8 MiB in 30 s is about 280 KB/s.
+pub const DEFAULT_BODY_READ_TIMEOUT_S: f64 = 30.0;
+/// Default cap on open connections; beyond it clients wait in the backlog.
+pub const DEFAULT_MAX_CONNECTIONS: usize = 1024;
+/// Default number of request bodies read and parsed at once: each may hold
+/// up to the body limit and its parsed JSON, so this bounds their memory.
+pub const DEFAULT_MAX_PARALLEL_BODIES: usize = 8;
 /// How long running jobs may take to finish at shutdown (s) before they are
 /// stopped and put back in the queue.
 pub const DEFAULT_SHUTDOWN_GRACE_S: f64 = 20.0;
@@ -38,12 +55,26 @@ pub struct Config {
     pub max_body_bytes: usize,
     /// Cap on `?wait=S` (s).
     pub max_wait_s: f64,
-    /// Wall-clock cap per job (s).
+    /// Wall-clock cap per simulation job (s).
     pub job_wall_time_s: f64,
+    /// Wall-clock cap per check job (s).
+    pub check_wall_time_s: f64,
+    /// Most rides one check may ask for.
+    pub max_check_rides: usize,
     /// Cap on `options.max_time_s` (s), at most the core's own limit.
     pub max_sim_time_s: f64,
     /// Bound on waiting for running jobs at shutdown (s).
     pub shutdown_grace_s: f64,
+    /// Time to send a request's headers, and the longest idle keep-alive (s).
+    pub header_read_timeout_s: f64,
+    /// Time to send a whole body after the headers (s); else 408.
+    pub body_read_timeout_s: f64,
+    /// Connections open at once.
+    pub max_connections: usize,
+    /// Bodies read and parsed at once; others wait, up to the body timeout.
+    pub max_parallel_bodies: usize,
+    /// Finished jobs are deleted this many days after they ended; 0 = never.
+    pub retention_days: f64,
     /// Bearer token required by the write endpoints; `None` = open.
     pub api_token: Option<String>,
     /// Origins allowed by CORS: empty = no CORS headers, `*` = any.
@@ -61,8 +92,15 @@ impl Default for Config {
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             max_wait_s: DEFAULT_MAX_WAIT_S,
             job_wall_time_s: DEFAULT_JOB_WALL_TIME_S,
+            check_wall_time_s: DEFAULT_CHECK_WALL_TIME_S,
+            max_check_rides: DEFAULT_MAX_CHECK_RIDES,
             max_sim_time_s: DEFAULT_MAX_SIM_TIME_S,
             shutdown_grace_s: DEFAULT_SHUTDOWN_GRACE_S,
+            header_read_timeout_s: DEFAULT_HEADER_READ_TIMEOUT_S,
+            body_read_timeout_s: DEFAULT_BODY_READ_TIMEOUT_S,
+            max_connections: DEFAULT_MAX_CONNECTIONS,
+            max_parallel_bodies: DEFAULT_MAX_PARALLEL_BODIES,
+            retention_days: 0.0,
             api_token: None,
             cors_origins: Vec::new(),
         }
@@ -87,6 +125,9 @@ impl Config {
         let positive = [
             ("max_wait_s", self.max_wait_s),
             ("job_wall_time_s", self.job_wall_time_s),
+            ("check_wall_time_s", self.check_wall_time_s),
+            ("header_read_timeout_s", self.header_read_timeout_s),
+            ("body_read_timeout_s", self.body_read_timeout_s),
             ("max_sim_time_s", self.max_sim_time_s),
         ];
         for (name, x) in positive {
@@ -102,8 +143,28 @@ impl Config {
                 self.shutdown_grace_s
             ));
         }
-        if self.workers == 0 || self.queue_capacity == 0 || self.max_body_bytes == 0 {
-            return Err("workers, queue_capacity and max_body_bytes must be at least 1".into());
+        if !(self.retention_days.is_finite() && self.retention_days >= 0.0) {
+            return Err(format!(
+                "retention_days must be zero (keep every job) or more days, got {}",
+                self.retention_days
+            ));
+        }
+        if self.workers == 0
+            || self.queue_capacity == 0
+            || self.max_body_bytes == 0
+            || self.max_check_rides == 0
+            || self.max_connections == 0
+            || self.max_parallel_bodies == 0
+        {
+            return Err("workers, queue_capacity, max_body_bytes, max_check_rides, \
+                 max_connections and max_parallel_bodies must be at least 1"
+                .into());
+        }
+        if self.max_check_rides > DEFAULT_MAX_CHECK_RIDES {
+            return Err(format!(
+                "max_check_rides must be at most {DEFAULT_MAX_CHECK_RIDES}, got {}",
+                self.max_check_rides
+            ));
         }
         Ok(())
     }

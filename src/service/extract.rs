@@ -1,5 +1,6 @@
 //! Extractors whose every rejection is one of our problems: a JSON body
-//! (content type, size limit, syntax) and query parameters.
+//! (content type, size limit, read deadline, syntax), path segments and query
+//! parameters.
 
 use super::problem::Problem;
 use axum::body::Bytes;
@@ -7,10 +8,15 @@ use axum::extract::{FromRequest, FromRequestParts, Request};
 use axum::http::{header, request::Parts};
 use serde::de::DeserializeOwned;
 use serde_json::Value;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
 /// A request body that is `application/json` (or `+json`), within the body
-/// limit, and syntactically JSON. What it means is checked by the handler.
-pub struct JsonBody(pub Value);
+/// limit, read within the deadline, and syntactically JSON. What it means is
+/// checked by the handler. The permit is one of the body slots
+/// ([`BodyPolicy::slots`]); the handler holds it until it is done with the value.
+pub struct JsonBody(pub Value, pub OwnedSemaphorePermit);
 
 /// Whether a `Content-Type` names JSON: `application/json` or `application/*+json`,
 /// with any parameters (`; charset=utf-8`).
@@ -37,30 +43,88 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
             Some(c) if is_json_content_type(c) => {}
             other => return Err(Problem::unsupported_media_type(other)),
         }
-        let limit = req
+        let policy = req
             .extensions()
-            .get::<BodyLimit>()
-            .map_or(usize::MAX, |l| l.0);
-        let bytes = Bytes::from_request(req, state).await.map_err(|e| {
-            if e.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
-                Problem::payload_too_large(limit)
-            } else {
-                Problem::malformed_json(format!("cannot read the body: {e}"))
-            }
-        })?;
+            .get::<BodyPolicy>()
+            .cloned()
+            .unwrap_or_default();
+        let limit = policy.limit_bytes;
+        let timeout = policy.read_timeout;
+        let permit = tokio::time::timeout(timeout, policy.slots.clone().acquire_owned())
+            .await
+            .ok()
+            .and_then(Result::ok)
+            .ok_or_else(|| {
+                Problem::unavailable(format!(
+                    "{} request bodies are being read already (max_parallel_bodies); \
+                     none finished within {} s",
+                    policy.parallel,
+                    timeout.as_secs_f64()
+                ))
+            })?;
+        let bytes = tokio::time::timeout(timeout, Bytes::from_request(req, state))
+            .await
+            .map_err(|_| Problem::request_timeout(timeout.as_secs_f64()))?
+            .map_err(|e| {
+                if e.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
+                    Problem::payload_too_large(limit)
+                } else {
+                    Problem::malformed_json(format!("cannot read the body: {e}"))
+                }
+            })?;
         if bytes.is_empty() {
             return Err(Problem::malformed_json("the body is empty".into()));
         }
         serde_json::from_slice(&bytes)
-            .map(JsonBody)
+            .map(|v| JsonBody(v, permit))
             .map_err(|e| Problem::malformed_json(format!("not valid JSON: {e}")))
     }
 }
 
-/// The body limit in force, put in the request extensions by the router so
-/// that a 413 can name it.
-#[derive(Debug, Clone, Copy)]
-pub struct BodyLimit(pub usize);
+/// How request bodies are read, put in the request extensions by the router.
+#[derive(Debug, Clone)]
+pub struct BodyPolicy {
+    /// The body limit (bytes), so that a 413 can name it.
+    pub limit_bytes: usize,
+    /// Time to wait for a slot, and then to receive the whole body.
+    pub read_timeout: Duration,
+    /// Bodies read and parsed at once (each up to the limit and its parsed JSON).
+    pub slots: Arc<Semaphore>,
+    /// The number of slots, for messages.
+    pub parallel: usize,
+}
+
+impl BodyPolicy {
+    pub fn new(limit_bytes: usize, read_timeout_s: f64, parallel: usize) -> BodyPolicy {
+        BodyPolicy {
+            limit_bytes,
+            read_timeout: Duration::from_secs_f64(read_timeout_s),
+            slots: Arc::new(Semaphore::new(parallel)),
+            parallel,
+        }
+    }
+}
+
+impl Default for BodyPolicy {
+    fn default() -> Self {
+        BodyPolicy::new(usize::MAX, 30.0, 8)
+    }
+}
+
+/// A path segment (`{id}`, `{name}`); one that is not UTF-8 text is a 404
+/// problem, like any other unknown id.
+pub struct Segment(pub String);
+
+impl<S: Send + Sync> FromRequestParts<S> for Segment {
+    type Rejection = Problem;
+
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, Problem> {
+        axum::extract::Path::<String>::from_request_parts(parts, state)
+            .await
+            .map(|p| Segment(p.0))
+            .map_err(|_| Problem::not_found("no such id: the path is not valid text".into()))
+    }
+}
 
 /// Query parameters; unknown ones and bad values are a 400 problem.
 pub struct Query<T>(pub T);

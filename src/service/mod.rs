@@ -10,12 +10,16 @@ pub mod config;
 pub mod extract;
 /// Jobs: submission, the worker pool, progress, cancel, recovery, shutdown.
 pub mod jobs;
+/// The accept loop: connection cap, header timeout, graceful shutdown.
+mod listen;
 /// Prometheus metrics.
 pub mod metrics;
 /// RFC 9457 problem documents.
 pub mod problem;
 /// The bounded queue feeding the workers.
 mod queue;
+/// Deleting finished jobs past the retention setting.
+mod retention;
 /// The HTTP routes and their shared layers.
 pub mod routes;
 /// Series thinning and CSV.

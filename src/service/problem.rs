@@ -112,6 +112,16 @@ impl Problem {
         )
     }
 
+    /// 408: the body did not arrive within the read timeout.
+    pub fn request_timeout(timeout_s: f64) -> Problem {
+        Problem::new(
+            StatusCode::REQUEST_TIMEOUT,
+            "request-timeout",
+            "Request body too slow",
+            format!("the whole body must arrive within {timeout_s} s (body_read_timeout_s)"),
+        )
+    }
+
     /// 404.
     pub fn not_found(detail: String) -> Problem {
         Problem::new(StatusCode::NOT_FOUND, "not-found", "Not found", detail)

@@ -4,7 +4,9 @@
 
 use super::config::Config;
 use super::jobs::Jobs;
+use super::listen::{self, ConnLimits};
 use super::metrics::Metrics;
+use super::retention;
 use super::routes::{self, AppState};
 use super::store::{Store, StoreError};
 use std::net::SocketAddr;
@@ -28,6 +30,20 @@ pub enum ServeError {
     },
     #[error("cannot start the async runtime: {0}")]
     Runtime(std::io::Error),
+}
+
+impl ServeError {
+    /// The exit status of `slidecheck serve` for this error: 3 when the
+    /// database file is damaged, 2 for anything else that stops a start
+    /// (settings, address, a data directory in use).
+    pub fn exit_code(&self) -> u8 {
+        let damaged = match self {
+            ServeError::Store(e) => e.is_damaged(),
+            ServeError::Jobs(super::jobs::StartError::Store(e)) => e.is_damaged(),
+            _ => false,
+        };
+        if damaged { 3 } else { 2 }
+    }
 }
 
 /// A started service (tests and benchmarks start one on port 0).
@@ -67,16 +83,17 @@ pub async fn start(config: Config) -> Result<Running, ServeError> {
         metrics,
         stopping: stopping.clone(),
     };
+    let limits = ConnLimits {
+        header_read_timeout: Duration::from_secs_f64(state.config.header_read_timeout_s),
+        max_connections: state.config.max_connections,
+    };
+    tokio::spawn(retention::run(
+        jobs.clone(),
+        state.config.retention_days,
+        stopping.clone(),
+    ));
     let app = routes::router(state);
-    let mut signal = stopping;
-    let server = tokio::spawn(async move {
-        let serving = axum::serve(listener, app).with_graceful_shutdown(async move {
-            let _ = signal.wait_for(|s| *s).await;
-        });
-        if let Err(e) = serving.await {
-            tracing::error!(error = %e, "the server stopped");
-        }
-    });
+    let server = tokio::spawn(listen::run(listener, app, limits, stopping));
     tracing::info!(%addr, "listening");
     Ok(Running {
         addr,
@@ -131,6 +148,9 @@ async fn signal() {
     }
 }
 
+/// Threads for blocking work (storage, parsing) in `serve`'s runtime.
+const MAX_BLOCKING_THREADS: usize = 64;
+
 /// `json` here makes the logs one JSON object per line.
 pub const LOG_FORMAT_ENV: &str = "SLIDECHECK_LOG_FORMAT";
 
@@ -151,6 +171,9 @@ pub fn serve(config: Config) -> Result<(), ServeError> {
     };
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
+        // Storage calls run here; a burst of requests must not start hundreds
+        // of threads.
+        .max_blocking_threads(MAX_BLOCKING_THREADS)
         .build()
         .map_err(ServeError::Runtime)?;
     rt.block_on(async {

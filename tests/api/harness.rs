@@ -112,6 +112,27 @@ pub fn id_of(r: &Response) -> String {
     r.json()["id"].as_str().unwrap_or_default().to_string()
 }
 
+/// The short family example: the passing design of the acceptance check.
+pub const FAMILY_SHORT: &str = include_str!("../../examples/designs/family-short.json");
+/// The speed slide: fails the acceptance check in its bend.
+pub const SPEED_SLIDE: &str = include_str!("../../examples/designs/speed-slide.json");
+
+pub fn design(text: &str) -> Value {
+    serde_json::from_str(text).unwrap_or(Value::Null)
+}
+
+/// A check that takes several seconds (a 3,000-ride sample of the short
+/// family tube, each ride a few ms, so a cancel acts within milliseconds),
+/// made distinct by `n`.
+pub fn slow_check(n: u32) -> Value {
+    check_sample(n, 3000)
+}
+
+/// A check of a `count`-ride sample of the short family tube, seed `n`.
+pub fn check_sample(n: u32, count: u32) -> Value {
+    json!({"design": design(FAMILY_SHORT), "options": {"sample": {"count": count, "seed": n}}})
+}
+
 /// Polls `GET /api/v1/simulations/{id}` until `done(status)` or `limit` passes.
 pub fn poll_until(
     addr: SocketAddr,
@@ -119,10 +140,19 @@ pub fn poll_until(
     limit: Duration,
     done: impl Fn(&str) -> bool,
 ) -> Value {
+    poll_job(addr, &format!("/api/v1/simulations/{id}"), limit, done)
+}
+
+/// Polls a job's path until `done(status)` or `limit` passes.
+pub fn poll_job(
+    addr: SocketAddr,
+    path: &str,
+    limit: Duration,
+    done: impl Fn(&str) -> bool,
+) -> Value {
     let start = Instant::now();
     loop {
-        let r = http::get(addr, &format!("/api/v1/simulations/{id}"))
-            .unwrap_or_else(|e| panic!("poll: {e}"));
+        let r = http::get(addr, path).unwrap_or_else(|e| panic!("poll: {e}"));
         let doc = r.json();
         let status = doc["status"].as_str().unwrap_or_default().to_string();
         if done(&status) || start.elapsed() > limit {
@@ -167,6 +197,48 @@ impl Binary {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
+
+    /// The process's peak resident memory so far (VmHWM), in KiB.
+    pub fn peak_rss_kib(&self) -> u64 {
+        let status = std::fs::read_to_string(format!("/proc/{}/status", self.child.id()))
+            .unwrap_or_default();
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix("VmHWM:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+            .unwrap_or(0)
+    }
+}
+
+/// Runs `slidecheck serve` on `dir` expecting it to refuse to start: its
+/// exit code and standard error (it is killed, and the test fails, if it
+/// starts listening instead).
+pub fn serve_refused(dir: &Path) -> (Option<i32>, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_slidecheck"))
+        .args(["serve", "--addr", "127.0.0.1:0", "--data"])
+        .arg(dir)
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("spawn: {e}"));
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap_or_else(|e| panic!("{e}")) {
+            break s;
+        }
+        if start.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("slidecheck serve started on {}", dir.display());
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        let _ = std::io::Read::read_to_string(&mut e, &mut err);
+    }
+    (status.code(), err)
 }
 
 impl Drop for Binary {

@@ -2,10 +2,16 @@
 //! style asks): the service in-process for most tests, the real binary for
 //! `kill -9` and restart.
 
+/// The acceptance check as a job, its verdict and report.
+mod checks;
+/// kill -9 with jobs queued and running; damaged and torn database files.
+mod crash;
 /// Each class of bad request and its problem.
 mod errors;
 /// Starting servers and the requests the tests share.
 mod harness;
+/// Path traversal, leaks in errors, slow clients.
+mod hostile;
 /// The small HTTP client.
 mod http;
 /// Submit, poll, wait, result, series, dedup, cancel, list.
@@ -14,5 +20,9 @@ mod jobs;
 mod openapi;
 /// Health, metrics, examples, geometry, auth, CORS, gzip.
 mod ops;
+/// A burst of thousands of submissions in bounded memory.
+mod overload;
 /// Backpressure, caps, shutdown, kill -9 and restart.
 mod restart;
+/// Deleting finished jobs past the retention setting.
+mod retention;

@@ -4,7 +4,9 @@
 //! OpenAPI 3.1). Answers the document does not describe fail, so neither
 //! side can drift.
 
-use crate::harness::{Server, family, id_of, poll_until, slow_request};
+use crate::harness::{
+    FAMILY_SHORT, Server, design, family, id_of, poll_job, poll_until, slow_check, slow_request,
+};
 use crate::http::Response;
 use serde_json::{Value, json};
 use std::collections::BTreeSet;
@@ -281,11 +283,80 @@ fn every_documented_operation_answers_as_documented() {
         &limited.post(SIMS, &json!({"design": family()})),
     );
 
+    check_routes(&mut c);
+
     let missing: Vec<_> = c.operations().difference(&c.covered).cloned().collect();
     assert!(
         missing.is_empty(),
         "operations in openapi.yaml never called: {missing:?}"
     );
+}
+
+/// The acceptance check's routes, on a server of their own.
+fn check_routes(c: &mut Checker) {
+    const CHECKS: &str = "/api/v1/checks";
+    const CHECK: &str = "/api/v1/checks/{id}";
+    const REPORT: &str = "/api/v1/checks/{id}/report";
+    const DESIGN: &str = "/api/v1/checks/{id}/design";
+    let s = Server::start(|c| {
+        c.workers = 1;
+        c.queue_capacity = 1;
+    });
+    let body = json!({"design": design(FAMILY_SHORT), "options": {"riders": ["adult"]}});
+    let done = s.post("/api/v1/checks?wait=60", &body);
+    c.check("post", CHECKS, &done);
+    let id = id_of(&done);
+    c.check("post", CHECKS, &s.post(CHECKS, &body));
+    c.check(
+        "post",
+        CHECKS,
+        &s.post(CHECKS, &json!({"design": {}, "options": {"friction": "x"}})),
+    );
+    c.check("get", CHECK, &s.get(&format!("{CHECKS}/{id}")));
+    c.check("get", CHECK, &s.get(&format!("{CHECKS}/nope")));
+    c.check("get", REPORT, &s.get(&format!("{CHECKS}/{id}/report")));
+    c.check("get", REPORT, &s.get(&format!("{CHECKS}/nope/report")));
+    c.check("get", DESIGN, &s.get(&format!("{CHECKS}/{id}/design")));
+    c.check("get", DESIGN, &s.get(&format!("{CHECKS}/nope/design")));
+    let slow = s.post(CHECKS, &slow_check(70));
+    c.check("post", CHECKS, &slow);
+    let running = id_of(&slow);
+    poll_job(
+        s.addr,
+        &format!("{CHECKS}/{running}"),
+        Duration::from_secs(30),
+        |st| st != "queued",
+    );
+    c.check("get", CHECK, &s.get(&format!("{CHECKS}/{running}")));
+    c.check("get", REPORT, &s.get(&format!("{CHECKS}/{running}/report")));
+    let queued = s.post(CHECKS, &slow_check(71));
+    c.check("post", CHECKS, &queued);
+    let full = s.post(CHECKS, &slow_check(72));
+    assert_eq!(full.status, 429);
+    c.check("post", CHECKS, &full);
+    c.check("get", CHECKS, &s.get(&format!("{CHECKS}?limit=5")));
+    c.check("get", CHECKS, &s.get(&format!("{CHECKS}?limit=0")));
+    for j in [id_of(&queued), running] {
+        c.check(
+            "delete",
+            CHECK,
+            &s.send("DELETE", &format!("{CHECKS}/{j}"), &[], None),
+        );
+    }
+    c.check(
+        "delete",
+        CHECK,
+        &s.send("DELETE", &format!("{CHECKS}/{id}"), &[], None),
+    );
+    c.check(
+        "delete",
+        CHECK,
+        &s.send("DELETE", &format!("{CHECKS}/nope"), &[], None),
+    );
+    let capped = Server::start(|c| c.check_wall_time_s = 0.02);
+    let failed = capped.post("/api/v1/checks?wait=30", &slow_check(73));
+    assert_eq!(failed.json()["status"], "failed");
+    c.check("post", CHECKS, &failed);
 }
 
 #[test]
@@ -303,6 +374,19 @@ fn the_example_designs_match_the_documented_design_schema() {
             .collect();
         assert!(errors.is_empty(), "{name}: {errors:?}");
     }
+    let mut root = c.doc.clone();
+    root["$ref"] = json!("#/components/schemas/CheckRequest");
+    let checks = jsonschema::draft202012::new(&root).unwrap_or_else(|e| panic!("{e}"));
+    let options = json!({"riders": ["child", "adult"], "friction": {"from": 0.05, "to": 0.1,
+        "step": 0.01}, "start_speed_mps": [0, 1], "limits": {"g_never.limit_g": 4.5},
+        "dispatch_gap_m": 4});
+    assert!(checks.is_valid(&json!({"design": family(), "options": options})));
+    assert!(
+        checks.is_valid(
+            &json!({"design": family(), "options": {"sample": {"count": 100, "seed": 3}}})
+        )
+    );
+    assert!(!checks.is_valid(&json!({"design": family(), "options": {"riders": "adult"}})));
     // And the schema is not vacuous.
     assert!(!v.is_valid(&json!({"design": {"tube_radius_m": "wide"}})));
     assert!(!v.is_valid(&json!({"options": {"rider": "giant"}})));

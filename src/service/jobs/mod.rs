@@ -2,13 +2,19 @@
 //! the pool of worker threads, progress, cancel, recovery after a restart and
 //! shutdown. Storage is the truth for a job's status; progress lives here.
 //!
-//! A job has a `kind`: `simulation` now; the acceptance check (`check`) plugs
-//! in as a second [`JobKind`] with its own request parser and runner.
+//! A job has a [`JobKind`]: a `simulation` or an acceptance `check`, each with
+//! its own request parser and runner; everything else is shared.
 
-/// The simulation job: request, content hash, run.
+/// The acceptance-check job: request within the service's caps, run, report.
+pub mod check;
+/// The job kinds, their content hash and what a run leaves.
+pub mod kind;
+/// The simulation job: request, run.
 pub mod simulation;
 /// The worker threads and their observer.
 mod worker;
+
+pub use kind::JobKind;
 
 use super::config::Config;
 use super::metrics::{Gauges, Metrics};
@@ -25,25 +31,6 @@ use std::time::{Duration, Instant};
 use tokio::sync::broadcast;
 use worker::{JobCtl, Stop};
 
-/// What a job computes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum JobKind {
-    /// One rider down one design (`/api/v1/simulations`).
-    Simulation,
-}
-
-impl JobKind {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            JobKind::Simulation => "simulation",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<JobKind> {
-        (s == "simulation").then_some(JobKind::Simulation)
-    }
-}
-
 /// Why the job service could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum StartError {
@@ -51,15 +38,21 @@ pub enum StartError {
     Store(#[from] StoreError),
     #[error("cannot start the worker threads: {0}")]
     Threads(std::io::Error),
+    #[error("cannot start the ride threads of the checks: {0}")]
+    Pool(String),
 }
 
 /// The per-job caps.
 #[derive(Debug, Clone, Copy)]
 pub struct Limits {
-    /// Wall-clock cap per job (s).
+    /// Wall-clock cap per simulation job (s).
     pub job_wall_time_s: f64,
+    /// Wall-clock cap per check job (s).
+    pub check_wall_time_s: f64,
     /// Cap on `options.max_time_s` (s).
     pub max_sim_time_s: f64,
+    /// Most rides in one check.
+    pub max_check_rides: usize,
 }
 
 /// What the workers and the handlers share.
@@ -69,6 +62,9 @@ pub struct Shared {
     running: Mutex<HashMap<String, Arc<JobCtl>>>,
     metrics: Arc<Metrics>,
     limits: Limits,
+    /// The checks' rides run here, at the workers' low priority, not on
+    /// rayon's global pool.
+    check_pool: rayon::ThreadPool,
     busy: AtomicUsize,
     /// The id of every job that ends; `?wait` listens.
     finished: broadcast::Sender<String>,
@@ -115,7 +111,7 @@ fn new_id(hash: &str) -> String {
     h.update(ID_COUNTER.fetch_add(1, Ordering::Relaxed).to_le_bytes());
     h.update(std::process::id().to_le_bytes());
     h.update(hash.as_bytes());
-    simulation::hex(&h.finalize()[..12])
+    kind::hex(&h.finalize()[..12])
 }
 
 impl Jobs {
@@ -137,10 +133,13 @@ impl Jobs {
             metrics,
             limits: Limits {
                 job_wall_time_s: config.job_wall_time_s,
+                check_wall_time_s: config.check_wall_time_s,
                 max_sim_time_s: config
                     .max_sim_time_s
                     .min(crate::sim::options::MAX_MAX_TIME_S),
+                max_check_rides: config.max_check_rides,
             },
+            check_pool: worker::ride_pool(config.workers.max(1)).map_err(StartError::Pool)?,
             busy: AtomicUsize::new(0),
             finished: broadcast::channel(ENDED_BACKLOG).0,
         });
@@ -172,13 +171,9 @@ impl Jobs {
     /// Validates, then returns an identical stored job or queues a new one.
     /// Blocking (storage); call it off the async threads.
     pub fn submit(&self, kind: JobKind, body: &Value) -> Result<Submitted, Problem> {
-        match kind {
-            JobKind::Simulation => {
-                simulation::parse_request(body, self.shared.limits.max_sim_time_s)
-                    .map_err(Problem::invalid_input)?;
-            }
-        }
-        let hash = simulation::content_hash(kind.as_str(), body);
+        kind.validate(body, &self.shared.limits)
+            .map_err(Problem::invalid_input)?;
+        let hash = kind.content_hash(body);
         let store = &self.shared.store;
         if let Some(job) = store.find_reusable(kind.as_str(), &hash)? {
             return Ok(Submitted { job, reused: true });
@@ -202,7 +197,8 @@ impl Jobs {
         self.shared.store.get(id)
     }
 
-    /// 0..1: the fraction of the chute covered.
+    /// 0..1: the fraction of the chute covered (a simulation) or of the
+    /// rides done (a check).
     pub fn progress(&self, job: &JobRow) -> f64 {
         match job.status {
             JobStatus::Done => 1.0,

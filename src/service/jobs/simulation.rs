@@ -1,13 +1,13 @@
 //! The simulation job: its request read with the same validation as the
-//! command line, its content hash, and one run of it.
+//! command line, and one run of it.
 
+use super::kind::{Failure, Finished};
 use crate::geometry::Design;
 use crate::input::{FieldError, InputError, type_name};
 use crate::report::{self, SeriesOut};
 use crate::safety::RuleSet;
 use crate::sim::{Observer, RunError, SimOptions};
 use serde_json::Value;
-use sha2::{Digest, Sha256};
 
 /// A validated `POST /api/v1/simulations` body.
 #[derive(Debug)]
@@ -76,54 +76,9 @@ pub fn parse_request(body: &Value, max_sim_time_s: f64) -> Result<SimulationRequ
     }
 }
 
-/// Lower-case hex of bytes.
-pub fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
-}
-
-/// SHA-256 of the job kind, this build's version and the canonical body
-/// (serde_json's map is sorted, so equal documents print equally): the same
-/// request to the same build may reuse a stored result.
-pub fn content_hash(kind: &str, body: &Value) -> String {
-    let mut h = Sha256::new();
-    h.update(env!("CARGO_PKG_VERSION").as_bytes());
-    h.update(b"\n");
-    h.update(kind.as_bytes());
-    h.update(b"\n");
-    h.update(body.to_string().as_bytes());
-    hex(&h.finalize())
-}
-
-/// What one finished run leaves: the result (summary, verdict, zones) and the
-/// series, each as the exact JSON text that will be served.
-#[derive(Debug)]
-pub struct Finished {
-    pub result_json: String,
-    pub series_json: String,
-    /// Simulated ride time (s), for the metrics.
-    pub ride_time_s: f64,
-}
-
-/// Why a run produced no result.
-#[derive(Debug)]
-pub enum Failure {
-    /// The stored input does not validate (or the options do not fit the design).
-    Input(InputError),
-    /// The observer stopped the ride.
-    Interrupted,
-    /// The result could not be written as JSON.
-    Output(String),
-}
-
 /// Runs a stored request against the EN 1069-1 rule set.
-pub fn run(
-    input_json: &str,
-    max_sim_time_s: f64,
-    obs: &mut dyn Observer,
-) -> Result<Finished, Failure> {
-    let body: Value = serde_json::from_str(input_json)
-        .map_err(|e| Failure::Input(InputError::one("", format!("stored input: {e}"))))?;
-    let req = parse_request(&body, max_sim_time_s).map_err(Failure::Input)?;
+pub fn run(body: &Value, max_sim_time_s: f64, obs: &mut dyn Observer) -> Result<Finished, Failure> {
+    let req = parse_request(body, max_sim_time_s).map_err(Failure::Input)?;
     let rules = RuleSet::en1069();
     let (_, mut result) =
         report::simulate(&req.design, &req.options, &rules, obs).map_err(|e| match e {
@@ -137,7 +92,8 @@ pub fn run(
     let out = |e: serde_json::Error| Failure::Output(e.to_string());
     Ok(Finished {
         result_json: serde_json::to_string(&result).map_err(out)?,
-        series_json: serde_json::to_string(&series).map_err(out)?,
+        series_json: Some(serde_json::to_string(&series).map_err(out)?),
+        report_html: None,
         ride_time_s: result.summary.ride_time_s,
     })
 }
@@ -179,26 +135,5 @@ mod tests {
             .unwrap_or_default();
         let fields: Vec<&str> = e.iter().map(|f| f.field.as_str()).collect();
         assert_eq!(fields, ["options.max_time_s", "options.start_s_m"]);
-    }
-
-    #[test]
-    fn hash_ignores_key_order_but_not_values() {
-        let a: Value =
-            serde_json::from_str(r#"{"options": {"dt_s": 0.002}, "design": {"a": 1, "b": 2}}"#)
-                .unwrap_or_default();
-        let b: Value =
-            serde_json::from_str(r#"{"design": {"b": 2, "a": 1}, "options": {"dt_s": 0.002}}"#)
-                .unwrap_or_default();
-        let c = json!({"design": {"a": 1, "b": 3}, "options": {"dt_s": 0.002}});
-        assert_eq!(
-            content_hash("simulation", &a),
-            content_hash("simulation", &b)
-        );
-        assert_ne!(
-            content_hash("simulation", &a),
-            content_hash("simulation", &c)
-        );
-        assert_ne!(content_hash("simulation", &a), content_hash("check", &a));
-        assert_eq!(content_hash("simulation", &a).len(), 64);
     }
 }

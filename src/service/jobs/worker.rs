@@ -2,8 +2,8 @@
 //! observer that reports progress and enforces cancel, shutdown and the
 //! wall-time cap, and store what came out.
 
-use super::simulation::{self, Failure};
-use super::{JobKind, Shared};
+use super::Shared;
+use super::kind::{Failure, JobKind};
 use crate::service::problem::Problem;
 use crate::service::store::JobStatus;
 use crate::sim::Observer;
@@ -84,6 +84,17 @@ fn lower_priority() {
     }
 }
 
+/// The pool the checks' rides run on: `threads` threads at the workers'
+/// priority.
+pub fn ride_pool(threads: usize) -> Result<rayon::ThreadPool, String> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("slidecheck-ride-{i}"))
+        .start_handler(|_| lower_priority())
+        .build()
+        .map_err(|e| e.to_string())
+}
+
 /// One worker thread's life: until the queue closes.
 pub fn work(shared: Arc<Shared>) {
     lower_priority();
@@ -115,21 +126,20 @@ fn run_one(sh: &Shared, id: &str) {
     };
     sh.busy.fetch_add(1, Ordering::Relaxed);
     tracing::info!(job = id, kind = %row.kind, attempt = row.attempts, "job started");
-    let wall = Duration::from_secs_f64(sh.limits.job_wall_time_s);
+    let kind = JobKind::parse(&row.kind);
+    let wall_cap_s = kind.map_or(sh.limits.job_wall_time_s, |k| k.wall_time_s(&sh.limits));
     let mut obs = JobObserver {
         ctl: &ctl,
-        deadline: started + wall,
+        deadline: started + Duration::from_secs_f64(wall_cap_s),
     };
-    let outcome = match sh.store.input(id) {
-        Ok(Some(input)) => catch_unwind(AssertUnwindSafe(|| match JobKind::parse(&row.kind) {
-            Some(JobKind::Simulation) => {
-                simulation::run(&input, sh.limits.max_sim_time_s, &mut obs)
-            }
-            None => Err(Failure::Output(format!("unknown job kind {}", row.kind))),
+    let outcome = match (kind, sh.store.input(id)) {
+        (Some(kind), Ok(Some(input))) => catch_unwind(AssertUnwindSafe(|| {
+            kind.run(&input, &sh.limits, &sh.check_pool, &mut obs)
         }))
         .unwrap_or_else(|_| Err(Failure::Output("the job panicked".into()))),
-        Ok(None) => Err(Failure::Output("the job has no stored input".into())),
-        Err(e) => Err(Failure::Output(e.to_string())),
+        (None, _) => Err(Failure::Output(format!("unknown job kind {}", row.kind))),
+        (_, Ok(None)) => Err(Failure::Output("the job has no stored input".into())),
+        (_, Err(e)) => Err(Failure::Output(e.to_string())),
     };
     let stop = ctl.stop();
     let wall_s = started.elapsed().as_secs_f64();
@@ -137,8 +147,12 @@ fn run_one(sh: &Shared, id: &str) {
         Ok(f) => (
             JobStatus::Done,
             f.ride_time_s,
-            sh.store
-                .finish_done(id, &f.result_json, Some(&f.series_json)),
+            sh.store.finish_done(
+                id,
+                &f.result_json,
+                f.series_json.as_deref(),
+                f.report_html.as_deref(),
+            ),
         ),
         Err(Failure::Interrupted) if stop == Stop::Cancel => (JobStatus::Cancelled, 0.0, Ok(true)),
         Err(Failure::Interrupted) if stop == Stop::Shutdown => {
@@ -150,9 +164,10 @@ fn run_one(sh: &Shared, id: &str) {
                 "wall-time-exceeded",
                 "Wall-time cap exceeded",
                 format!(
-                    "the job ran longer than the service's cap of {} s; \
-                     raise dt_s or lower max_time_s",
-                    sh.limits.job_wall_time_s
+                    "the job ran longer than the service's cap of {wall_cap_s} s for a {} \
+                     (job_wall_time_s / check_wall_time_s); raise dt_s, lower max_time_s \
+                     or, for a check, ask for fewer rides",
+                    row.kind
                 ),
             );
             (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json()))

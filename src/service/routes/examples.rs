@@ -2,8 +2,9 @@
 //! works from any directory.
 
 use super::AppState;
+use crate::service::extract::Segment;
 use crate::service::problem::Problem;
-use axum::extract::Path;
+
 use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
@@ -56,7 +57,7 @@ async fn list() -> Json<Value> {
     Json(json!({ "examples": items }))
 }
 
-async fn one(Path(name): Path<String>) -> Result<Response, Problem> {
+async fn one(Segment(name): Segment) -> Result<Response, Problem> {
     let name = name.strip_suffix(".json").unwrap_or(&name);
     let (_, text) = EXAMPLES.iter().find(|(n, _)| *n == name).ok_or_else(|| {
         let names: Vec<&str> = EXAMPLES.iter().map(|e| e.0).collect();

@@ -64,7 +64,7 @@ fn read_design(body: &Value) -> Result<Design, InputError> {
 
 async fn geometry(
     Query(q): Query<GeometryQuery>,
-    JsonBody(body): JsonBody,
+    JsonBody(body, _slot): JsonBody,
 ) -> Result<Json<Geometry>, Problem> {
     let step = check_range("step_m", q.step_m.unwrap_or(DEFAULT_STEP_M), 0.01, 1000.0)?;
     let geo = blocking(move || {

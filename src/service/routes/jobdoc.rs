@@ -4,6 +4,7 @@
 use super::{AppState, blocking};
 use crate::report::round_to;
 use crate::service::extract::check_range;
+use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
 use crate::service::store::{JobRow, JobStatus};
 use serde::{Deserialize, Serialize};
@@ -11,14 +12,16 @@ use serde_json::value::RawValue;
 use std::time::Duration;
 use tokio::sync::broadcast;
 
-/// `GET /api/v1/simulations/{id}` and friends (openapi.yaml, `Job`).
+/// `GET /api/v1/simulations/{id}`, `GET /api/v1/checks/{id}` and friends
+/// (openapi.yaml, `Job` and `CheckJob`).
 #[derive(Debug, Serialize)]
 pub struct JobDoc {
     pub id: String,
     pub kind: String,
     /// `queued`, `running`, `done`, `failed` or `cancelled`.
     pub status: &'static str,
-    /// Fraction of the chute covered, 0..1.
+    /// 0..1: the fraction of the chute covered (a simulation) or of the
+    /// rides done (a check).
     pub progress: f64,
     pub created_unix_ms: i64,
     pub started_unix_ms: Option<i64>,
@@ -28,7 +31,8 @@ pub struct JobDoc {
     /// On a submission: true when an identical earlier job was returned.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reused: Option<bool>,
-    /// Once done: summary, verdict and danger zones, exactly as stored.
+    /// Once done: a simulation's summary, verdict and danger zones, or the
+    /// check result, exactly as stored.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub result: Option<Box<RawValue>>,
     /// Once failed: a problem document saying why.
@@ -46,25 +50,24 @@ pub struct Links {
     pub series: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub series_csv: Option<String>,
+    /// A done check's HTML report.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub report: Option<String>,
 }
 
 fn raw(text: Option<String>) -> Option<Box<RawValue>> {
     text.and_then(|t| RawValue::from_string(t).ok())
 }
 
-/// The collection path of a job kind (`/api/v1/simulations`).
-pub fn collection(kind: &str) -> String {
-    match kind {
-        "simulation" => "/api/v1/simulations".into(),
-        other => format!("/api/v1/{other}s"),
-    }
-}
-
 /// The document of a stored job; reads the result when `with_result` and done.
 /// Blocking.
 pub fn build(st: &AppState, job: JobRow, with_result: bool) -> Result<JobDoc, Problem> {
-    let base = format!("{}/{}", collection(&job.kind), job.id);
+    let kind = JobKind::parse(&job.kind);
+    let collection = kind.map_or("/api/v1/jobs", JobKind::collection);
+    let base = format!("{collection}/{}", job.id);
     let done = job.status == JobStatus::Done;
+    let sim = done && kind == Some(JobKind::Simulation);
+    let check = done && kind == Some(JobKind::Check);
     let result = if with_result && done {
         raw(st.jobs.store().result(&job.id)?)
     } else {
@@ -83,8 +86,9 @@ pub fn build(st: &AppState, job: JobRow, with_result: bool) -> Result<JobDoc, Pr
         result,
         error: raw(job.error_json),
         links: Links {
-            series: done.then(|| format!("{base}/series")),
-            series_csv: done.then(|| format!("{base}/series?format=csv")),
+            series: sim.then(|| format!("{base}/series")),
+            series_csv: sim.then(|| format!("{base}/series?format=csv")),
+            report: check.then(|| format!("{base}/report")),
             self_: base,
         },
     })
@@ -110,23 +114,42 @@ impl WaitQuery {
     }
 }
 
-/// Loads a job, 404 when it does not exist. Blocking.
-pub fn load(st: &AppState, id: &str) -> Result<JobRow, Problem> {
+/// Loads a job of `kind`, 404 when there is none with that id (a job of the
+/// other kind is not found either). Blocking.
+pub fn load(st: &AppState, kind: JobKind, id: &str) -> Result<JobRow, Problem> {
     st.jobs
         .get(id)?
-        .ok_or_else(|| Problem::not_found(format!("no job with id {id}")))
+        .filter(|j| j.kind == kind.as_str())
+        .ok_or_else(|| Problem::not_found(format!("no {} job with id {id}", kind.as_str())))
+}
+
+/// Loads a done job of `kind`; 409 naming `what` while it is not done. Blocking.
+pub fn load_done(st: &AppState, kind: JobKind, id: &str, what: &str) -> Result<JobRow, Problem> {
+    let job = load(st, kind, id)?;
+    if job.status != JobStatus::Done {
+        return Err(Problem::conflict(format!(
+            "job {id} is {}; {what} exists once it is done",
+            job.status.as_str()
+        )));
+    }
+    Ok(job)
 }
 
 /// The job once it has ended, or as it is when `wait` runs out or the
 /// service starts stopping.
-pub async fn wait_for(st: &AppState, id: &str, wait: Duration) -> Result<JobRow, Problem> {
+pub async fn wait_for(
+    st: &AppState,
+    kind: JobKind,
+    id: &str,
+    wait: Duration,
+) -> Result<JobRow, Problem> {
     let deadline = tokio::time::Instant::now() + wait;
     // Listen before reading, so that an end between the two is not missed.
     let mut ended = st.jobs.subscribe();
     let mut stopping = st.stopping.clone();
     loop {
         let (s, i) = (st.clone(), id.to_string());
-        let job = blocking(move || load(&s, &i)).await?;
+        let job = blocking(move || load(&s, kind, &i)).await?;
         if job.status.is_final() || *stopping.borrow() {
             return Ok(job);
         }

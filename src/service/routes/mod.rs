@@ -2,19 +2,23 @@
 //! layers every route shares: tracing, CORS, gzip, the body limit, metrics,
 //! and problem answers for unknown routes and methods.
 
+/// `/api/v1/checks`: the acceptance check and its report.
+mod checks;
 /// `/api/v1/examples`: the example designs, embedded.
 pub mod examples;
 /// `POST /api/v1/geometry`: the axis sampled for drawing.
 mod geometry;
 /// The job document and waiting for a job to end.
 pub mod jobdoc;
+/// The routes every job kind shares: submit, list, read, cancel, design.
+pub mod jobs;
 /// `/healthz`, `/metrics`, `/openapi.yaml` and the review page.
 mod ops;
 /// `/api/v1/simulations`.
 mod simulations;
 
 use super::config::Config;
-use super::extract::BodyLimit;
+use super::extract::BodyPolicy;
 use super::jobs::Jobs;
 use super::metrics::Metrics;
 use super::problem::Problem;
@@ -56,6 +60,7 @@ pub fn router(state: AppState) -> Router {
     let config = state.config.clone();
     let api = Router::new()
         .merge(simulations::router())
+        .merge(checks::router())
         .merge(geometry::router())
         .merge(examples::router())
         .merge(ops::router(&config.static_dir))
@@ -65,7 +70,11 @@ pub fn router(state: AppState) -> Router {
             record_metrics,
         ))
         .layer(DefaultBodyLimit::max(config.max_body_bytes))
-        .layer(Extension(BodyLimit(config.max_body_bytes)))
+        .layer(Extension(BodyPolicy::new(
+            config.max_body_bytes,
+            config.body_read_timeout_s,
+            config.max_parallel_bodies,
+        )))
         .with_state(state);
     let app = ops::with_fallback(api, &config.static_dir)
         .layer(CompressionLayer::new().gzip(true))

@@ -1,145 +1,21 @@
-//! `/api/v1/simulations`: submit, list, read, wait, cancel, and the series as
-//! JSON or CSV.
+//! `/api/v1/simulations`: the shared job routes, and the series as JSON or CSV.
 
-use super::jobdoc::{self, JobDoc, WaitQuery, load, wait_for};
-use super::{AppState, blocking};
-use crate::service::auth::WriteAccess;
-use crate::service::extract::{JsonBody, Query, check_range};
+use super::jobdoc::load_done;
+use super::{AppState, blocking, jobs};
+use crate::service::extract::{Query, Segment, check_range};
 use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
 use crate::service::series::Columns;
-use crate::service::store::JobStatus;
 use axum::Router;
-use axum::extract::{Path, State};
-use axum::http::{HeaderValue, StatusCode, header};
+use axum::extract::State;
+use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use serde::Deserialize;
 
-/// Most jobs one list answer holds.
-pub const MAX_LIST_LIMIT: usize = 200;
-/// Jobs in a list answer by default.
-pub const DEFAULT_LIST_LIMIT: usize = 20;
-
 pub fn router() -> Router<AppState> {
-    Router::new()
-        .route("/api/v1/simulations", get(list).post(submit))
-        .route("/api/v1/simulations/{id}", get(read).delete(cancel))
-        .route("/api/v1/simulations/{id}/series", get(series))
-        .route("/api/v1/simulations/{id}/design", get(design))
-}
-
-/// The JSON answer with a status and, for a job, its `Location`.
-fn job_response(status: StatusCode, doc: &JobDoc) -> Response {
-    let mut res = (status, axum::Json(doc)).into_response();
-    if let Ok(v) = HeaderValue::from_str(&doc.links.self_) {
-        res.headers_mut().insert(header::LOCATION, v);
-    }
-    res
-}
-
-async fn submit(
-    State(st): State<AppState>,
-    _auth: WriteAccess,
-    Query(q): Query<WaitQuery>,
-    JsonBody(body): JsonBody,
-) -> Result<Response, Problem> {
-    if *st.stopping.borrow() {
-        return Err(Problem::unavailable("the service is shutting down".into()));
-    }
-    let wait = q.duration(st.config.max_wait_s)?;
-    let jobs = st.jobs.clone();
-    let sub = blocking(move || jobs.submit(JobKind::Simulation, &body)).await?;
-    let reused = sub.reused;
-    let job = match wait {
-        Some(w) if !sub.job.status.is_final() => wait_for(&st, &sub.job.id, w).await?,
-        _ => sub.job,
-    };
-    let status = if wait.is_some() && job.status.is_final() {
-        StatusCode::OK
-    } else {
-        StatusCode::ACCEPTED
-    };
-    let s = st.clone();
-    let mut doc = blocking(move || jobdoc::build(&s, job, true)).await?;
-    doc.reused = Some(reused);
-    Ok(job_response(status, &doc))
-}
-
-async fn read(
-    State(st): State<AppState>,
-    Path(id): Path<String>,
-    Query(q): Query<WaitQuery>,
-) -> Result<Response, Problem> {
-    let wait = q.duration(st.config.max_wait_s)?;
-    let job = match wait {
-        Some(w) => wait_for(&st, &id, w).await?,
-        None => {
-            let s = st.clone();
-            blocking(move || load(&s, &id)).await?
-        }
-    };
-    let s = st.clone();
-    let doc = blocking(move || jobdoc::build(&s, job, true)).await?;
-    Ok(job_response(StatusCode::OK, &doc))
-}
-
-async fn cancel(
-    State(st): State<AppState>,
-    _auth: WriteAccess,
-    Path(id): Path<String>,
-) -> Result<Response, Problem> {
-    let s = st.clone();
-    let doc = blocking(move || {
-        let job = s.jobs.cancel(&id)?;
-        jobdoc::build(&s, job, false)
-    })
-    .await?;
-    Ok(job_response(StatusCode::OK, &doc))
-}
-
-/// `GET /api/v1/simulations?limit=N&status=S`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ListQuery {
-    limit: Option<usize>,
-    status: Option<String>,
-}
-
-async fn list(State(st): State<AppState>, Query(q): Query<ListQuery>) -> Result<Response, Problem> {
-    let limit = q.limit.unwrap_or(DEFAULT_LIST_LIMIT);
-    if limit == 0 || limit > MAX_LIST_LIMIT {
-        return Err(Problem::bad_query(format!(
-            "limit must be between 1 and {MAX_LIST_LIMIT}, got {limit}"
-        )));
-    }
-    let status = match q.status.as_deref() {
-        None => None,
-        Some(s) => Some(JobStatus::parse(s).ok_or_else(|| {
-            Problem::bad_query(format!(
-                "status must be one of queued, running, done, failed, cancelled; got {s}"
-            ))
-        })?),
-    };
-    let s = st.clone();
-    let docs = blocking(move || {
-        let rows = s
-            .jobs
-            .store()
-            .recent(JobKind::Simulation.as_str(), status, limit)?;
-        rows.into_iter()
-            .map(|r| jobdoc::build(&s, r, false))
-            .collect::<Result<Vec<_>, _>>()
-    })
-    .await?;
-    Ok(axum::Json(JobList { jobs: docs, limit }).into_response())
-}
-
-/// The answer of the list (openapi.yaml, `JobList`).
-#[derive(Debug, serde::Serialize)]
-struct JobList {
-    jobs: Vec<JobDoc>,
-    limit: usize,
+    let extra = Router::new().route("/api/v1/simulations/{id}/series", get(series));
+    jobs::router(JobKind::Simulation, extra)
 }
 
 /// `?format=json|csv&step_m=M`.
@@ -152,7 +28,7 @@ struct SeriesQuery {
 
 async fn series(
     State(st): State<AppState>,
-    Path(id): Path<String>,
+    Segment(id): Segment,
     Query(q): Query<SeriesQuery>,
 ) -> Result<Response, Problem> {
     let csv = match q.format.as_deref() {
@@ -171,13 +47,7 @@ async fn series(
     let s = st.clone();
     let file = format!("{id}.csv");
     let body = blocking(move || {
-        let job = load(&s, &id)?;
-        if job.status != JobStatus::Done {
-            return Err(Problem::conflict(format!(
-                "job {id} is {}; the series exists once it is done",
-                job.status.as_str()
-            )));
-        }
+        load_done(&s, JobKind::Simulation, &id, "the series")?;
         let text = s
             .jobs
             .store()
@@ -211,25 +81,4 @@ async fn series(
         );
     }
     Ok(res)
-}
-
-/// The design the job was submitted with, as posted (the review page redraws it).
-async fn design(State(st): State<AppState>, Path(id): Path<String>) -> Result<Response, Problem> {
-    let s = st.clone();
-    let design = blocking(move || {
-        load(&s, &id)?;
-        let input = s
-            .jobs
-            .store()
-            .input(&id)?
-            .ok_or_else(|| Problem::internal(&format!("job {id} has no stored input")))?;
-        let mut body: serde_json::Value =
-            serde_json::from_str(&input).map_err(|e| Problem::internal(&e))?;
-        Ok(body
-            .get_mut("design")
-            .map(serde_json::Value::take)
-            .unwrap_or_default())
-    })
-    .await?;
-    Ok(axum::Json(design).into_response())
 }

@@ -5,10 +5,11 @@
 //! process being killed (`kill -9`); only an operating-system crash may lose
 //! the last commits. A job is answered `202` only after its row is committed.
 //!
-//! Schema (version 1): `jobs` holds one row per job with its `kind`
-//! (`simulation`; the acceptance check will add `check` without a schema
-//! change), `inputs` the request body, `results` the result document and the
-//! series, each stored as the exact text served, so it reads back unchanged.
+//! Schema (version 2): `jobs` holds one row per job with its `kind`
+//! (`simulation` or `check`), `inputs` the request body, `results` the result
+//! document and a simulation's series, `reports` a check's HTML report, each
+//! stored as the exact text served, so it reads back unchanged. Version 1
+//! (before `reports`) is upgraded in place by creating the table.
 
 /// Job status, the stored row, errors.
 mod types;
@@ -34,6 +35,7 @@ CREATE TABLE IF NOT EXISTS jobs (
 CREATE INDEX IF NOT EXISTS jobs_by_hash ON jobs (kind, content_hash);
 CREATE INDEX IF NOT EXISTS jobs_by_created ON jobs (kind, created_unix_ms);
 CREATE INDEX IF NOT EXISTS jobs_by_status ON jobs (status);
+CREATE INDEX IF NOT EXISTS jobs_by_finished ON jobs (finished_unix_ms);
 CREATE TABLE IF NOT EXISTS inputs (
     job_id TEXT PRIMARY KEY REFERENCES jobs (id),
     body   TEXT NOT NULL
@@ -43,7 +45,11 @@ CREATE TABLE IF NOT EXISTS results (
     result TEXT NOT NULL,
     series TEXT
 );
-PRAGMA user_version = 1;
+CREATE TABLE IF NOT EXISTS reports (
+    job_id TEXT PRIMARY KEY REFERENCES jobs (id),
+    html   TEXT NOT NULL
+);
+PRAGMA user_version = 2;
 ";
 
 const COLUMNS: &str = "id, kind, status, content_hash, created_unix_ms, started_unix_ms, \
@@ -110,7 +116,9 @@ fn row_to_job(r: &rusqlite::Row<'_>) -> rusqlite::Result<JobRow> {
 }
 
 impl Store {
-    /// Opens (creating if needed) `dir/slidecheck.sqlite3`.
+    /// Opens (creating if needed) `dir/slidecheck.sqlite3`. An existing file
+    /// that is not a whole, consistent database is refused
+    /// ([`StoreError::Damaged`]) rather than opened or replaced.
     pub fn open(dir: &Path) -> Result<Store, StoreError> {
         std::fs::create_dir_all(dir).map_err(|source| StoreError::Dir {
             path: dir.to_path_buf(),
@@ -118,8 +126,41 @@ impl Store {
         })?;
         let lock = lock_dir(dir)?;
         let path = dir.join("slidecheck.sqlite3");
-        let writer = open_connection(&path)?;
-        writer.execute_batch(SCHEMA)?;
+        let damaged = |reason: String| StoreError::Damaged {
+            path: path.clone(),
+            reason,
+        };
+        let existed = match std::fs::metadata(&path) {
+            // SQLite would take an empty file for a new database: a file cut
+            // to nothing would silently become an empty store.
+            Ok(m) if m.len() < 512 => {
+                return Err(damaged(format!(
+                    "{} bytes, shorter than any database slidecheck writes",
+                    m.len()
+                )));
+            }
+            Ok(_) => true,
+            Err(_) => false,
+        };
+        let as_damage = |e: rusqlite::Error| match e.sqlite_error_code() {
+            Some(rusqlite::ErrorCode::NotADatabase | rusqlite::ErrorCode::DatabaseCorrupt) => {
+                damaged(e.to_string())
+            }
+            _ => StoreError::Sqlite(e),
+        };
+        let writer = open_connection(&path).map_err(|e| match e {
+            StoreError::Sqlite(e) => as_damage(e),
+            other => other,
+        })?;
+        if existed {
+            let check: String = writer
+                .query_row("PRAGMA quick_check", [], |r| r.get(0))
+                .map_err(as_damage)?;
+            if check != "ok" {
+                return Err(damaged(format!("quick_check: {check}")));
+            }
+        }
+        writer.execute_batch(SCHEMA).map_err(as_damage)?;
         Ok(Store {
             _lock: lock,
             path,
@@ -251,6 +292,16 @@ impl Store {
         })
     }
 
+    /// A done check's HTML report.
+    pub fn report(&self, id: &str) -> Result<Option<String>, StoreError> {
+        self.read(|c| {
+            c.query_row("SELECT html FROM reports WHERE job_id = ?1", [id], |r| {
+                r.get(0)
+            })
+            .optional()
+        })
+    }
+
     pub fn series(&self, id: &str) -> Result<Option<String>, StoreError> {
         self.read(|c| {
             c.query_row("SELECT series FROM results WHERE job_id = ?1", [id], |r| {
@@ -273,12 +324,14 @@ impl Store {
         Ok(n == 1)
     }
 
-    /// Running -> done with its result; false when it was cancelled meanwhile.
+    /// Running -> done with its result (and a simulation's series or a
+    /// check's report), in one transaction; false when it was cancelled meanwhile.
     pub fn finish_done(
         &self,
         id: &str,
         result: &str,
         series: Option<&str>,
+        report: Option<&str>,
     ) -> Result<bool, StoreError> {
         self.write(|c| {
             let tx = c.transaction()?;
@@ -292,6 +345,12 @@ impl Store {
                     "INSERT OR REPLACE INTO results (job_id, result, series) VALUES (?1, ?2, ?3)",
                     params![id, result, series],
                 )?;
+                if let Some(html) = report {
+                    tx.execute(
+                        "INSERT OR REPLACE INTO reports (job_id, html) VALUES (?1, ?2)",
+                        params![id, html],
+                    )?;
+                }
             }
             tx.commit()?;
             Ok(n == 1)
@@ -360,6 +419,47 @@ impl Store {
             let rows = st.query_map([], row_to_job)?;
             rows.collect()
         })
+    }
+
+    /// Deletes finished jobs (done, failed, cancelled) that ended before
+    /// `cutoff_unix_ms`, with their inputs, results and reports, at most
+    /// `batch` per transaction so that the writer is not held long; returns
+    /// how many were deleted.
+    pub fn purge_finished_before(
+        &self,
+        cutoff_unix_ms: i64,
+        batch: usize,
+    ) -> Result<usize, StoreError> {
+        let mut total = 0;
+        loop {
+            let n = self.write(|c| {
+                let tx = c.transaction()?;
+                tx.execute(
+                    "CREATE TEMP TABLE IF NOT EXISTS doomed (id TEXT PRIMARY KEY)",
+                    [],
+                )?;
+                tx.execute("DELETE FROM doomed", [])?;
+                let n = tx.execute(
+                    "INSERT INTO doomed SELECT id FROM jobs \
+                     WHERE status IN ('done', 'failed', 'cancelled') \
+                     AND finished_unix_ms < ?1 LIMIT ?2",
+                    params![cutoff_unix_ms, batch as i64],
+                )?;
+                for table in ["inputs", "results", "reports"] {
+                    tx.execute(
+                        &format!("DELETE FROM {table} WHERE job_id IN (SELECT id FROM doomed)"),
+                        [],
+                    )?;
+                }
+                tx.execute("DELETE FROM jobs WHERE id IN (SELECT id FROM doomed)", [])?;
+                tx.commit()?;
+                Ok(n)
+            })?;
+            total += n;
+            if n < batch.max(1) {
+                return Ok(total);
+            }
+        }
     }
 
     /// How many jobs are in each status.

@@ -13,8 +13,14 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
     s.insert("b", "simulation", "h2", "{}")?;
     assert!(s.mark_running("a")?);
     assert!(!s.mark_running("a")?, "already running");
-    assert!(s.finish_done("a", "{\"r\":1}", Some("[]"))?);
+    assert!(s.finish_done("a", "{\"r\":1}", Some("[]"), None)?);
     assert_eq!(s.result("a")?.as_deref(), Some("{\"r\":1}"));
+    assert_eq!(s.report("a")?, None);
+    s.insert("c", "check", "h3", "{}")?;
+    assert!(s.mark_running("c")?);
+    assert!(s.finish_done("c", "{}", None, Some("<html></html>"))?);
+    assert_eq!(s.report("c")?.as_deref(), Some("<html></html>"));
+    assert_eq!(s.series("c")?, None);
     assert_eq!(s.cancel("a")?, None, "a finished job is not cancelled");
     assert!(s.mark_running("b")?);
     drop(s);
@@ -32,7 +38,7 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
     assert_eq!(s.cancel("b")?, Some(JobStatus::Queued));
     assert!(!s.mark_running("b")?, "a cancelled job does not start");
     let counts = s.count_by_status()?;
-    assert!(counts.contains(&(JobStatus::Done, 1)));
+    assert!(counts.contains(&(JobStatus::Done, 2)));
     assert!(counts.contains(&(JobStatus::Cancelled, 1)));
     Ok(())
 }

@@ -17,6 +17,21 @@ pub enum StoreError {
     Poisoned,
     #[error("{0} is in use by another slidecheck serve; give each instance its own --data")]
     InUse(PathBuf),
+    #[error(
+        "the database {path} is damaged ({reason}); slidecheck will not start on it, so \
+         nothing in it is lost silently. Keep a copy of the file, then restore it from a \
+         backup, or save what SQLite can still read with `sqlite3 {path} .recover | sqlite3 \
+         recovered.sqlite3` and put that in its place, or move it aside to start with an \
+         empty store"
+    )]
+    Damaged { path: PathBuf, reason: String },
+}
+
+impl StoreError {
+    /// True when the database file itself is unusable (not a bug, not busy).
+    pub fn is_damaged(&self) -> bool {
+        matches!(self, StoreError::Damaged { .. })
+    }
 }
 
 /// Where a job is in its life cycle (contract.md, "HTTP").

@@ -1,0 +1,101 @@
+//! The acceptance-check job: its request read by the check's own parser (the
+//! command line's validation and messages) within the service's caps, and one
+//! run of it on the service's pool of ride threads.
+
+use super::Limits;
+use super::kind::{Failure, Finished};
+use crate::check::{self, CheckError, CheckRequest, html};
+use crate::input::{FieldError, InputError};
+use crate::sim::Observer;
+use serde_json::Value;
+
+/// Reads `{"design": {..}, "options"?: {..}}`; every problem is reported with
+/// its path from the body (`design.elements[3].bend_radius_m`,
+/// `options.friction[2]`), the service's caps included.
+pub fn parse_request(body: &Value, limits: &Limits) -> Result<CheckRequest, InputError> {
+    let req = CheckRequest::from_json(body)?;
+    let o = &req.options;
+    let mut errors = Vec::new();
+    let rides = o.population.len();
+    if rides > limits.max_check_rides {
+        errors.push(FieldError {
+            field: "options".into(),
+            message: format!(
+                "the population has {rides} rides; this service runs at most {} \
+                 per check (max_check_rides)",
+                limits.max_check_rides
+            ),
+        });
+    }
+    if o.sim.max_time_s > limits.max_sim_time_s {
+        errors.push(FieldError {
+            field: "options.max_time_s".into(),
+            message: format!(
+                "must be at most {} s on this service, got {}",
+                limits.max_sim_time_s, o.sim.max_time_s
+            ),
+        });
+    }
+    if let Err(e) = o.sim.validate_for(&req.design.axis) {
+        errors.extend(e.prefixed("options").errors);
+    }
+    if errors.is_empty() {
+        Ok(req)
+    } else {
+        Err(InputError { errors })
+    }
+}
+
+/// Runs a stored request: the result JSON and the HTML report.
+pub fn run(
+    body: &Value,
+    limits: &Limits,
+    pool: &rayon::ThreadPool,
+    obs: &mut dyn Observer,
+) -> Result<Finished, Failure> {
+    let req = parse_request(body, limits).map_err(Failure::Input)?;
+    let result = check::run_on(Some(pool), &req, obs).map_err(|e| match e {
+        CheckError::Input(e) => Failure::Input(e.prefixed("options")),
+        CheckError::Interrupted => Failure::Interrupted,
+    })?;
+    Ok(Finished {
+        result_json: serde_json::to_string(&result).map_err(|e| Failure::Output(e.to_string()))?,
+        series_json: None,
+        report_html: Some(html::report(&result)),
+        ride_time_s: result.cases.iter().map(|c| c.ride_time_s).sum(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn limits() -> Limits {
+        Limits {
+            job_wall_time_s: 120.0,
+            check_wall_time_s: 300.0,
+            max_sim_time_s: 300.0,
+            max_check_rides: 100,
+        }
+    }
+
+    #[test]
+    fn the_service_caps_are_named_with_their_paths() {
+        let design = json!({"start": {"position_m": [0, 0, 5], "heading_deg": 0, "slope_deg": -10},
+               "elements": [{"type": "straight", "length_m": 10}]});
+        let body = json!({"design": design, "options": {"sample": {"count": 500},
+               "max_time_s": 500, "start_s_m": 50}});
+        let e = parse_request(&body, &limits())
+            .err()
+            .map(|e| e.errors)
+            .unwrap_or_default();
+        let fields: Vec<&str> = e.iter().map(|f| f.field.as_str()).collect();
+        assert_eq!(
+            fields,
+            ["options", "options.max_time_s", "options.start_s_m"]
+        );
+        assert!(e[0].message.contains("max_check_rides"), "{:?}", e[0]);
+        assert!(parse_request(&json!({"design": design}), &limits()).is_ok());
+    }
+}

@@ -1,0 +1,32 @@
+//! `/api/v1/checks`: the shared job routes for the acceptance check, and its
+//! printable HTML report.
+
+use super::jobdoc::load_done;
+use super::{AppState, blocking, jobs};
+use crate::service::extract::Segment;
+use crate::service::jobs::JobKind;
+use crate::service::problem::Problem;
+use axum::Router;
+use axum::extract::State;
+use axum::response::{Html, IntoResponse, Response};
+use axum::routing::get;
+
+pub fn router() -> Router<AppState> {
+    let extra = Router::new().route("/api/v1/checks/{id}/report", get(report));
+    jobs::router(JobKind::Check, extra)
+}
+
+/// The self-contained report (inline CSS and SVG, no scripts), as stored
+/// when the check finished.
+async fn report(State(st): State<AppState>, Segment(id): Segment) -> Result<Response, Problem> {
+    let s = st.clone();
+    let html = blocking(move || {
+        load_done(&s, JobKind::Check, &id, "the report")?;
+        s.jobs
+            .store()
+            .report(&id)?
+            .ok_or_else(|| Problem::internal(&format!("check {id} is done but has no report")))
+    })
+    .await?;
+    Ok(Html(html).into_response())
+}

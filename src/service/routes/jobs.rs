@@ -1,0 +1,178 @@
+//! The routes every job kind shares under its collection (`/api/v1/simulations`,
+//! `/api/v1/checks`): submit, list, read with `?wait`, cancel, and the design
+//! a job was submitted with. The kind reaches the handlers as an extension.
+
+use super::jobdoc::{self, JobDoc, WaitQuery, load, wait_for};
+use super::{AppState, blocking};
+use crate::service::auth::WriteAccess;
+use crate::service::extract::{JsonBody, Query, Segment};
+use crate::service::jobs::JobKind;
+use crate::service::problem::Problem;
+use crate::service::store::JobStatus;
+use axum::extract::State;
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use axum::{Extension, Router};
+use serde::Deserialize;
+
+/// Most jobs one list answer holds.
+pub const MAX_LIST_LIMIT: usize = 200;
+/// Jobs in a list answer by default.
+pub const DEFAULT_LIST_LIMIT: usize = 20;
+
+/// The shared routes of `kind`, plus `extra` (routes of that kind only, under
+/// the same collection), all with the kind in their extensions.
+pub fn router(kind: JobKind, extra: Router<AppState>) -> Router<AppState> {
+    let base = kind.collection();
+    Router::new()
+        .route(base, get(list).post(submit))
+        .route(&format!("{base}/{{id}}"), get(read).delete(cancel))
+        .route(&format!("{base}/{{id}}/design"), get(design))
+        .merge(extra)
+        .layer(Extension(kind))
+}
+
+/// The JSON answer with a status and, for a job, its `Location`.
+fn job_response(status: StatusCode, doc: &JobDoc) -> Response {
+    let mut res = (status, axum::Json(doc)).into_response();
+    if let Ok(v) = HeaderValue::from_str(&doc.links.self_) {
+        res.headers_mut().insert(header::LOCATION, v);
+    }
+    res
+}
+
+async fn submit(
+    State(st): State<AppState>,
+    Extension(kind): Extension<JobKind>,
+    _auth: WriteAccess,
+    Query(q): Query<WaitQuery>,
+    JsonBody(body, _slot): JsonBody,
+) -> Result<Response, Problem> {
+    if *st.stopping.borrow() {
+        return Err(Problem::unavailable("the service is shutting down".into()));
+    }
+    let wait = q.duration(st.config.max_wait_s)?;
+    let jobs = st.jobs.clone();
+    let sub = blocking(move || jobs.submit(kind, &body)).await?;
+    let reused = sub.reused;
+    let job = match wait {
+        Some(w) if !sub.job.status.is_final() => wait_for(&st, kind, &sub.job.id, w).await?,
+        _ => sub.job,
+    };
+    let status = if wait.is_some() && job.status.is_final() {
+        StatusCode::OK
+    } else {
+        StatusCode::ACCEPTED
+    };
+    let s = st.clone();
+    let mut doc = blocking(move || jobdoc::build(&s, job, true)).await?;
+    doc.reused = Some(reused);
+    Ok(job_response(status, &doc))
+}
+
+async fn read(
+    State(st): State<AppState>,
+    Extension(kind): Extension<JobKind>,
+    Segment(id): Segment,
+    Query(q): Query<WaitQuery>,
+) -> Result<Response, Problem> {
+    let wait = q.duration(st.config.max_wait_s)?;
+    let job = match wait {
+        Some(w) => wait_for(&st, kind, &id, w).await?,
+        None => {
+            let s = st.clone();
+            blocking(move || load(&s, kind, &id)).await?
+        }
+    };
+    let s = st.clone();
+    let doc = blocking(move || jobdoc::build(&s, job, true)).await?;
+    Ok(job_response(StatusCode::OK, &doc))
+}
+
+async fn cancel(
+    State(st): State<AppState>,
+    Extension(kind): Extension<JobKind>,
+    _auth: WriteAccess,
+    Segment(id): Segment,
+) -> Result<Response, Problem> {
+    let s = st.clone();
+    let doc = blocking(move || {
+        // A job of another kind is not found here.
+        load(&s, kind, &id)?;
+        let job = s.jobs.cancel(&id)?;
+        jobdoc::build(&s, job, false)
+    })
+    .await?;
+    Ok(job_response(StatusCode::OK, &doc))
+}
+
+/// `GET /api/v1/{kind}s?limit=N&status=S`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ListQuery {
+    limit: Option<usize>,
+    status: Option<String>,
+}
+
+async fn list(
+    State(st): State<AppState>,
+    Extension(kind): Extension<JobKind>,
+    Query(q): Query<ListQuery>,
+) -> Result<Response, Problem> {
+    let limit = q.limit.unwrap_or(DEFAULT_LIST_LIMIT);
+    if limit == 0 || limit > MAX_LIST_LIMIT {
+        return Err(Problem::bad_query(format!(
+            "limit must be between 1 and {MAX_LIST_LIMIT}, got {limit}"
+        )));
+    }
+    let status = match q.status.as_deref() {
+        None => None,
+        Some(s) => Some(JobStatus::parse(s).ok_or_else(|| {
+            Problem::bad_query(format!(
+                "status must be one of queued, running, done, failed, cancelled; got {s}"
+            ))
+        })?),
+    };
+    let s = st.clone();
+    let docs = blocking(move || {
+        let rows = s.jobs.store().recent(kind.as_str(), status, limit)?;
+        rows.into_iter()
+            .map(|r| jobdoc::build(&s, r, false))
+            .collect::<Result<Vec<_>, _>>()
+    })
+    .await?;
+    Ok(axum::Json(JobList { jobs: docs, limit }).into_response())
+}
+
+/// The answer of the list (openapi.yaml, `JobList`).
+#[derive(Debug, serde::Serialize)]
+struct JobList {
+    jobs: Vec<JobDoc>,
+    limit: usize,
+}
+
+/// The design the job was submitted with, as posted (the review page redraws it).
+async fn design(
+    State(st): State<AppState>,
+    Extension(kind): Extension<JobKind>,
+    Segment(id): Segment,
+) -> Result<Response, Problem> {
+    let s = st.clone();
+    let design = blocking(move || {
+        load(&s, kind, &id)?;
+        let input = s
+            .jobs
+            .store()
+            .input(&id)?
+            .ok_or_else(|| Problem::internal(&format!("job {id} has no stored input")))?;
+        let mut body: serde_json::Value =
+            serde_json::from_str(&input).map_err(|e| Problem::internal(&e))?;
+        Ok(body
+            .get_mut("design")
+            .map(serde_json::Value::take)
+            .unwrap_or_default())
+    })
+    .await?;
+    Ok(axum::Json(design).into_response())
+}

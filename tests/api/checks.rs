@@ -1,0 +1,272 @@
+//! The acceptance check through HTTP: the same life cycle as simulations,
+//! the verdict with its governing cases, the report, and the command line's
+//! answer field for field.
+
+use crate::harness::{FAMILY_SHORT, SPEED_SLIDE, Server, design, id_of, poll_job, slow_check};
+use serde_json::{Value, json};
+use std::time::Duration;
+
+const CHECKS: &str = "/api/v1/checks";
+
+/// `slidecheck check FILE --json` on the example.
+fn cli_check(file: &str) -> Value {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_slidecheck"))
+        .args(["check", file, "--json"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap_or_else(|e| panic!("cli: {e}"));
+    serde_json::from_slice(&out.stdout).unwrap_or(Value::Null)
+}
+
+#[test]
+fn a_passing_design_passes_and_its_report_is_a_self_contained_page() {
+    let s = Server::start(|_| {});
+    let r = s.post(CHECKS, &json!({"design": design(FAMILY_SHORT)}));
+    assert_eq!(r.status, 202, "{}", r.text());
+    let id = id_of(&r);
+    assert_eq!(r.json()["kind"], "check");
+    assert_eq!(
+        r.header("location"),
+        Some(format!("{CHECKS}/{id}").as_str())
+    );
+    let doc = poll_job(
+        s.addr,
+        &format!("{CHECKS}/{id}"),
+        Duration::from_secs(60),
+        |st| st == "done",
+    );
+    assert_eq!(doc["status"], "done", "{doc}");
+    assert_eq!(doc["progress"], 1.0);
+    let result = &doc["result"];
+    assert_eq!(result["verdict"]["pass"], true, "{}", result["verdict"]);
+    assert_eq!(result["verdict"]["cases_run"], 27);
+    assert_eq!(result["verdict"]["rule_set"], "en1069-1");
+    assert!(
+        result["verdict"]["reasons"]
+            .as_array()
+            .is_some_and(Vec::is_empty)
+    );
+    assert!(result["audit"].as_array().is_some_and(|a| !a.is_empty()));
+    assert!(
+        result["dispatch"]["interval_s"]
+            .as_f64()
+            .is_some_and(|t| t > 0.0),
+        "{}",
+        result["dispatch"]
+    );
+    assert_eq!(result["cases"].as_array().map_or(0, Vec::len), 27);
+    // The same answer as the command line, field for field.
+    assert_eq!(*result, cli_check("examples/designs/family-short.json"));
+
+    let link = doc["links"]["report"].as_str().unwrap_or_default();
+    assert_eq!(link, format!("{CHECKS}/{id}/report"));
+    let report = s.get(link);
+    assert_eq!(report.status, 200);
+    assert!(
+        report
+            .header("content-type")
+            .is_some_and(|c| c.starts_with("text/html")),
+        "{:?}",
+        report.header("content-type")
+    );
+    let html = report.text();
+    assert!(html.starts_with("<!DOCTYPE html>"), "{}", &html[..80]);
+    assert!(html.contains("PASS") && html.contains("Family Tube Short"));
+    assert!(html.contains("<svg"), "pictures inline");
+    for external in ["<script", "src=\"http", "href=\"http", "<link"] {
+        assert!(!html.contains(external), "self-contained: {external}");
+    }
+    assert_eq!(
+        s.get(&format!("{CHECKS}/{id}/design")).json(),
+        design(FAMILY_SHORT)
+    );
+}
+
+#[test]
+fn a_failing_design_fails_naming_the_governing_case_and_where() {
+    let s = Server::start(|_| {});
+    let r = s.post(
+        &format!("{CHECKS}?wait=60"),
+        &json!({"design": design(SPEED_SLIDE)}),
+    );
+    assert_eq!(r.status, 200, "{}", r.text());
+    let result = &r.json()["result"];
+    let verdict = &result["verdict"];
+    assert_eq!(verdict["pass"], false);
+    let reasons = verdict["reasons"].as_array().cloned().unwrap_or_default();
+    assert!(!reasons.is_empty());
+    assert!(
+        reasons
+            .iter()
+            .filter_map(Value::as_str)
+            .any(|l| l.contains("governing case") && l.contains(" m: ")),
+        "{reasons:?}"
+    );
+    let zones = result["danger_zones"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    let g = zones
+        .iter()
+        .find(|z| z["kind"] == "g_limit" && z["severity"] == "fail")
+        .unwrap_or_else(|| panic!("no failing g_limit zone: {zones:?}"));
+    // The 2.5 m bend of the speed slide starts about 27 m down the chute.
+    let from = g["from_m"].as_f64().unwrap_or(-1.0);
+    let to = g["to_m"].as_f64().unwrap_or(-1.0);
+    assert!((20.0..40.0).contains(&from) && to > from, "{g}");
+    assert!(g["peak_g"].as_f64().is_some_and(|x| x > 4.0), "{g}");
+    let case = g["case"].as_u64().unwrap_or(u64::MAX) as usize;
+    let governing = &result["cases"][case];
+    assert_eq!(governing["rider"], g["rider"]);
+    assert_eq!(governing["friction"], g["friction"]);
+    assert_eq!(governing["pass"], false);
+    let report = s.get(&format!("{CHECKS}/{}/report", id_of(&r))).text();
+    assert!(report.contains("FAIL"));
+}
+
+#[test]
+fn bad_check_input_is_422_with_field_paths_and_kinds_do_not_mix() {
+    let s = Server::start(|c| c.max_check_rides = 500);
+    let mut d = design(FAMILY_SHORT);
+    d["elements"][1]["bend_radius_m"] = json!(0.1);
+    let r = s.post(
+        CHECKS,
+        &json!({"design": d, "options": {"friction": [0.05, -1], "riders": ["giant"],
+                "rule_set": "nope", "colour": 1}}),
+    );
+    assert_eq!(r.status, 422, "{}", r.text());
+    assert_eq!(r.header("content-type"), Some("application/problem+json"));
+    let p = r.json();
+    assert_eq!(p["type"], "urn:slidecheck:problem:invalid-input");
+    let fields: Vec<&str> = p["errors"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|e| e["field"].as_str()).collect())
+        .unwrap_or_default();
+    for want in [
+        "design.elements[1].bend_radius_m",
+        "options.friction[1]",
+        "options.riders[0]",
+        "options.rule_set",
+        "options.colour",
+    ] {
+        assert!(fields.contains(&want), "{want} in {fields:?}");
+    }
+    // The service's own cap on rides names itself.
+    let big = s.post(
+        CHECKS,
+        &json!({"design": design(FAMILY_SHORT), "options": {"sample": {"count": 501}}}),
+    );
+    assert_eq!(big.status, 422);
+    assert!(big.text().contains("max_check_rides"), "{}", big.text());
+    assert_eq!(
+        s.send(
+            "POST",
+            CHECKS,
+            &[("Content-Type", "application/json")],
+            Some(b"{")
+        )
+        .status,
+        400
+    );
+
+    // A simulation is not a check, and the other way round.
+    let sim = s.post(
+        "/api/v1/simulations",
+        &json!({"design": design(FAMILY_SHORT), "options": {"rider": "child"}}),
+    );
+    assert_eq!(sim.status, 202);
+    let sim_id = id_of(&sim);
+    assert_eq!(s.get(&format!("{CHECKS}/{sim_id}")).status, 404);
+    assert_eq!(
+        s.send("DELETE", &format!("{CHECKS}/{sim_id}"), &[], None)
+            .status,
+        404
+    );
+    assert_eq!(s.get(&format!("{CHECKS}/{sim_id}/report")).status, 404);
+    assert_eq!(s.get(&format!("{CHECKS}/nope/report")).status, 404);
+}
+
+#[test]
+fn checks_wait_dedup_cancel_and_list_like_simulations() {
+    let s = Server::start(|c| c.workers = 1);
+    let body = json!({"design": design(FAMILY_SHORT), "options": {"riders": ["child"]}});
+    let first = s.post(&format!("{CHECKS}?wait=60"), &body);
+    assert_eq!(first.status, 200, "{}", first.text());
+    assert_eq!(first.json()["reused"], false);
+    assert_eq!(first.json()["result"]["verdict"]["cases_run"], 9);
+    let again = s.post(CHECKS, &body);
+    assert_eq!(again.status, 202);
+    assert_eq!(again.json()["reused"], true);
+    assert_eq!(id_of(&again), id_of(&first));
+    // A finished check cannot be cancelled.
+    let done = s.send("DELETE", &format!("{CHECKS}/{}", id_of(&first)), &[], None);
+    assert_eq!(done.status, 409);
+
+    let running = id_of(&s.post(CHECKS, &slow_check(1)));
+    let queued = id_of(&s.post(CHECKS, &slow_check(2)));
+    let st = poll_job(
+        s.addr,
+        &format!("{CHECKS}/{running}"),
+        Duration::from_secs(30),
+        |st| st != "queued",
+    );
+    assert_eq!(st["status"], "running", "{st}");
+    // Progress is the fraction of rides done.
+    let p = s.get(&format!("{CHECKS}/{running}")).json()["progress"]
+        .as_f64()
+        .unwrap_or(-1.0);
+    assert!((0.0..1.0).contains(&p), "{p}");
+    for id in [&queued, &running] {
+        let c = s.send("DELETE", &format!("{CHECKS}/{id}"), &[], None);
+        assert_eq!(c.status, 200, "{}", c.text());
+        assert_eq!(c.json()["status"], "cancelled");
+    }
+    assert_eq!(s.get(&format!("{CHECKS}/{running}/report")).status, 409);
+    // The worker is free again at once: a cancelled check stops within a ride.
+    let quick = s.post(
+        &format!("{CHECKS}?wait=60"),
+        &json!({"design": design(FAMILY_SHORT), "options": {"riders": ["heavy"]}}),
+    );
+    assert_eq!(quick.json()["status"], "done", "{}", quick.text());
+
+    let list = s.get(&format!("{CHECKS}?limit=10")).json();
+    let ids: Vec<&str> = list["jobs"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|j| j["id"].as_str()).collect())
+        .unwrap_or_default();
+    let quick_id = id_of(&quick);
+    let first_id = id_of(&first);
+    assert_eq!(
+        ids,
+        [
+            quick_id.as_str(),
+            queued.as_str(),
+            running.as_str(),
+            first_id.as_str()
+        ],
+        "newest first, checks only"
+    );
+    let sims = s.get("/api/v1/simulations").json();
+    assert_eq!(sims["jobs"].as_array().map_or(usize::MAX, Vec::len), 0);
+    let cancelled = s.get(&format!("{CHECKS}?status=cancelled")).json();
+    assert_eq!(cancelled["jobs"].as_array().map_or(0, Vec::len), 2);
+}
+
+#[test]
+fn the_check_wall_time_cap_fails_a_check_and_names_the_cap() {
+    let s = Server::start(|c| c.check_wall_time_s = 0.05);
+    let r = s.post(&format!("{CHECKS}?wait=60"), &slow_check(9));
+    assert_eq!(r.status, 200, "{}", r.text());
+    let doc = r.json();
+    assert_eq!(doc["status"], "failed", "{doc}");
+    assert_eq!(
+        doc["error"]["type"],
+        "urn:slidecheck:problem:wall-time-exceeded"
+    );
+    assert!(
+        doc["error"]["detail"]
+            .as_str()
+            .is_some_and(|d| d.contains("check_wall_time_s")),
+        "{doc}"
+    );
+}

@@ -1,0 +1,105 @@
+//! Overload: a burst of thousands of concurrent submissions to the real
+//! binary on loopback. Every request is answered (202 or 429 with
+//! Retry-After), memory stays within a stated bound, and the service is
+//! healthy afterwards.
+
+use crate::harness::{Binary, FAMILY_SHORT, design};
+use crate::http;
+use serde_json::json;
+use std::io::{Read, Write};
+use std::net::TcpStream;
+use std::time::Duration;
+
+/// Submissions in the burst, all sent before any answer is read.
+const BURST: usize = 2000;
+/// The stated bound on the service's peak resident memory during the burst
+/// (MiB): generous; the measured peak is printed (README, "Limits").
+const PEAK_RSS_BOUND_MIB: u64 = 512;
+
+#[test]
+fn a_burst_of_thousands_of_submissions_is_answered_in_bounded_memory() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let bin = Binary::start(dir.path(), &["--workers", "2"]);
+    let idle_kib = bin.peak_rss_kib();
+    let d = design(FAMILY_SHORT);
+    // Open every connection and send every request first: they are all in
+    // flight at once (beyond --max-connections they wait in the backlog).
+    let mut conns: Vec<TcpStream> = (0..BURST)
+        .map(|n| {
+            let body = json!({"design": d, "options": {"start_speed_mps": 1.0 + n as f64 * 1e-4}})
+                .to_string();
+            let head = format!(
+                "POST /api/v1/simulations HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\
+                 Content-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+                body.len()
+            );
+            let mut c = TcpStream::connect(bin.addr).unwrap_or_else(|e| panic!("connect {n}: {e}"));
+            c.set_read_timeout(Some(Duration::from_secs(120)))
+                .unwrap_or_else(|e| panic!("{e}"));
+            c.write_all(head.as_bytes())
+                .and_then(|()| c.write_all(body.as_bytes()))
+                .unwrap_or_else(|e| panic!("send {n}: {e}"));
+            c
+        })
+        .collect();
+    let (mut accepted, mut refused) = (0, 0);
+    for (n, c) in conns.iter_mut().enumerate() {
+        let mut raw = Vec::new();
+        c.read_to_end(&mut raw)
+            .unwrap_or_else(|e| panic!("answer {n}: {e}"));
+        let text = String::from_utf8_lossy(&raw);
+        let status = text.split(' ').nth(1).unwrap_or("none");
+        match status {
+            "202" => accepted += 1,
+            "429" => {
+                let retry = text
+                    .lines()
+                    .find_map(|l| l.strip_prefix("retry-after: "))
+                    .and_then(|v| v.trim().parse::<u64>().ok());
+                assert!(retry.is_some_and(|s| s >= 1), "{text}");
+                refused += 1;
+            }
+            other => panic!("answer {n} was {other}: {text}"),
+        }
+    }
+    drop(conns);
+    let peak_kib = bin.peak_rss_kib();
+    eprintln!(
+        "burst: {BURST} submissions, {accepted} accepted, {refused} refused (429); \
+         peak RSS {} MiB (idle {} MiB)",
+        peak_kib / 1024,
+        idle_kib / 1024
+    );
+    assert_eq!(accepted + refused, BURST);
+    assert!(
+        accepted >= 1 && refused >= 1,
+        "the burst overflows the queue"
+    );
+    assert!(
+        peak_kib > 0 && peak_kib / 1024 < PEAK_RSS_BOUND_MIB,
+        "peak RSS {peak_kib} KiB"
+    );
+    // Healthy afterwards: it answers at once, the queue drains, a new job runs.
+    let health = http::get(bin.addr, "/healthz").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(health.status, 200);
+    let start = std::time::Instant::now();
+    while http::get(bin.addr, "/healthz")
+        .map(|r| r.json()["queue_depth"] != 0)
+        .unwrap_or(true)
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the queue does not drain"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let r = http::post_json(
+        bin.addr,
+        "/api/v1/simulations?wait=60",
+        &json!({"design": d, "options": {"rider": "child"}}),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(r.status, 200, "{}", r.text());
+    assert_eq!(r.json()["status"], "done");
+    bin.kill9();
+}

@@ -1,0 +1,47 @@
+//! Retention: finished jobs past the setting are deleted with everything
+//! stored for them; unfinished ones are kept; off by default.
+
+use crate::harness::{Server, family, id_of, poll_until, slow_request};
+use serde_json::json;
+use std::time::Duration;
+
+#[test]
+fn finished_jobs_past_retention_are_deleted_and_unfinished_ones_kept() {
+    // 0.2 s of retention, swept every 20 ms.
+    let s = Server::start(|c| {
+        c.retention_days = 0.2 / 86_400.0;
+        c.workers = 1;
+    });
+    let done = s.post("/api/v1/simulations?wait=60", &json!({"design": family()}));
+    assert_eq!(done.status, 200);
+    let id = id_of(&done);
+    let slow = id_of(&s.post("/api/v1/simulations", &slow_request(300)));
+    let queued = id_of(&s.post("/api/v1/simulations", &slow_request(301)));
+    poll_until(s.addr, &slow, Duration::from_secs(30), |st| st != "queued");
+    std::thread::sleep(Duration::from_millis(600));
+    assert_eq!(s.get(&format!("/api/v1/simulations/{id}")).status, 404);
+    assert_eq!(
+        s.get(&format!("/api/v1/simulations/{id}/series")).status,
+        404
+    );
+    for kept in [&slow, &queued] {
+        let r = s.get(&format!("/api/v1/simulations/{kept}"));
+        assert_eq!(r.status, 200, "an unfinished job is kept");
+    }
+    // Posting the deleted job's input again runs it anew.
+    let again = s.post("/api/v1/simulations", &json!({"design": family()}));
+    assert_eq!(again.json()["reused"], false);
+    for j in [&slow, &queued] {
+        s.send("DELETE", &format!("/api/v1/simulations/{j}"), &[], None);
+    }
+
+    // Off by default: nothing is deleted.
+    let keep = Server::start(|_| {});
+    let done = keep.post("/api/v1/simulations?wait=60", &json!({"design": family()}));
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(
+        keep.get(&format!("/api/v1/simulations/{}", id_of(&done)))
+            .status,
+        200
+    );
+}
