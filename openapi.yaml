@@ -52,6 +52,10 @@ paths:
         content:
           application/json:
             schema: {$ref: '#/components/schemas/SimulationRequest'}
+            examples:
+              short:
+                summary: A short tube, a child rider.
+                value: {design: {name: Short tube, start: {position_m: [0, 0, 6], heading_deg: 0, slope_deg: -12}, elements: [{type: straight, length_m: 10}, {type: bend, bend_radius_m: 5, angle_deg: 60, turn_deg: 0}, {type: straight, length_m: 8}]}, options: {rider: child}}
       responses:
         '200':
           description: The job ended within `?wait=S`.
@@ -60,6 +64,19 @@ paths:
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Job'}
+          links:
+            GetSimulation:
+              operationId: getSimulation
+              parameters: {id: '$response.body#/id'}
+            GetSeries:
+              operationId: getSimulationSeries
+              parameters: {id: '$response.body#/id'}
+            GetDesign:
+              operationId: getSimulationDesign
+              parameters: {id: '$response.body#/id'}
+            CancelSimulation:
+              operationId: cancelSimulation
+              parameters: {id: '$response.body#/id'}
         '202':
           description: Accepted; poll the `Location`.
           headers:
@@ -67,6 +84,19 @@ paths:
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Job'}
+          links:
+            GetSimulation:
+              operationId: getSimulation
+              parameters: {id: '$response.body#/id'}
+            GetSeries:
+              operationId: getSimulationSeries
+              parameters: {id: '$response.body#/id'}
+            GetDesign:
+              operationId: getSimulationDesign
+              parameters: {id: '$response.body#/id'}
+            CancelSimulation:
+              operationId: cancelSimulation
+              parameters: {id: '$response.body#/id'}
         '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '413': {$ref: '#/components/responses/PayloadTooLarge'}
@@ -195,6 +225,10 @@ paths:
         content:
           application/json:
             schema: {$ref: '#/components/schemas/CheckRequest'}
+            examples:
+              short:
+                summary: A short tube, three riders at one friction and push-off.
+                value: {design: {name: Short tube, start: {position_m: [0, 0, 6], heading_deg: 0, slope_deg: -12}, elements: [{type: straight, length_m: 10}, {type: bend, bend_radius_m: 5, angle_deg: 60, turn_deg: 0}, {type: straight, length_m: 8}]}, options: {friction: [0.08], start_speed_mps: [1]}}
       responses:
         '200':
           description: The check ended within `?wait=S`.
@@ -203,6 +237,19 @@ paths:
           content:
             application/json:
               schema: {$ref: '#/components/schemas/CheckJob'}
+          links:
+            GetCheck:
+              operationId: getCheck
+              parameters: {id: '$response.body#/id'}
+            GetReport:
+              operationId: getCheckReport
+              parameters: {id: '$response.body#/id'}
+            GetDesign:
+              operationId: getCheckDesign
+              parameters: {id: '$response.body#/id'}
+            CancelCheck:
+              operationId: cancelCheck
+              parameters: {id: '$response.body#/id'}
         '202':
           description: Accepted; poll the `Location`.
           headers:
@@ -210,6 +257,19 @@ paths:
           content:
             application/json:
               schema: {$ref: '#/components/schemas/CheckJob'}
+          links:
+            GetCheck:
+              operationId: getCheck
+              parameters: {id: '$response.body#/id'}
+            GetReport:
+              operationId: getCheckReport
+              parameters: {id: '$response.body#/id'}
+            GetDesign:
+              operationId: getCheckDesign
+              parameters: {id: '$response.body#/id'}
+            CancelCheck:
+              operationId: cancelCheck
+              parameters: {id: '$response.body#/id'}
         '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '413': {$ref: '#/components/responses/PayloadTooLarge'}

@@ -24,6 +24,14 @@ fn cases(default: u32) -> ProptestConfig {
     }
 }
 
+/// A runner drawing from a fixed seed, for tests that count what they ran.
+fn fixed_runner(default_cases: u32) -> proptest::test_runner::TestRunner {
+    let rng = proptest::test_runner::TestRng::deterministic_rng(
+        proptest::test_runner::RngAlgorithm::ChaCha,
+    );
+    proptest::test_runner::TestRunner::new_with_rng(cases(default_cases), rng)
+}
+
 /// Any JSON value, a few levels deep, biased towards the design's own keys.
 fn any_json() -> impl Strategy<Value = Value> {
     let key = prop_oneof![
@@ -245,12 +253,7 @@ fn random_designs_ride_to_a_finite_end() {
     // Both generators in one test so the count below covers them. A fixed
     // seed: the count must not depend on the luck of the draw (the other
     // properties here draw afresh on every run).
-    let runner = || {
-        let rng = proptest::test_runner::TestRng::deterministic_rng(
-            proptest::test_runner::RngAlgorithm::ChaCha,
-        );
-        proptest::test_runner::TestRunner::new_with_rng(cases(150), rng)
-    };
+    let runner = || fixed_runner(150);
     runner()
         .run(&(element_design(), options()), |(d, o)| ride_checks(&d, &o))
         .unwrap_or_else(|e| panic!("element designs: {e}"));
@@ -265,5 +268,137 @@ fn random_designs_ride_to_a_finite_end() {
     assert!(
         ridden * 4 >= tried,
         "only {ridden} of {tried} cases rode: the generators test too little"
+    );
+}
+
+/// Check options: mostly valid, now and then out of range or of the wrong kind.
+fn check_options() -> impl Strategy<Value = Value> {
+    let riders = prop::collection::vec(
+        prop_oneof![
+            Just(json!("child")),
+            Just(json!("adult")),
+            Just(json!("heavy")),
+            Just(json!("giant")),
+            Just(json!(3))
+        ],
+        0..3,
+    );
+    let list = prop_oneof![
+        (0.0f64..0.2).prop_map(|x| json!(x)),
+        prop::collection::vec(prop_oneof![9 => 0.0f64..0.3, 1 => -0.05f64..0.0], 0..3)
+            .prop_map(|v| json!(v)),
+        (0.0f64..0.1, 0.0f64..0.2, 0.01f64..0.2)
+            .prop_map(|(a, b, h)| json!({"from": a, "to": b, "step": h})),
+        Just(json!("x")),
+    ];
+    let speeds = prop::collection::vec(prop_oneof![9 => 0.0f64..4.0, 1 => -1.0f64..0.0], 1..3)
+        .prop_map(|v| json!(v));
+    (
+        riders,
+        list,
+        speeds,
+        proptest::option::weighted(0.3, (1u32..4, any::<u32>())),
+        proptest::option::weighted(
+            0.2,
+            prop_oneof![Just("en1069-1"), Just("astm-f2291"), Just("nope")],
+        ),
+        proptest::option::weighted(0.2, 0.5f64..8.0),
+    )
+        .prop_map(|(riders, friction, speeds, sample, rule_set, limit)| {
+            let mut o = json!({"max_time_s": 6.0, "dt_s": 0.004});
+            match sample {
+                Some((count, seed)) => o["sample"] = json!({"count": count, "seed": seed}),
+                None => {
+                    if !riders.is_empty() {
+                        o["riders"] = json!(riders);
+                    }
+                    o["friction"] = friction;
+                    o["start_speed_mps"] = speeds;
+                }
+            }
+            if let Some(r) = rule_set {
+                o["rule_set"] = json!(r);
+            }
+            if let Some(g) = limit {
+                o["limits"] = json!({"g_never.limit_g": g});
+            }
+            o
+        })
+}
+
+static CHECKED: AtomicUsize = AtomicUsize::new(0);
+
+proptest! {
+    #![proptest_config(cases(400))]
+
+    #[test]
+    fn any_json_is_a_check_request_or_an_error_naming_fields(v in any_json(), o in any_json()) {
+        if let Err(e) = slidecheck::check::CheckRequest::from_json(&v) {
+            prop_assert!(!e.errors.is_empty());
+        }
+        let body = json!({"design": {"elements": [{"type": "straight", "length_m": 5}]}, "options": o});
+        if let Err(e) = slidecheck::check::CheckRequest::from_json(&body) {
+            prop_assert!(e.errors.iter().all(|f| f.field.starts_with("options")), "{:?}", e.errors);
+        }
+    }
+}
+
+/// Runs a random check if its request is valid; the result must be whole.
+fn check_checks(d: &Value, o: &Value) -> Result<(), TestCaseError> {
+    let body = json!({"design": d, "options": o});
+    let Ok(req) = slidecheck::check::CheckRequest::from_json(&body) else {
+        return Ok(());
+    };
+    let Ok(result) = slidecheck::check::run(&req, &mut NoObserver) else {
+        return Ok(());
+    };
+    CHECKED.fetch_add(1, Ordering::Relaxed);
+    let html = slidecheck::check::html::report(&result);
+    prop_assert!(html.starts_with("<!DOCTYPE html>"));
+    let v: Value = serde_json::to_value(&result).expect("serialises");
+    prop_assert_eq!(
+        v["verdict"]["cases_run"].as_u64(),
+        Some(req.options.population.len() as u64)
+    );
+    for c in v["cases"].as_array().expect("cases") {
+        for k in [
+            "ride_time_s",
+            "max_speed_mps",
+            "max_g",
+            "max_g_at_m",
+            "airborne_time_s",
+        ] {
+            prop_assert!(
+                c[k].as_f64().is_some_and(f64::is_finite),
+                "case {} is {}",
+                k,
+                c[k]
+            );
+        }
+    }
+    prop_assert_eq!(
+        v["verdict"]["pass"].as_bool(),
+        Some(
+            v["verdict"]["reasons"]
+                .as_array()
+                .is_some_and(Vec::is_empty)
+        )
+    );
+    Ok(())
+}
+
+#[test]
+fn random_checks_end_with_whole_results() {
+    // A fixed seed, as for the rides: the count below must not be luck.
+    fixed_runner(40)
+        .run(&(element_design(), check_options()), |(d, o)| {
+            check_checks(&d, &o)
+        })
+        .unwrap_or_else(|e| panic!("checks: {e}"));
+    let n = CHECKED.load(Ordering::Relaxed);
+    eprintln!("fuzz checks: {n} valid random checks ran");
+    assert!(
+        n >= 5,
+        "only {n} random checks ran: the generator tests too little"
     );
 }

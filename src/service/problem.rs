@@ -108,7 +108,7 @@ impl Problem {
             StatusCode::PAYLOAD_TOO_LARGE,
             "payload-too-large",
             "Request body too large",
-            format!("the body must be at most {limit_bytes} bytes"),
+            format!("the body must be at most {limit_bytes} bytes (max_body_bytes)"),
         )
     }
 
@@ -148,7 +148,9 @@ impl Problem {
             StatusCode::TOO_MANY_REQUESTS,
             "queue-full",
             "Job queue full",
-            format!("{capacity} jobs are already waiting; retry after {retry_after_s} s"),
+            format!(
+                "{capacity} jobs are already waiting (queue_capacity); retry after {retry_after_s} s"
+            ),
         );
         p.retry_after_s = Some(retry_after_s);
         p

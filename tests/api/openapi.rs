@@ -387,6 +387,15 @@ fn the_example_designs_match_the_documented_design_schema() {
         )
     );
     assert!(!checks.is_valid(&json!({"design": family(), "options": {"riders": "adult"}})));
+    // The request examples (schemathesis starts from them) match their schemas.
+    for (path, v) in [("/api/v1/simulations", &v), ("/api/v1/checks", &checks)] {
+        let at = format!(
+            "/paths/{}/post/requestBody/content/application~1json/examples/short/value",
+            escape(path)
+        );
+        let example = c.doc.pointer(&at).unwrap_or(&Value::Null);
+        assert!(v.is_valid(example), "{path}: {example}");
+    }
     // And the schema is not vacuous.
     assert!(!v.is_valid(&json!({"design": {"tube_radius_m": "wide"}})));
     assert!(!v.is_valid(&json!({"options": {"rider": "giant"}})));

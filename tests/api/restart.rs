@@ -32,6 +32,12 @@ fn a_full_queue_answers_429_with_retry_after() {
             .is_some_and(|s| s >= 1)
     );
     assert_eq!(r.json()["type"], "urn:slidecheck:problem:queue-full");
+    assert!(
+        r.json()["detail"]
+            .as_str()
+            .is_some_and(|d| d.contains("queue_capacity")),
+        "the limit names itself"
+    );
     for id in &accepted {
         s.send("DELETE", &format!("/api/v1/simulations/{id}"), &[], None);
     }
@@ -57,7 +63,7 @@ fn bodies_over_the_limit_are_413() {
     assert!(
         r.json()["detail"]
             .as_str()
-            .is_some_and(|d| d.contains("65536"))
+            .is_some_and(|d| d.contains("65536") && d.contains("max_body_bytes"))
     );
     // Just under the limit is fine.
     let small = json!({"design": family()}).to_string();
