@@ -19,6 +19,20 @@ info:
     `errors` giving each failing field's path, an unknown id `404`, a method a
     route does not accept `405`, a full queue `429` with `Retry-After`.
 
+    Limits (defaults; each is a setting of `slidecheck serve`, and each
+    error names the one it hit): bodies up to 8 MiB (`413`,
+    `max_body_bytes`), sent within 30 s of their headers (`408`,
+    `body_read_timeout_s`), headers within 10 s (the connection is
+    closed), at most 8 bodies read and parsed at once (then a wait, `503`
+    after the body timeout), 1,024 open connections; a design of at most
+    100 000 elements or points and 10 000 sections, an axis of at most
+    5 000 m; per ride at most 600 s of simulated time, 2 000 000 steps and
+    100 000 series samples (`422` at the option); a check of at most
+    10 000 rides (`max_check_rides`); wall time 120 s per simulation and
+    300 s per check (the job fails with `wall-time-exceeded`); 256 jobs
+    waiting (`429`, `queue_capacity`), one running per worker (one worker
+    per core).
+
     When the service is started with `SLIDECHECK_API_TOKEN` set, the write
     operations (submitting and cancelling jobs) need
     `Authorization: Bearer <token>`; reads are open.
@@ -99,6 +113,7 @@ paths:
               parameters: {id: '$response.body#/id'}
         '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
+        '408': {$ref: '#/components/responses/RequestTimeout'}
         '413': {$ref: '#/components/responses/PayloadTooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/InvalidInput'}
@@ -272,6 +287,7 @@ paths:
               parameters: {id: '$response.body#/id'}
         '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
+        '408': {$ref: '#/components/responses/RequestTimeout'}
         '413': {$ref: '#/components/responses/PayloadTooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/InvalidInput'}
@@ -399,9 +415,11 @@ paths:
             application/json:
               schema: {$ref: '#/components/schemas/Geometry'}
         '400': {$ref: '#/components/responses/BadRequest'}
+        '408': {$ref: '#/components/responses/RequestTimeout'}
         '413': {$ref: '#/components/responses/PayloadTooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/InvalidInput'}
+        '503': {$ref: '#/components/responses/Unavailable'}
         default: {$ref: '#/components/responses/Internal'}
   /api/v1/examples:
     get:
@@ -547,6 +565,11 @@ components:
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
+    RequestTimeout:
+      description: The whole body did not arrive within the service's body read timeout (30 s by default, `body_read_timeout_s`).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
     PayloadTooLarge:
       description: The body is over the service's limit (8 MiB by default).
       content:
@@ -570,7 +593,7 @@ components:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     Unavailable:
-      description: The service is shutting down.
+      description: The service is shutting down, or every body slot (`max_parallel_bodies`) stayed busy for the body read timeout.
       headers:
         Retry-After: {$ref: '#/components/headers/RetryAfter'}
       content:
