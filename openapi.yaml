@@ -23,7 +23,7 @@ info:
     error names the one it hit): bodies up to 8 MiB (`413`,
     `max_body_bytes`), sent within 30 s of their headers (`408`,
     `body_read_timeout_s`), headers within 10 s (the connection is
-    closed), at most 8 bodies read and parsed at once (then a wait, `503`
+    closed), at most 4 bodies read and parsed at once (then a wait, `503`
     after the body timeout), 1,024 open connections; a design of at most
     100 000 elements or points and 10 000 sections, an axis of at most
     5 000 m; per ride at most 600 s of simulated time, 2 000 000 steps and

@@ -32,8 +32,9 @@ pub const DEFAULT_BODY_READ_TIMEOUT_S: f64 = 30.0;
 /// Default cap on open connections; beyond it clients wait in the backlog.
 pub const DEFAULT_MAX_CONNECTIONS: usize = 1024;
 /// Default number of request bodies read and parsed at once: each may hold
-/// up to the body limit and its parsed JSON, so this bounds their memory.
-pub const DEFAULT_MAX_PARALLEL_BODIES: usize = 8;
+/// up to the body limit and its parsed JSON (measured: about 120 MiB for an
+/// 8 MiB dense point list), so this bounds their memory (4 x 120 MiB).
+pub const DEFAULT_MAX_PARALLEL_BODIES: usize = 4;
 /// How long running jobs may take to finish at shutdown (s) before they are
 /// stopped and put back in the queue.
 pub const DEFAULT_SHUTDOWN_GRACE_S: f64 = 20.0;

@@ -75,7 +75,11 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
         if bytes.is_empty() {
             return Err(Problem::malformed_json("the body is empty".into()));
         }
-        serde_json::from_slice(&bytes)
+        // Parsing 8 MiB takes tens of milliseconds: off the async threads.
+        let parsed = tokio::task::spawn_blocking(move || serde_json::from_slice::<Value>(&bytes))
+            .await
+            .map_err(|e| Problem::internal(&e))?;
+        parsed
             .map(|v| JsonBody(v, permit))
             .map_err(|e| Problem::malformed_json(format!("not valid JSON: {e}")))
     }
@@ -107,7 +111,11 @@ impl BodyPolicy {
 
 impl Default for BodyPolicy {
     fn default() -> Self {
-        BodyPolicy::new(usize::MAX, 30.0, 8)
+        BodyPolicy::new(
+            usize::MAX,
+            super::config::DEFAULT_BODY_READ_TIMEOUT_S,
+            super::config::DEFAULT_MAX_PARALLEL_BODIES,
+        )
     }
 }
 

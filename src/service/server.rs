@@ -148,6 +148,23 @@ async fn signal() {
     }
 }
 
+/// glibc's allocator keeps one arena per thread that allocates at once (up
+/// to 8 per core) and rarely gives their memory back: the parsed JSON of a
+/// large body, freed, stays resident in whichever arena parsed it. A few
+/// arenas keep the peak near the body slots' bound (README, "Memory").
+const MALLOC_ARENAS: i32 = 4;
+
+fn limit_malloc_arenas() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets an allocator parameter; called before the
+    // runtime starts its threads.
+    unsafe {
+        if libc::mallopt(libc::M_ARENA_MAX, MALLOC_ARENAS) != 1 {
+            tracing::debug!("could not limit the allocator's arenas");
+        }
+    }
+}
+
 /// Threads for blocking work (storage, parsing) in `serve`'s runtime.
 const MAX_BLOCKING_THREADS: usize = 64;
 
@@ -169,6 +186,7 @@ pub fn serve(config: Config) -> Result<(), ServeError> {
     } else {
         logs.try_init()
     };
+    limit_malloc_arenas();
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         // Storage calls run here; a burst of requests must not start hundreds
