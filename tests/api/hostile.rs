@@ -221,3 +221,37 @@ fn slow_clients_are_cut_off_and_do_not_block_others() {
     assert!(started.elapsed() < Duration::from_secs(30));
     assert_eq!(s.get("/healthz").status, 200, "healthy afterwards");
 }
+
+#[test]
+fn a_waiting_submission_does_not_hold_a_body_slot() {
+    let s = Server::start(|c| {
+        c.max_parallel_bodies = 1;
+        c.body_read_timeout_s = 1.0;
+        c.workers = 1;
+    });
+    let addr = s.addr;
+    let waiting = std::thread::spawn(move || {
+        // A check of several seconds, held by ?wait meanwhile.
+        http::post_json(
+            addr,
+            "/api/v1/checks?wait=30",
+            &crate::harness::slow_check(500),
+        )
+    });
+    std::thread::sleep(Duration::from_millis(300));
+    // With the one slot still held this would wait 1 s and get a 503.
+    let next = s.post(
+        "/api/v1/simulations",
+        &serde_json::json!({"design": family(), "options": {"rider": "child"}}),
+    );
+    assert_eq!(next.status, 202, "{}", next.text());
+    let list = s.get("/api/v1/checks").json();
+    if let Some(id) = list["jobs"][0]["id"].as_str() {
+        s.send("DELETE", &format!("/api/v1/checks/{id}"), &[], None);
+    }
+    let w = waiting
+        .join()
+        .unwrap_or_else(|_| panic!("the waiting client panicked"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(w.status == 200 || w.status == 202, "{}", w.status);
+}

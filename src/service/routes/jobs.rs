@@ -47,7 +47,7 @@ async fn submit(
     Extension(kind): Extension<JobKind>,
     _auth: WriteAccess,
     Query(q): Query<WaitQuery>,
-    JsonBody(body, _slot): JsonBody,
+    JsonBody(body, slot): JsonBody,
 ) -> Result<Response, Problem> {
     if *st.stopping.borrow() {
         return Err(Problem::unavailable("the service is shutting down".into()));
@@ -55,6 +55,8 @@ async fn submit(
     let wait = q.duration(st.config.max_wait_s)?;
     let jobs = st.jobs.clone();
     let sub = blocking(move || jobs.submit(kind, &body)).await?;
+    // The body is stored and gone: free its slot before any `?wait`.
+    drop(slot);
     let reused = sub.reused;
     let job = match wait {
         Some(w) if !sub.job.status.is_final() => wait_for(&st, kind, &sub.job.id, w).await?,
