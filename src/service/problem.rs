@@ -108,7 +108,17 @@ impl Problem {
             StatusCode::PAYLOAD_TOO_LARGE,
             "payload-too-large",
             "Request body too large",
-            format!("the body must be at most {limit_bytes} bytes"),
+            format!("the body must be at most {limit_bytes} bytes (max_body_bytes)"),
+        )
+    }
+
+    /// 408: the body did not arrive within the read timeout.
+    pub fn request_timeout(timeout_s: f64) -> Problem {
+        Problem::new(
+            StatusCode::REQUEST_TIMEOUT,
+            "request-timeout",
+            "Request body too slow",
+            format!("the whole body must arrive within {timeout_s} s (body_read_timeout_s)"),
         )
     }
 
@@ -138,7 +148,9 @@ impl Problem {
             StatusCode::TOO_MANY_REQUESTS,
             "queue-full",
             "Job queue full",
-            format!("{capacity} jobs are already waiting; retry after {retry_after_s} s"),
+            format!(
+                "{capacity} jobs are already waiting (queue_capacity); retry after {retry_after_s} s"
+            ),
         );
         p.retry_after_s = Some(retry_after_s);
         p
