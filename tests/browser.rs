@@ -464,3 +464,81 @@ async fn a_sixty_second_ride_is_thinned_for_drawing() {
     no_page_errors(c).await;
     sess.end().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_acceptance_check_shows_on_the_page() {
+    let sess = session().await;
+    let c = &sess.c;
+    wait_js(
+        c,
+        "[...document.querySelectorAll('#example option')].some(o => o.value === 'speed-slide')",
+        20,
+    )
+    .await;
+    c.find(Locator::Css("#example"))
+        .await
+        .expect("picker")
+        .select_by_value("speed-slide")
+        .await
+        .expect("select");
+    wait_js(
+        c,
+        "document.querySelectorAll('#top-view .axis-layer line').length > 20",
+        20,
+    )
+    .await;
+    c.find(Locator::Css("#run-check"))
+        .await
+        .expect("check button")
+        .click()
+        .await
+        .expect("click");
+    wait_js(c, "document.getElementById('verdict').dataset.verdict && location.hash.startsWith('#/checks/')", 90).await;
+    assert_eq!(verdict(c).await, json!("fail"));
+    let hash = js(c, "return location.hash;").await;
+    let id = hash
+        .as_str()
+        .and_then(|h| h.strip_prefix("#/checks/"))
+        .expect("a check link")
+        .to_string();
+    // The page's zones are the API's, and each names its governing case.
+    let api = fetch_json(c, &format!("/api/v1/checks/{id}")).await;
+    let want: Vec<String> = api["result"]["danger_zones"]
+        .as_array()
+        .expect("zones")
+        .iter()
+        .map(|z| z["kind"].as_str().unwrap_or("").to_string())
+        .collect();
+    let got: Vec<String> = serde_json::from_value(js(c, "return [...document.querySelectorAll('#zones tr[data-zone-kind]')].map(r => r.dataset.zoneKind);").await).expect("rows");
+    assert_eq!(got, want);
+    assert!(
+        js(
+            c,
+            "return document.querySelector('#zones tbody').textContent;"
+        )
+        .await
+        .as_str()
+        .unwrap_or("")
+        .contains("governing case")
+    );
+    // Coloured by the worst case, with the envelope charts and the report link.
+    let colours = js(c, "return new Set([...document.querySelectorAll('#top-view .axis-layer line')].map(l => l.getAttribute('stroke'))).size;").await;
+    assert!(colours.as_u64().unwrap_or(0) >= 3);
+    assert!(
+        js(
+            c,
+            "return document.querySelectorAll('svg[data-chart=g] path.series-line').length;"
+        )
+        .await
+            == json!(1)
+    );
+    let report = js(
+        c,
+        "return document.querySelector('#check-links a').getAttribute('href');",
+    )
+    .await;
+    assert_eq!(report, json!(format!("/api/v1/checks/{id}/report")));
+    screenshot(c, "review-check-speed-slide.png").await;
+    no_page_errors(c).await;
+    sess.end().await;
+}
