@@ -22,19 +22,26 @@ fn ride(c: &mut Criterion) {
         once.outcome
     );
     // Wall time below is what criterion reports; on a shared machine the
-    // thread's own CPU time is the steadier figure, so it is printed too.
-    let n = 200;
-    let t0 = thread_cpu_s();
-    for _ in 0..n {
-        black_box(sim::run(&design.axis, &opts, &mut NoObserver).expect("the ride runs"));
+    // thread's own CPU time is the steadier figure, so it is printed too:
+    // 20 batches of 25 rides, the median batch and the best.
+    let mut per_ride: Vec<f64> = (0..20)
+        .map(|_| {
+            let t0 = thread_cpu_s();
+            for _ in 0..25 {
+                black_box(sim::run(&design.axis, &opts, &mut NoObserver).expect("the ride runs"));
+            }
+            (thread_cpu_s() - t0) / 25.0
+        })
+        .collect();
+    per_ride.sort_by(f64::total_cmp);
+    for (what, t) in [("median", per_ride[10]), ("best", per_ride[0])] {
+        eprintln!(
+            "family tube, {what} batch: {:.3} ms CPU per ride = {:.0}x real time on one core (target 5,000x: {:.3} ms)",
+            t * 1e3,
+            once.end_t_s / t,
+            once.end_t_s / 5000.0 * 1e3
+        );
     }
-    let per_ride = (thread_cpu_s() - t0) / f64::from(n);
-    eprintln!(
-        "family tube: {:.3} ms CPU per ride = {:.0}x real time on one core (target 5,000x: {:.3} ms)",
-        per_ride * 1e3,
-        once.end_t_s / per_ride,
-        once.end_t_s / 5000.0 * 1e3
-    );
     c.bench_function("family_tube_adult_ride", |b| {
         b.iter(|| {
             sim::run(black_box(&design.axis), black_box(&opts), &mut NoObserver)

@@ -70,6 +70,22 @@ fn check(d: &Design, seed: u64, n: usize, max_r: f64) -> (f64, f64) {
             (d.axis.point_at(p.s) - p.point).norm() < 1e-6,
             "point and s disagree"
         );
+        // The contact spheres' projection: the same point, distance and
+        // segment, its s left out (NaN) or the same.
+        let c = d.axis.project_contact(&q, hint);
+        assert!((c.point - p.point).norm() < 1e-12 && (c.dist - p.dist).abs() < 1e-12);
+        assert_eq!(c.seg, p.seg);
+        assert!(c.s.is_nan() || (c.s - p.s).abs() < 1e-12);
+        // The frame at a projection (an arc's tangent from its point) is the
+        // frame at its chute length.
+        let (fa, fb) = (d.axis.frame_at_point(&p), d.axis.frame_at(p.s));
+        assert!(
+            (fa.t - fb.t).norm() < 1e-9
+                && (fa.l - fb.l).norm() < 1e-9
+                && (fa.u - fb.u).norm() < 1e-9,
+            "frames disagree at s = {}",
+            p.s
+        );
     }
     (worst_d, worst_s)
 }

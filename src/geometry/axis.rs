@@ -197,8 +197,11 @@ impl Axis {
 
     /// The section frame on segment `seg` at local arc length `sigma`.
     pub(crate) fn frame_on(&self, seg: usize, sigma: f64) -> Frame {
+        self.frame_with_tangent(seg, sigma, self.segs[seg].tangent(sigma))
+    }
+
+    fn frame_with_tangent(&self, seg: usize, sigma: f64, t: Vec3) -> Frame {
         let g = &self.segs[seg];
-        let t = g.tangent(sigma);
         let zx = Vec3::z().cross(&t);
         let n = zx.norm();
         let l = if n > VERTICAL_EPS {
@@ -216,7 +219,15 @@ impl Axis {
     /// The frame at a projection result.
     pub fn frame_at_point(&self, p: &AxisPoint) -> Frame {
         let g = &self.segs[p.seg];
-        self.frame_on(p.seg, p.s - g.s0)
+        match &g.shape {
+            // On an arc the tangent at the point is b × (point - c) / r:
+            // no trigonometry (the series sample this at every step).
+            Shape::Arc { c, r, b, .. } => {
+                let t = b.cross(&(p.point - c)) * (1.0 / r);
+                self.frame_with_tangent(p.seg, p.s - g.s0, t)
+            }
+            _ => self.frame_on(p.seg, p.s - g.s0),
+        }
     }
 
     /// Cross-section properties at chute length `s`.
@@ -256,6 +267,7 @@ impl Axis {
     /// the local minimum of the distance next to the hint: the right one where the
     /// axis comes back near itself (a helix). Only when the local answer is farther
     /// than any point inside the tube can be does it search every segment.
+    #[inline]
     pub fn project(&self, q: &Vec3, hint: Hint) -> AxisPoint {
         let local = self.project_local(q, hint);
         if local.dist <= self.lost_dist_m {
@@ -270,10 +282,41 @@ impl Axis {
     }
 
     /// The warm-started local search alone (see [`Axis::project`]).
+    #[inline]
     pub fn project_local(&self, q: &Vec3, hint: Hint) -> AxisPoint {
+        self.local_with::<true>(q, hint)
+    }
+
+    /// [`Axis::project`] for a contact sphere: the same point, distance and
+    /// segment, but `s` is NaN where it would cost a computation (inside an
+    /// arc or a cubic). [`Axis::needs_s`] says when the contact needs it after
+    /// all (a section boundary inside the segment, an open section's rim);
+    /// then project again with [`Axis::project`].
+    #[inline]
+    pub fn project_contact(&self, q: &Vec3, hint: Hint) -> AxisPoint {
+        let local = self.local_with::<false>(q, hint);
+        if local.dist <= self.lost_dist_m {
+            local
+        } else {
+            self.project(q, hint)
+        }
+    }
+
+    /// Whether a contact at a point of segment `seg` needs its chute length:
+    /// the segment holds a section boundary, or its section is open.
+    #[inline]
+    pub fn needs_s(&self, seg: usize) -> bool {
+        match self.seg_span.get(seg) {
+            Some(&k) if k != usize::MAX => self.spans[k].section.is_open(),
+            _ => true,
+        }
+    }
+
+    #[inline]
+    fn local_with<const SIGMA: bool>(&self, q: &Vec3, hint: Hint) -> AxisPoint {
         let n = self.segs.len();
         let mut i = hint.0.min(n - 1);
-        let mut best = self.segs[i].project(q);
+        let mut best = self.segs[i].project_with::<SIGMA>(q);
         // Walk at most the whole axis; in practice one or two steps.
         for _ in 0..n {
             let next = match best.clamped {
@@ -281,7 +324,7 @@ impl Axis {
                 -1 if i > 0 => i - 1,
                 _ => break,
             };
-            let cand = self.segs[next].project(q);
+            let cand = self.segs[next].project_with::<SIGMA>(q);
             if cand.dist2 < best.dist2 - 1e-18 {
                 i = next;
                 best = cand;
@@ -307,6 +350,7 @@ impl Axis {
         self.answer(best_i, &best)
     }
 
+    #[inline]
     fn answer(&self, i: usize, l: &Local) -> AxisPoint {
         AxisPoint {
             s: self.segs[i].s0 + l.sigma,

@@ -92,6 +92,7 @@ fn from_elements(
                         t0: t,
                         b,
                         angle,
+                        end_dir: (angle.cos(), angle.sin()),
                     },
                     left0: l,
                 });

@@ -30,6 +30,9 @@ pub(crate) enum Shape {
         t0: Vec3,
         b: Vec3,
         angle: f64,
+        /// `(cos angle, sin angle)`: the end's in-plane direction, so that the
+        /// projection decides "inside the angle" without trigonometry.
+        end_dir: (f64, f64),
     },
     /// `P(u) = a + b u + c u² + d u³` for `u` in `[0, h]` (chord-length parameter).
     Cubic {
@@ -128,7 +131,17 @@ impl Segment {
     }
 
     /// Nearest point of this segment to `q`.
+    #[inline]
     pub fn project(&self, q: &Vec3) -> Local {
+        self.project_with::<true>(q)
+    }
+
+    /// Nearest point of this segment to `q`; with `SIGMA = false` the arc
+    /// length along the segment is left out (NaN) where it costs something
+    /// (inside an arc: an atan2; on a cubic: the arc-length quadrature), for
+    /// the contact spheres, which need only the point and the distance.
+    #[inline]
+    pub fn project_with<const SIGMA: bool>(&self, q: &Vec3) -> Local {
         match &self.shape {
             Shape::Line { p0, t } => {
                 let raw = (q - p0).dot(t);
@@ -147,33 +160,51 @@ impl Segment {
                 n0,
                 t0,
                 angle,
+                end_dir: (ca, sa),
                 ..
             } => {
                 let w = q - c;
                 // In-plane coordinates of q around the centre, from the start
-                // point's direction -n0 towards t0.
+                // point's direction -n0 towards t0; theta, its angle from the
+                // start direction in [0, 2π), is inside the arc when
+                // theta <= angle: for angle <= π when q is on the start's side
+                // (y >= 0) and before the end direction (cross >= 0), for a
+                // longer arc when either holds.
                 let (x, y) = (-w.dot(n0), w.dot(t0));
-                let mut theta = atan2(y, x);
-                if theta < 0.0 {
-                    theta += std::f64::consts::TAU;
-                }
-                let rho = (x * x + y * y).sqrt();
-                let (phi, clamped) = if theta <= *angle {
-                    (theta, 0)
-                } else if theta - angle < std::f64::consts::TAU - theta {
-                    (*angle, 1)
+                let before_end = x * sa - y * ca >= 0.0;
+                let inside = if *angle <= std::f64::consts::PI {
+                    y >= 0.0 && before_end
                 } else {
-                    (0.0, -1)
+                    y >= 0.0 || before_end
                 };
-                // The nearest point without trigonometry where q is inside the
-                // angle: the in-plane direction scaled to the radius.
-                let point = if clamped == 0 && rho > 1e-12 {
-                    c + (t0 * y - n0 * x) * (r / rho)
+                let rho = (x * x + y * y).sqrt();
+                let (point, sigma, clamped) = if inside {
+                    // The nearest point is the in-plane direction scaled to
+                    // the radius.
+                    let point = if rho > 1e-12 {
+                        c + (t0 * y - n0 * x) * (r / rho)
+                    } else {
+                        c - n0 * *r
+                    };
+                    let sigma = if SIGMA {
+                        let mut theta = atan2(y, x);
+                        if theta < 0.0 {
+                            theta += std::f64::consts::TAU;
+                        }
+                        theta.min(*angle) * r
+                    } else {
+                        f64::NAN
+                    };
+                    (point, sigma, 0)
+                } else if x * ca + y * sa > x {
+                    // Outside: the nearer end, the one whose direction is
+                    // nearer q's.
+                    (c + (t0 * *sa - n0 * *ca) * *r, self.len, 1)
                 } else {
-                    c + (t0 * phi.sin() - n0 * phi.cos()) * *r
+                    (c - n0 * *r, 0.0, -1)
                 };
                 Local {
-                    sigma: phi * r,
+                    sigma,
                     point,
                     dist2: (q - point).norm_squared(),
                     clamped,
@@ -214,7 +245,7 @@ impl Segment {
                 };
                 let point = a + (b + (c + d * u) * u) * u;
                 let mut best = Local {
-                    sigma: self.arclen_u(u),
+                    sigma: if SIGMA { self.arclen_u(u) } else { f64::NAN },
                     point,
                     dist2: (q - point).norm_squared(),
                     clamped,
@@ -285,25 +316,23 @@ pub(crate) fn cubic_arclen(b: &Vec3, c: &Vec3, d: &Vec3, u: f64) -> f64 {
     sum * half
 }
 
-/// (-1)^k / (2k+1).
-const ATAN_TAYLOR: [f64; 11] = [
-    1.0,
-    -1.0 / 3.0,
-    1.0 / 5.0,
-    -1.0 / 7.0,
-    1.0 / 9.0,
-    -1.0 / 11.0,
-    1.0 / 13.0,
-    -1.0 / 15.0,
-    1.0 / 17.0,
-    -1.0 / 19.0,
-    1.0 / 21.0,
+/// atan(a)/a as a polynomial in z = a² on [0, tan²(π/8)]: interpolation at
+/// the 8 Chebyshev nodes (near minimax), |a·p(z) - atan(a)| < 3e-13 there;
+/// atan's Taylor series needed 11 terms for 7e-11.
+const ATAN_POLY: [f64; 8] = [
+    0.999_999_999_999_244_5,
+    -0.333_333_332_769_160_9,
+    0.199_999_930_531_132_5,
+    -0.142_853_865_401_433_58,
+    0.111_034_566_957_946_6,
+    -0.089_925_511_405_491_47,
+    0.069_741_903_223_182_52,
+    -0.037_654_984_258_945_15,
 ];
 
-/// `y.atan2(x)` to within 1e-10 rad, about five times cheaper than libm's: the
-/// arc projection calls it for every contact sphere at every step. The argument
-/// is reduced to |a| <= tan(π/8) and atan's Taylor series is cut after a^21,
-/// whose remainder there is below 0.4143^23 / 23 < 7e-11.
+/// `y.atan2(x)` to within 1e-12 rad, several times cheaper than libm's: the
+/// arc projection calls it for the centre of mass at every step. The argument
+/// is reduced to |a| <= tan(π/8), then [`ATAN_POLY`].
 #[inline]
 pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
@@ -317,10 +346,10 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     if big {
         a = (a - 1.0) / (a + 1.0);
     }
-    // atan(a) = a Σ (-1)^k a^(2k) / (2k+1), k = 0..=10, by Horner in z = a².
+    // By Horner in z = a².
     let z = a * a;
-    let mut poly = ATAN_TAYLOR[10];
-    for c in ATAN_TAYLOR[..10].iter().rev() {
+    let mut poly = ATAN_POLY[7];
+    for c in ATAN_POLY[..7].iter().rev() {
         poly = c + z * poly;
     }
     let mut r = a * poly;
@@ -371,6 +400,7 @@ mod tests {
                 t0,
                 b: t0.cross(&n0),
                 angle: std::f64::consts::FRAC_PI_2,
+                end_dir: (0.0, 1.0),
             },
             left0: n0,
         }
@@ -429,7 +459,7 @@ mod tests {
         ] {
             worst = worst.max((atan2(y, x) - f64::atan2(y, x)).abs());
         }
-        assert!(worst < 1e-10, "worst error {worst}");
+        assert!(worst < 1e-12, "worst error {worst}");
     }
 
     #[test]

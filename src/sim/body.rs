@@ -36,6 +36,7 @@ impl Body {
 #[derive(Debug, Clone, Copy)]
 pub struct RiderConsts {
     pub mass_kg: f64,
+    pub inv_mass: f64,
     pub inertia: Vec3,
     pub inv_inertia: Vec3,
     pub spheres: [Vec3; MAX_SPHERES],
@@ -55,6 +56,7 @@ impl RiderConsts {
         let inertia = Vec3::from(r.inertia_kgm2);
         Self {
             mass_kg: r.mass_kg,
+            inv_mass: 1.0 / r.mass_kg,
             inertia,
             inv_inertia: inertia.map(|x| 1.0 / x),
             spheres,

@@ -59,7 +59,7 @@ pub fn evaluate(
     let r = rc.sphere_radius_m;
     for (i, p) in rc.spheres().iter().enumerate() {
         let arm = rm * p;
-        let ap = axis.project(&(body.pos + arm), hints.0[i]);
+        let ap = axis.project_contact(&(body.pos + arm), hints.0[i]);
         hints.0[i] = Hint(ap.seg);
         if let Some(f) = contact_force(axis, rc, friction, body, &angvel_world, &arm, r, &ap) {
             force += f.force;
@@ -88,7 +88,7 @@ pub fn evaluate(
             contacts += 1;
         }
     }
-    let linacc = force / rc.mass_kg - Vec3::new(0.0, 0.0, G);
+    let linacc = force * rc.inv_mass - Vec3::new(0.0, 0.0, G);
     // Euler's equations in the body frame: I ω' = τ - ω × I ω.
     let w = body.angvel;
     let tau = rm.inverse_transform_vector(&torque);
@@ -128,6 +128,14 @@ fn contact_force(
     if ap.dist + r <= axis.min_tube_radius_m() {
         return None;
     }
+    // The chute length, left out by `project_contact`, only where needed.
+    let full;
+    let ap = if ap.s.is_nan() && axis.needs_s(ap.seg) {
+        full = axis.project(&(body.pos + arm), Hint(ap.seg));
+        &full
+    } else {
+        ap
+    };
     let sec = axis.section_at_point(ap);
     // Penetration of the sphere into the wall (seed's u_i).
     let u = ap.dist + r - sec.tube_radius_m;
@@ -135,7 +143,7 @@ fn contact_force(
         return None;
     }
     // Unit vector from the axis out to the sphere centre.
-    let out = (body.pos + arm - ap.point) / ap.dist;
+    let out = (body.pos + arm - ap.point) * (1.0 / ap.dist);
     if sec.is_open() && above_rim(axis, ap, &out, sec.open_angle_rad) {
         return None;
     }

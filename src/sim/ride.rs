@@ -194,7 +194,7 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
             outcome = Outcome::Exited;
             break;
         }
-        let sec = axis.section_at(ap.s);
+        let sec = axis.section_at_point(&ap);
         if ap.dist > 0.0 && (sec.is_open() || ap.dist > sec.tube_radius_m) {
             let f = axis.frame_at_point(&ap);
             let out = (body.pos - ap.point) / ap.dist;

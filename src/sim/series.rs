@@ -75,7 +75,10 @@ impl Snapshot {
         let f = axis.frame_at_point(ap);
         let frame = nalgebra::Matrix3::from_columns(&[f.t, f.l, f.u]);
         let rel = frame.transpose() * body.rot.to_rotation_matrix().matrix();
-        let pitch = (-rel[(2, 0)]).clamp(-1.0, 1.0).asin();
+        // asin and acos through the fast atan2 (within 1e-10 rad): libm's took
+        // a sixth of the sampling's time.
+        let sp = (-rel[(2, 0)]).clamp(-1.0, 1.0);
+        let pitch = fast_atan2(sp, (1.0 - sp * sp).sqrt());
         let roll = fast_atan2(rel[(2, 1)], rel[(2, 2)]);
         let yaw = fast_atan2(rel[(1, 0)], rel[(0, 0)]);
         let d = body.pos - ap.point;
@@ -85,7 +88,8 @@ impl Snapshot {
         let belly = body.rot * nalgebra::Vector3::z();
         let dist = d.norm();
         let tilt = if dist > 1e-6 {
-            (-d.dot(&belly) / dist).clamp(-1.0, 1.0).acos()
+            let c = (-d.dot(&belly) / dist).clamp(-1.0, 1.0);
+            fast_atan2((1.0 - c * c).sqrt(), c)
         } else {
             0.0
         };
