@@ -167,9 +167,8 @@ async fn no_page_errors(c: &Client) {
     assert_eq!(errs, json!([]), "the page logged errors");
 }
 
-/// Picks an example, waits for its geometry preview, runs it, waits for the
-/// verdict; returns the simulation id.
-async fn run_example(c: &Client, name: &str) -> String {
+/// Picks an example and waits for its geometry preview.
+async fn pick_example(c: &Client, name: &str) {
     wait_js(
         c,
         &format!(
@@ -190,6 +189,12 @@ async fn run_example(c: &Client, name: &str) -> String {
         20,
     )
     .await;
+}
+
+/// Picks an example, waits for its geometry preview, runs it, waits for the
+/// verdict; returns the simulation id.
+async fn run_example(c: &Client, name: &str) -> String {
+    pick_example(c, name).await;
     js(
         c,
         "document.getElementById('verdict').removeAttribute('data-verdict');",
@@ -469,24 +474,7 @@ async fn a_sixty_second_ride_is_thinned_for_drawing() {
 async fn the_acceptance_check_shows_on_the_page() {
     let sess = session().await;
     let c = &sess.c;
-    wait_js(
-        c,
-        "[...document.querySelectorAll('#example option')].some(o => o.value === 'speed-slide')",
-        20,
-    )
-    .await;
-    c.find(Locator::Css("#example"))
-        .await
-        .expect("picker")
-        .select_by_value("speed-slide")
-        .await
-        .expect("select");
-    wait_js(
-        c,
-        "document.querySelectorAll('#top-view .axis-layer line').length > 20",
-        20,
-    )
-    .await;
+    pick_example(c, "speed-slide").await;
     c.find(Locator::Css("#run-check"))
         .await
         .expect("check button")

@@ -240,9 +240,9 @@ impl Axis {
     /// segment lies within one section (always, for element designs).
     #[inline]
     pub fn section_at_point(&self, p: &AxisPoint) -> &Section {
-        match self.seg_span.get(p.seg) {
-            Some(&k) if k != usize::MAX => &self.spans[k].section,
-            _ => self.section_at(p.s),
+        match self.section_of_segment(p.seg) {
+            Some(sec) => sec,
+            None => self.section_at(p.s),
         }
     }
 
@@ -289,9 +289,9 @@ impl Axis {
 
     /// [`Axis::project`] for a contact sphere: the same point, distance and
     /// segment, but `s` is NaN where it would cost a computation (inside an
-    /// arc or a cubic). [`Axis::needs_s`] says when the contact needs it after
-    /// all (a section boundary inside the segment, an open section's rim);
-    /// then project again with [`Axis::project`].
+    /// arc or a cubic). Where the contact needs it after all (a section
+    /// boundary inside the segment, an open section's rim), project again
+    /// with [`Axis::project`].
     #[inline]
     pub fn project_contact(&self, q: &Vec3, hint: Hint) -> AxisPoint {
         let local = self.local_with::<false>(q, hint);
@@ -302,13 +302,13 @@ impl Axis {
         }
     }
 
-    /// Whether a contact at a point of segment `seg` needs its chute length:
-    /// the segment holds a section boundary, or its section is open.
+    /// The section holding all of segment `seg`, or `None` when a section
+    /// boundary falls inside it (then look it up by chute length).
     #[inline]
-    pub fn needs_s(&self, seg: usize) -> bool {
+    pub fn section_of_segment(&self, seg: usize) -> Option<&Section> {
         match self.seg_span.get(seg) {
-            Some(&k) if k != usize::MAX => self.spans[k].section.is_open(),
-            _ => true,
+            Some(&k) if k != usize::MAX => Some(&self.spans[k].section),
+            _ => None,
         }
     }
 

@@ -128,15 +128,20 @@ fn contact_force(
     if ap.dist + r <= axis.min_tube_radius_m() {
         return None;
     }
-    // The chute length, left out by `project_contact`, only where needed.
+    // One section lookup; the chute length, left out by `project_contact`,
+    // only where the section needs it (a boundary inside the segment, a rim).
     let full;
-    let ap = if ap.s.is_nan() && axis.needs_s(ap.seg) {
-        full = axis.project(&(body.pos + arm), Hint(ap.seg));
-        &full
-    } else {
-        ap
+    let (ap, sec) = match axis.section_of_segment(ap.seg) {
+        Some(sec) if !(sec.is_open() && ap.s.is_nan()) => (ap, sec),
+        _ => {
+            full = if ap.s.is_nan() {
+                axis.project(&(body.pos + arm), Hint(ap.seg))
+            } else {
+                *ap
+            };
+            (&full, axis.section_at_point(&full))
+        }
     };
-    let sec = axis.section_at_point(ap);
     // Penetration of the sphere into the wall (seed's u_i).
     let u = ap.dist + r - sec.tube_radius_m;
     if u <= 0.0 || ap.dist <= 0.0 {
