@@ -246,6 +246,12 @@ impl Axis {
         }
     }
 
+    /// Beyond this distance from its projection a point counts as lost (m).
+    #[inline]
+    pub(crate) fn lost_dist(&self) -> f64 {
+        self.lost_dist_m
+    }
+
     /// Smallest tube radius anywhere on the axis (m).
     pub fn min_tube_radius_m(&self) -> f64 {
         self.min_tube_radius_m

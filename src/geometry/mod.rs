@@ -11,6 +11,8 @@ mod build;
 pub mod csv;
 /// The design document read and validated.
 pub mod design;
+/// Four points projected at once (the hot loop's contact spheres).
+pub mod lanes;
 /// Documented size limits.
 pub mod limits;
 /// The axis sampled for drawing.

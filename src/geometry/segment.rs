@@ -187,11 +187,7 @@ impl Segment {
                         c - n0 * *r
                     };
                     let sigma = if SIGMA {
-                        let mut theta = atan2(y, x);
-                        if theta < 0.0 {
-                            theta += std::f64::consts::TAU;
-                        }
-                        theta.min(*angle) * r
+                        arc_sigma(x, y, *angle, *r)
                     } else {
                         f64::NAN
                     };
@@ -303,6 +299,18 @@ impl Segment {
             _ => sigma,
         }
     }
+}
+
+/// Arc length along an arc of radius `r` through `angle` to the in-plane
+/// direction `(x, y)` (from the start direction towards the start tangent),
+/// for a point inside the arc's angle.
+#[inline]
+pub(crate) fn arc_sigma(x: f64, y: f64, angle: f64, r: f64) -> f64 {
+    let mut theta = atan2(y, x);
+    if theta < 0.0 {
+        theta += std::f64::consts::TAU;
+    }
+    theta.min(angle) * r
 }
 
 /// Arc length of `u ↦ a + b u + c u² + d u³` over `[0, u]` by 5-point Gauss-Legendre.

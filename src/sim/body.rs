@@ -1,6 +1,7 @@
 //! The rider's rigid-body state and the rider constants the force model needs.
 
 use crate::geometry::Vec3;
+use crate::geometry::lanes::{LANES, Points4};
 use crate::rider::{MAX_SPHERES, Rider};
 use nalgebra::UnitQuaternion;
 
@@ -45,6 +46,14 @@ pub struct RiderConsts {
     pub hull_radius_m: f64,
     pub k: f64,
     pub c: f64,
+    /// The four lanes of the contact model ([`crate::geometry::lanes`]):
+    /// sphere centres in lanes 0 to `n_spheres - 1`, the centre of mass (0)
+    /// in the others.
+    pub lane_spheres: Points4,
+    /// Each lane's sphere radius: the hull's in the last, 0 in unused lanes.
+    pub lane_radius: [f64; LANES],
+    /// Whether a lane is a contact: a sphere, or the hull when it has a radius.
+    pub lane_used: [bool; LANES],
 }
 
 impl RiderConsts {
@@ -54,17 +63,31 @@ impl RiderConsts {
             *slot = p;
         }
         let inertia = Vec3::from(r.inertia_kgm2);
+        let n_spheres = r.spheres_m.len().min(MAX_SPHERES - 1);
+        let mut lane_spheres = Points4::default();
+        let mut lane_radius = [0.0; LANES];
+        let mut lane_used = [false; LANES];
+        for k in 0..n_spheres.min(LANES - 1) {
+            lane_spheres.set(k, &spheres[k]);
+            lane_radius[k] = r.sphere_radius_m;
+            lane_used[k] = true;
+        }
+        lane_radius[LANES - 1] = r.hull_radius_m;
+        lane_used[LANES - 1] = r.hull_radius_m > 0.0;
         Self {
             mass_kg: r.mass_kg,
             inv_mass: 1.0 / r.mass_kg,
             inertia,
             inv_inertia: inertia.map(|x| 1.0 / x),
             spheres,
-            n_spheres: r.spheres_m.len().min(MAX_SPHERES - 1),
+            n_spheres,
             sphere_radius_m: r.sphere_radius_m,
             hull_radius_m: r.hull_radius_m,
             k: r.stiffness_n_per_m,
             c: r.damping_ns_per_m2,
+            lane_spheres,
+            lane_radius,
+            lane_used,
         }
     }
 

@@ -3,6 +3,7 @@
 //! the resulting accelerations.
 
 use super::body::{Body, RiderConsts};
+use crate::geometry::lanes::{LANES, Points4};
 use crate::geometry::{Axis, AxisPoint, Hint, Vec3};
 use crate::rider::{G, MAX_SPHERES};
 
@@ -42,8 +43,27 @@ impl Hints {
 
 /// Forces and accelerations for `body`, with contact spheres projected onto the
 /// axis from `hints` (updated). `friction` overrides the design's when given.
-#[inline]
+///
+/// A rider of up to three spheres (the presets) goes through four lanes
+/// ([`crate::geometry::lanes`]): the spheres, and the centre of mass with the
+/// hull; more spheres go one by one. Both ways give the same bits (tests below).
+#[inline(always)]
 pub fn evaluate(
+    axis: &Axis,
+    rc: &RiderConsts,
+    friction: Option<f64>,
+    body: &Body,
+    hints: &mut Hints,
+) -> Eval {
+    if rc.n_spheres < LANES {
+        evaluate_lanes(axis, rc, friction, body, hints)
+    } else {
+        evaluate_one_by_one(axis, rc, friction, body, hints)
+    }
+}
+
+/// [`evaluate`] sphere by sphere.
+fn evaluate_one_by_one(
     axis: &Axis,
     rc: &RiderConsts,
     friction: Option<f64>,
@@ -88,6 +108,141 @@ pub fn evaluate(
             contacts += 1;
         }
     }
+    accelerations(rc, body, &rm, force, torque, contacts, com)
+}
+
+/// [`evaluate`] in four lanes: spheres in lanes 0 to `n - 1`, the centre of
+/// mass and the hull in the last.
+/// Lanes whose section has a boundary inside the segment or a rim take the
+/// one-sphere [`contact_force`].
+#[inline(always)]
+fn evaluate_lanes(
+    axis: &Axis,
+    rc: &RiderConsts,
+    friction: Option<f64>,
+    body: &Body,
+    hints: &mut Hints,
+) -> Eval {
+    const HULL: usize = LANES - 1;
+    let rm = body.rot.to_rotation_matrix();
+    let angvel_world = rm * body.angvel;
+    let n = rc.n_spheres;
+    // The arms `rm * p` and centres lane by lane, in nalgebra's order of terms.
+    let m = rm.matrix();
+    let (p, pos) = (&rc.lane_spheres, &body.pos);
+    let mut arm = Points4::default();
+    let mut q = Points4::default();
+    for k in 0..LANES {
+        arm.x[k] = (m[(0, 0)] * p.x[k] + m[(0, 1)] * p.y[k]) + m[(0, 2)] * p.z[k];
+        arm.y[k] = (m[(1, 0)] * p.x[k] + m[(1, 1)] * p.y[k]) + m[(1, 2)] * p.z[k];
+        arm.z[k] = (m[(2, 0)] * p.x[k] + m[(2, 1)] * p.y[k]) + m[(2, 2)] * p.z[k];
+        q.x[k] = pos.x + arm.x[k];
+        q.y[k] = pos.y + arm.y[k];
+        q.z[k] = pos.z + arm.z[k];
+    }
+    let radius = &rc.lane_radius;
+    let mut lane_hints = [hints.0[MAX_SPHERES - 1]; LANES];
+    lane_hints[..n].copy_from_slice(&hints.0[..n]);
+    let ap = axis.project4(&q, &lane_hints);
+    for (h, &g) in hints.0[..n].iter_mut().zip(&ap.seg) {
+        *h = Hint(g);
+    }
+    hints.0[MAX_SPHERES - 1] = Hint(ap.seg[HULL]);
+
+    // Per lane: the section's radius and friction, or the one-sphere path.
+    let mut tube = [0.0; LANES];
+    let mut mu = [0.0; LANES];
+    let mut alone = [false; LANES];
+    let mut sec0 = None;
+    if ap.seg.iter().all(|&g| g == ap.seg[0]) {
+        sec0 = axis.section_of_segment(ap.seg[0]).filter(|s| !s.is_open());
+    }
+    if let Some(sec) = sec0 {
+        tube = [sec.tube_radius_m; LANES];
+        mu = [friction.unwrap_or(sec.friction); LANES];
+    } else {
+        for k in 0..LANES {
+            match axis.section_of_segment(ap.seg[k]) {
+                Some(sec) if !sec.is_open() => {
+                    tube[k] = sec.tube_radius_m;
+                    mu[k] = friction.unwrap_or(sec.friction);
+                }
+                _ => alone[k] = true,
+            }
+        }
+    }
+
+    // Seed eq. 1-2 lane by lane, as in `contact_force`.
+    let (w, v0) = (angvel_world, body.linvel);
+    let mut f = Points4::default();
+    let mut lever = Points4::default();
+    let mut touch = [false; LANES];
+    for k in 0..LANES {
+        let dist = ap.dist[k];
+        let u = dist + radius[k] - tube[k];
+        let inv = 1.0 / dist;
+        let (ox, oy, oz) = (
+            (q.x[k] - ap.point.x[k]) * inv,
+            (q.y[k] - ap.point.y[k]) * inv,
+            (q.z[k] - ap.point.z[k]) * inv,
+        );
+        let r = radius[k];
+        let (lx, ly, lz) = (arm.x[k] + ox * r, arm.y[k] + oy * r, arm.z[k] + oz * r);
+        let vx = v0.x + (w.y * lz - w.z * ly);
+        let vy = v0.y + (w.z * lx - w.x * lz);
+        let vz = v0.z + (w.x * ly - w.y * lx);
+        let v_out = (ox * vx + oy * vy) + oz * vz;
+        let normal = rc.k * u + rc.c * u * v_out;
+        let (tx, ty, tz) = (vx - ox * v_out, vy - oy * v_out, vz - oz * v_out);
+        let coef = -mu[k] * normal
+            / (((tx * tx + ty * ty) + tz * tz) + FRICTION_REG_MPS * FRICTION_REG_MPS).sqrt();
+        f.x[k] = tx * coef - ox * normal;
+        f.y[k] = ty * coef - oy * normal;
+        f.z[k] = tz * coef - oz * normal;
+        lever.x[k] = lx;
+        lever.y[k] = ly;
+        lever.z[k] = lz;
+        touch[k] = (u > 0.0) & (dist > 0.0) & (normal > 0.0);
+    }
+
+    let mut force = Vec3::zeros();
+    let mut torque = Vec3::zeros();
+    let mut contacts = 0u8;
+    for k in 0..LANES {
+        if !rc.lane_used[k] {
+            continue;
+        }
+        let c = if alone[k] {
+            let a = ap.get(k);
+            contact_force(axis, rc, friction, body, &w, &arm.get(k), radius[k], &a)
+        } else if touch[k] {
+            Some(Contact {
+                force: f.get(k),
+                lever: lever.get(k),
+            })
+        } else {
+            None
+        };
+        if let Some(c) = c {
+            force += c.force;
+            torque += c.lever.cross(&c.force);
+            contacts += 1;
+        }
+    }
+    accelerations(rc, body, &rm, force, torque, contacts, ap.get(HULL))
+}
+
+/// The accelerations from the summed contact force and torque.
+#[inline]
+fn accelerations(
+    rc: &RiderConsts,
+    body: &Body,
+    rm: &nalgebra::Rotation3<f64>,
+    force: Vec3,
+    torque: Vec3,
+    contacts: u8,
+    com: AxisPoint,
+) -> Eval {
     let linacc = force * rc.inv_mass - Vec3::new(0.0, 0.0, G);
     // Euler's equations in the body frame: I ω' = τ - ω × I ω.
     let w = body.angvel;
@@ -205,4 +360,74 @@ pub fn spring_energy(axis: &Axis, rc: &RiderConsts, body: &Body, hints: &Hints) 
         e += one(body.pos, rc.hull_radius_m, hints.0[MAX_SPHERES - 1]);
     }
     e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Design;
+    use crate::geometry::lanes::tests::lcg;
+    use crate::rider::Rider;
+    use nalgebra::UnitQuaternion;
+
+    fn bits(v: &Vec3) -> [u64; 3] {
+        [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
+    }
+
+    /// The four-lane evaluation gives the bits of the one-by-one evaluation
+    /// (forces, accelerations, contact count, the centre's projection and
+    /// the updated hints) for bodies in, against and through the wall, turned
+    /// every way, on arcs, lines, a spline and an open section, for every
+    /// preset, with the hints sometimes disagreeing.
+    #[test]
+    fn lanes_give_the_bits_of_one_by_one() {
+        let mut rng = 11u64;
+        let mut touching = 0;
+        let mut n = 0;
+        for json in [
+            include_str!("../../examples/designs/family-tube.json"),
+            include_str!("../../examples/designs/speed-slide.json"),
+            include_str!("../../examples/designs/helix-points.json"),
+            include_str!("../../examples/designs/half-pipe.json"),
+        ] {
+            let axis = Design::from_json_str(json).expect("example is valid").axis;
+            for preset in ["adult", "child", "heavy"] {
+                let rc = RiderConsts::new(&Rider::preset(preset).expect("preset"));
+                for _ in 0..1500 {
+                    let mut r = || lcg(&mut rng) - 0.5;
+                    let s = (r() * 1.1 + 0.5) * axis.length_m();
+                    let f = axis.frame_at(s);
+                    let reach = 0.5 * axis.max_tube_radius_m();
+                    let pos = axis.point_at(s) + f.l * (r() * reach) - f.u * (r() + 0.5) * reach;
+                    let body = Body {
+                        pos,
+                        linvel: Vec3::new(r(), r(), r()) * 20.0,
+                        rot: UnitQuaternion::from_scaled_axis(Vec3::new(r(), r(), r()) * 7.0),
+                        angvel: Vec3::new(r(), r(), r()) * 6.0,
+                    };
+                    let mut h = Hints::new(axis.hint_at(s));
+                    if r() < -0.3 {
+                        for k in 0..rc.n_spheres {
+                            h.0[k] = axis.hint_at(s + r() * 4.0);
+                        }
+                    }
+                    let friction = if r() < 0.0 { None } else { Some(0.1) };
+                    let (mut ha, mut hb) = (h, h);
+                    let a = evaluate_lanes(&axis, &rc, friction, &body, &mut ha);
+                    let b = evaluate_one_by_one(&axis, &rc, friction, &body, &mut hb);
+                    let at = format!("{preset} at s {s}");
+                    assert_eq!(bits(&a.linacc), bits(&b.linacc), "{at}");
+                    assert_eq!(bits(&a.angacc), bits(&b.angacc), "{at}");
+                    assert_eq!(bits(&a.contact_force), bits(&b.contact_force), "{at}");
+                    assert_eq!(a.contacts, b.contacts, "{at}");
+                    assert_eq!(a.com, b.com, "{at}");
+                    assert_eq!(ha.0, hb.0, "{at}");
+                    touching += usize::from(a.contacts > 0);
+                    n += 1;
+                }
+            }
+        }
+        // Most of the bodies touch the wall, so the contact arithmetic is compared.
+        assert!(touching * 2 > n, "{touching} of {n} touch");
+    }
 }

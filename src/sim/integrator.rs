@@ -33,6 +33,18 @@ fn rotation(v: &Vec3) -> UnitQuaternion<f64> {
     }
 }
 
+/// Whether the processor has AVX2 (and the step may use it).
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// One rider on one axis, stepped in time. Allocates nothing after `new`.
 #[derive(Debug, Clone)]
 pub struct Simulator<'a> {
@@ -44,6 +56,8 @@ pub struct Simulator<'a> {
     body: Body,
     eval: Eval,
     hints: Hints,
+    /// Whether to step with [`Simulator::step_avx2`].
+    avx2: bool,
 }
 
 impl<'a> Simulator<'a> {
@@ -66,12 +80,43 @@ impl<'a> Simulator<'a> {
             body,
             eval,
             hints,
+            avx2: has_avx2(),
         }
     }
 
     /// Advances one step of `dt`.
+    ///
+    /// On an x86-64 processor with AVX2 the step is compiled a second time for
+    /// it and chosen at run time: the contact model's four lanes
+    /// ([`crate::geometry::lanes`]) then fill one vector register. Both give
+    /// the same bits: no fused multiply-add, and every operation is
+    /// IEEE-rounded whatever the vector width (tests below).
     #[inline]
     pub fn step(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `new` found AVX2 on this processor.
+            unsafe { self.step_avx2() };
+            return;
+        }
+        self.step_portable();
+    }
+
+    /// [`Simulator::step`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn step_avx2(&mut self) {
+        self.step_inlined();
+    }
+
+    /// [`Simulator::step`] for any processor of the target.
+    #[inline(never)]
+    fn step_portable(&mut self) {
+        self.step_inlined();
+    }
+
+    #[inline(always)]
+    fn step_inlined(&mut self) {
         let dt = self.dt;
         let b = self.body;
         let e0 = self.eval;
@@ -139,6 +184,46 @@ impl<'a> Simulator<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The AVX2 step and the portable one give the same bits over whole rides
+    /// (every example, every preset). Where the processor has no AVX2 both
+    /// sides are portable and the test says so.
+    #[test]
+    fn avx2_and_portable_steps_give_the_same_bits() {
+        if !has_avx2() {
+            eprintln!("no AVX2 here: portable against portable");
+        }
+        for json in [
+            include_str!("../../examples/designs/family-tube.json"),
+            include_str!("../../examples/designs/speed-slide.json"),
+            include_str!("../../examples/designs/helix-points.json"),
+            include_str!("../../examples/designs/half-pipe.json"),
+        ] {
+            let axis = crate::geometry::Design::from_json_str(json)
+                .expect("example is valid")
+                .axis;
+            for preset in ["adult", "child", "heavy"] {
+                let rc = RiderConsts::new(&crate::rider::Rider::preset(preset).expect("preset"));
+                let rest = super::super::rest::rest_pose(&axis, &rc, 0.0, 1.0).expect("rest");
+                let mut a = Simulator::new(&axis, rc, None, 0.002, rest.body, rest.hints);
+                let mut b = a.clone();
+                b.avx2 = false;
+                for n in 0..4000 {
+                    a.step();
+                    b.step();
+                    let (x, y) = (a.body(), b.body());
+                    let same = x.pos.map(f64::to_bits) == y.pos.map(f64::to_bits)
+                        && x.linvel.map(f64::to_bits) == y.linvel.map(f64::to_bits)
+                        && x.angvel.map(f64::to_bits) == y.angvel.map(f64::to_bits)
+                        && x.rot.coords.map(f64::to_bits) == y.rot.coords.map(f64::to_bits);
+                    assert!(same, "{preset}: step {n} differs: {x:?} != {y:?}");
+                    if !x.is_finite() {
+                        break;
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn small_rotation_series_matches_the_exact_exponential() {
