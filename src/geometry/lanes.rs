@@ -233,6 +233,7 @@ impl Axis {
     }
 
     /// [`Axis::project4`] where the hints differ, segment by segment.
+    #[inline(always)]
     fn project4_apart(
         &self,
         q: &Points4,
