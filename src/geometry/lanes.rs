@@ -1,25 +1,170 @@
 //! Four points projected at once: the three contact spheres and the centre of
-//! mass of one force evaluation, as structure-of-arrays lanes. Each lane does
-//! the arithmetic of [`Segment::project_with`] in the same order, so the answers
-//! are bit for bit those of the one-point projection (`tests` below and the
-//! contact model's tests check this); the compiler turns the lane loops into
-//! vector instructions. Lanes the shared segment cannot answer alone (the
-//! point lies beyond one of its ends, or is lost) fall back to the one-point
-//! search, which gives them the same answer it always did.
+//! mass of one force evaluation, as structure-of-arrays lanes ([`F4`]). Each
+//! lane does the arithmetic of [`Segment::project_with`] in the same order, so
+//! the answers are bit for bit those of the one-point projection (`tests`
+//! below and the contact model's tests check this); the lane operations
+//! compile to vector instructions. Lanes the shared segment cannot answer
+//! alone (the point lies beyond one of its ends, or is lost) fall back to the
+//! one-point search, which gives them the same answer it always did.
 
 use super::Vec3;
 use super::axis::{Axis, AxisPoint, Hint};
 use super::segment::{Segment, Shape, arc_sigma};
+use std::ops::{Add, BitAnd, BitOr, Div, Index, IndexMut, Mul, Neg, Not, Sub};
 
 /// Lanes per batch.
 pub const LANES: usize = 4;
 
+/// Four numbers, one per lane, with lane-wise arithmetic: each operation is
+/// the scalar one in every lane (so IEEE-rounded alike), written as a loop
+/// over the lanes that the compiler turns into one vector instruction (two
+/// without AVX).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(C, align(32))]
+pub struct F4(pub [f64; LANES]);
+
+/// Four lane conditions, all bits set for true (the form vector compares give).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[repr(C, align(32))]
+pub struct M4(pub [u64; LANES]);
+
+impl F4 {
+    #[inline(always)]
+    pub fn splat(v: f64) -> F4 {
+        F4([v; LANES])
+    }
+
+    #[inline(always)]
+    fn zip(self, o: F4, f: impl Fn(f64, f64) -> f64) -> F4 {
+        F4(std::array::from_fn(|k| f(self.0[k], o.0[k])))
+    }
+
+    #[inline(always)]
+    fn test(self, o: F4, f: impl Fn(f64, f64) -> bool) -> M4 {
+        M4(std::array::from_fn(|k| {
+            if f(self.0[k], o.0[k]) { u64::MAX } else { 0 }
+        }))
+    }
+
+    #[inline(always)]
+    pub fn sqrt(self) -> F4 {
+        F4(self.0.map(f64::sqrt))
+    }
+
+    #[inline(always)]
+    pub fn gt(self, o: F4) -> M4 {
+        self.test(o, |a, b| a > b)
+    }
+
+    #[inline(always)]
+    pub fn ge(self, o: F4) -> M4 {
+        self.test(o, |a, b| a >= b)
+    }
+
+    #[inline(always)]
+    pub fn le(self, o: F4) -> M4 {
+        self.test(o, |a, b| a <= b)
+    }
+
+    /// `a` where `m` holds, else `b`.
+    #[inline(always)]
+    pub fn select(m: M4, a: F4, b: F4) -> F4 {
+        F4(std::array::from_fn(|k| {
+            f64::from_bits((a.0[k].to_bits() & m.0[k]) | (b.0[k].to_bits() & !m.0[k]))
+        }))
+    }
+}
+
+impl M4 {
+    /// Whether lane `k` holds.
+    #[inline(always)]
+    pub fn lane(self, k: usize) -> bool {
+        self.0[k] != 0
+    }
+
+    /// Whether any lane holds.
+    #[inline(always)]
+    pub fn any(self) -> bool {
+        (self.0[0] | self.0[1] | self.0[2] | self.0[3]) != 0
+    }
+}
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, o: F4) -> F4 {
+                self.zip(o, |a, b| a $op b)
+            }
+        }
+        impl $tr<f64> for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, o: f64) -> F4 {
+                self.zip(F4::splat(o), |a, b| a $op b)
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
+
+impl Neg for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn neg(self) -> F4 {
+        F4(self.0.map(|v| -v))
+    }
+}
+
+impl Index<usize> for F4 {
+    type Output = f64;
+    #[inline(always)]
+    fn index(&self, k: usize) -> &f64 {
+        &self.0[k]
+    }
+}
+
+impl IndexMut<usize> for F4 {
+    #[inline(always)]
+    fn index_mut(&mut self, k: usize) -> &mut f64 {
+        &mut self.0[k]
+    }
+}
+
+impl BitAnd for M4 {
+    type Output = M4;
+    #[inline(always)]
+    fn bitand(self, o: M4) -> M4 {
+        M4(std::array::from_fn(|k| self.0[k] & o.0[k]))
+    }
+}
+
+impl BitOr for M4 {
+    type Output = M4;
+    #[inline(always)]
+    fn bitor(self, o: M4) -> M4 {
+        M4(std::array::from_fn(|k| self.0[k] | o.0[k]))
+    }
+}
+
+impl Not for M4 {
+    type Output = M4;
+    #[inline(always)]
+    fn not(self) -> M4 {
+        M4(self.0.map(|v| !v))
+    }
+}
+
 /// Four points (m), one per lane.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Points4 {
-    pub x: [f64; LANES],
-    pub y: [f64; LANES],
-    pub z: [f64; LANES],
+    pub x: F4,
+    pub y: F4,
+    pub z: F4,
 }
 
 impl Points4 {
@@ -41,9 +186,9 @@ impl Points4 {
 /// Four projections, as [`AxisPoint`]s in lanes.
 #[derive(Debug, Clone, Copy)]
 pub struct Projections4 {
-    pub s: [f64; LANES],
+    pub s: F4,
     pub point: Points4,
-    pub dist: [f64; LANES],
+    pub dist: F4,
     pub seg: [usize; LANES],
 }
 
@@ -72,43 +217,36 @@ impl Projections4 {
 #[derive(Default)]
 struct Local4 {
     /// NaN inside an arc (as `project_with::<false>`).
-    sigma: [f64; LANES],
+    sigma: F4,
     point: Points4,
-    dist2: [f64; LANES],
-    clamped: [i8; LANES],
+    dist2: F4,
+    /// Clamped to one of the ends: the one-point search would walk on.
+    off: M4,
     /// An arc's in-plane coordinates of each query point, for the chute
     /// length of the lane that needs it.
-    plane: ([f64; LANES], [f64; LANES]),
+    plane: (F4, F4),
 }
 
 impl Segment {
-    /// [`Segment::project_with::<false>`] for four points into `l`; false on a cubic,
-    /// whose Newton iteration does not suit lanes. Written without branches
-    /// in the lane loops (both sides computed, one selected) so that they
-    /// vectorise.
+    /// [`Segment::project_with::<false>`] for four points into `l`; false on a
+    /// cubic, whose Newton iteration does not suit lanes. Both sides of every
+    /// choice are computed and one selected, so that the lanes stay together.
     #[inline(always)]
     fn project4(&self, q: &Points4, l: &mut Local4) -> bool {
         match &self.shape {
             Shape::Line { p0, t } => {
-                let len = self.len;
-                for k in 0..LANES {
-                    let raw =
-                        ((q.x[k] - p0.x) * t.x + (q.y[k] - p0.y) * t.y) + (q.z[k] - p0.z) * t.z;
-                    let lo = raw <= 0.0;
-                    let hi = raw >= len;
-                    let sigma = if lo {
-                        0.0
-                    } else if hi {
-                        len
-                    } else {
-                        raw
-                    };
-                    l.sigma[k] = sigma;
-                    l.clamped[k] = if lo { -1 } else { hi as i8 };
-                    l.point.x[k] = p0.x + t.x * sigma;
-                    l.point.y[k] = p0.y + t.y * sigma;
-                    l.point.z[k] = p0.z + t.z * sigma;
-                }
+                let len = F4::splat(self.len);
+                let raw = ((q.x - p0.x) * t.x + (q.y - p0.y) * t.y) + (q.z - p0.z) * t.z;
+                let lo = raw.le(F4::splat(0.0));
+                let hi = raw.ge(len);
+                let sigma = F4::select(lo, F4::splat(0.0), F4::select(hi, len, raw));
+                l.sigma = sigma;
+                l.off = lo | hi;
+                l.point = Points4 {
+                    x: F4::splat(p0.x) + sigma * t.x,
+                    y: F4::splat(p0.y) + sigma * t.y,
+                    z: F4::splat(p0.z) + sigma * t.z,
+                };
             }
             Shape::Arc {
                 c,
@@ -119,67 +257,45 @@ impl Segment {
                 end_dir: (ca, sa),
                 ..
             } => {
-                let long = *angle > std::f64::consts::PI;
                 let (r, ca, sa) = (*r, *ca, *sa);
                 // The two ends, as the one-point projection computes them.
                 let start = c - n0 * r;
                 let end = c + (t0 * sa - n0 * ca) * r;
-                for k in 0..LANES {
-                    let (wx, wy, wz) = (q.x[k] - c.x, q.y[k] - c.y, q.z[k] - c.z);
-                    let x = -((wx * n0.x + wy * n0.y) + wz * n0.z);
-                    let y = (wx * t0.x + wy * t0.y) + wz * t0.z;
-                    let before_end = x * sa - y * ca >= 0.0;
-                    let after_start = y >= 0.0;
-                    let inside = if long {
-                        after_start | before_end
-                    } else {
-                        after_start & before_end
-                    };
-                    let rho = (x * x + y * y).sqrt();
-                    let f = r / rho;
-                    let ix = c.x + (t0.x * y - n0.x * x) * f;
-                    let iy = c.y + (t0.y * y - n0.y * x) * f;
-                    let iz = c.z + (t0.z * y - n0.z * x) * f;
-                    let at_end = !inside & (x * ca + y * sa > x);
-                    let interior = inside & (rho > 1e-12);
-                    let (px, py, pz) = if interior {
-                        (ix, iy, iz)
-                    } else if at_end {
-                        (end.x, end.y, end.z)
-                    } else {
-                        (start.x, start.y, start.z)
-                    };
-                    l.point.x[k] = px;
-                    l.point.y[k] = py;
-                    l.point.z[k] = pz;
-                    l.sigma[k] = if inside {
-                        f64::NAN
-                    } else if at_end {
-                        self.len
-                    } else {
-                        0.0
-                    };
-                    l.clamped[k] = if inside {
-                        0
-                    } else if at_end {
-                        1
-                    } else {
-                        -1
-                    };
-                    l.plane.0[k] = x;
-                    l.plane.1[k] = y;
-                }
+                let (wx, wy, wz) = (q.x - c.x, q.y - c.y, q.z - c.z);
+                let x = -((wx * n0.x + wy * n0.y) + wz * n0.z);
+                let y = (wx * t0.x + wy * t0.y) + wz * t0.z;
+                let zero = F4::splat(0.0);
+                let before_end = (x * sa - y * ca).ge(zero);
+                let after_start = y.ge(zero);
+                let inside = if *angle > std::f64::consts::PI {
+                    after_start | before_end
+                } else {
+                    after_start & before_end
+                };
+                let rho = (x * x + y * y).sqrt();
+                let f = F4::splat(r) / rho;
+                let at_end = !inside & (x * ca + y * sa).gt(x);
+                let interior = inside & rho.gt(F4::splat(1e-12));
+                let pick = |i: F4, e: f64, s: f64| {
+                    F4::select(interior, i, F4::select(at_end, F4::splat(e), F4::splat(s)))
+                };
+                l.point = Points4 {
+                    x: pick(F4::splat(c.x) + (y * t0.x - x * n0.x) * f, end.x, start.x),
+                    y: pick(F4::splat(c.y) + (y * t0.y - x * n0.y) * f, end.y, start.y),
+                    z: pick(F4::splat(c.z) + (y * t0.z - x * n0.z) * f, end.z, start.z),
+                };
+                l.sigma = F4::select(
+                    inside,
+                    F4::splat(f64::NAN),
+                    F4::select(at_end, F4::splat(self.len), zero),
+                );
+                l.off = !inside;
+                l.plane = (x, y);
             }
             Shape::Cubic { .. } => return false,
         }
-        for k in 0..LANES {
-            let (dx, dy, dz) = (
-                q.x[k] - l.point.x[k],
-                q.y[k] - l.point.y[k],
-                q.z[k] - l.point.z[k],
-            );
-            l.dist2[k] = (dx * dx + dy * dy) + dz * dz;
-        }
+        let (dx, dy, dz) = (q.x - l.point.x, q.y - l.point.y, q.z - l.point.z);
+        l.dist2 = (dx * dx + dy * dy) + dz * dz;
         true
     }
 }
@@ -191,9 +307,9 @@ impl Axis {
     #[inline(always)]
     pub fn project4(&self, q: &Points4, hints: &[Hint; LANES]) -> Projections4 {
         let mut out = Projections4 {
-            s: [0.0; LANES],
+            s: F4::default(),
             point: Points4::default(),
-            dist: [0.0; LANES],
+            dist: F4::default(),
             seg: [0; LANES],
         };
         let mut l = Local4::default();
@@ -202,26 +318,22 @@ impl Axis {
         let g = &self.segs[i];
         if hints.iter().all(|x| *x == h) && g.project4(q, &mut l) {
             // All on one segment (nearly always).
-            let lost = self.lost_dist();
-            let mut walk = false;
-            for k in 0..LANES {
-                let d = l.dist2[k].sqrt();
-                out.dist[k] = d;
-                out.s[k] = g.s0 + l.sigma[k];
-                out.seg[k] = i;
-                walk |= (l.clamped[k] != 0) | (d > lost);
-            }
+            let dist = l.dist2.sqrt();
+            let walk = l.off | dist.gt(F4::splat(self.lost_dist()));
+            out.dist = dist;
+            out.s = l.sigma + g.s0;
+            out.seg = [i; LANES];
             out.point = l.point;
             const C: usize = LANES - 1;
             if let Shape::Arc { r, angle, .. } = &g.shape
-                && l.clamped[C] == 0
+                && !l.off.lane(C)
             {
                 out.s[C] = g.s0 + arc_sigma(l.plane.0[C], l.plane.1[C], *angle, *r);
             }
-            if walk {
+            if walk.any() {
                 // Beyond an end (a walk to the neighbour) or lost.
                 for k in 0..LANES {
-                    if l.clamped[k] != 0 || out.dist[k] > lost {
+                    if walk.lane(k) {
                         out.set(k, &self.project_lane(k, q, h));
                     }
                 }
@@ -258,13 +370,13 @@ impl Axis {
                 }
                 continue;
             }
+            let dist = l.dist2.sqrt();
             for k in first..LANES {
                 if done[k] || hints[k] != hint {
                     continue;
                 }
                 done[k] = true;
-                let dist = l.dist2[k].sqrt();
-                if l.clamped[k] != 0 || dist > self.lost_dist() {
+                if l.off.lane(k) || dist[k] > self.lost_dist() {
                     out.set(k, &self.project_lane(k, q, hint));
                     continue;
                 }
@@ -278,7 +390,7 @@ impl Axis {
                 out.point.x[k] = l.point.x[k];
                 out.point.y[k] = l.point.y[k];
                 out.point.z[k] = l.point.z[k];
-                out.dist[k] = dist;
+                out.dist[k] = dist[k];
                 out.seg[k] = i;
             }
         }

@@ -1,7 +1,7 @@
 //! The rider's rigid-body state and the rider constants the force model needs.
 
 use crate::geometry::Vec3;
-use crate::geometry::lanes::{LANES, Points4};
+use crate::geometry::lanes::{F4, LANES, Points4};
 use crate::rider::{MAX_SPHERES, Rider};
 use nalgebra::UnitQuaternion;
 
@@ -51,7 +51,7 @@ pub struct RiderConsts {
     /// in the others.
     pub lane_spheres: Points4,
     /// Each lane's sphere radius: the hull's in the last, 0 in unused lanes.
-    pub lane_radius: [f64; LANES],
+    pub lane_radius: F4,
     /// Whether a lane is a contact: a sphere, or the hull when it has a radius.
     pub lane_used: [bool; LANES],
 }
@@ -65,7 +65,7 @@ impl RiderConsts {
         let inertia = Vec3::from(r.inertia_kgm2);
         let n_spheres = r.spheres_m.len().min(MAX_SPHERES - 1);
         let mut lane_spheres = Points4::default();
-        let mut lane_radius = [0.0; LANES];
+        let mut lane_radius = F4::default();
         let mut lane_used = [false; LANES];
         for k in 0..n_spheres.min(LANES - 1) {
             lane_spheres.set(k, &spheres[k]);

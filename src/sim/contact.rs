@@ -3,7 +3,7 @@
 //! the resulting accelerations.
 
 use super::body::{Body, RiderConsts};
-use crate::geometry::lanes::{LANES, Points4};
+use crate::geometry::lanes::{F4, LANES, Points4};
 use crate::geometry::{Axis, AxisPoint, Hint, Vec3};
 use crate::rider::{G, MAX_SPHERES};
 
@@ -130,17 +130,18 @@ fn evaluate_lanes(
     // The arms `rm * p` and centres lane by lane, in nalgebra's order of terms.
     let m = rm.matrix();
     let (p, pos) = (&rc.lane_spheres, &body.pos);
-    let mut arm = Points4::default();
-    let mut q = Points4::default();
-    for k in 0..LANES {
-        arm.x[k] = (m[(0, 0)] * p.x[k] + m[(0, 1)] * p.y[k]) + m[(0, 2)] * p.z[k];
-        arm.y[k] = (m[(1, 0)] * p.x[k] + m[(1, 1)] * p.y[k]) + m[(1, 2)] * p.z[k];
-        arm.z[k] = (m[(2, 0)] * p.x[k] + m[(2, 1)] * p.y[k]) + m[(2, 2)] * p.z[k];
-        q.x[k] = pos.x + arm.x[k];
-        q.y[k] = pos.y + arm.y[k];
-        q.z[k] = pos.z + arm.z[k];
-    }
-    let radius = &rc.lane_radius;
+    let row = |i: usize| (p.x * m[(i, 0)] + p.y * m[(i, 1)]) + p.z * m[(i, 2)];
+    let arm = Points4 {
+        x: row(0),
+        y: row(1),
+        z: row(2),
+    };
+    let q = Points4 {
+        x: arm.x + pos.x,
+        y: arm.y + pos.y,
+        z: arm.z + pos.z,
+    };
+    let radius = rc.lane_radius;
     let mut lane_hints = [hints.0[MAX_SPHERES - 1]; LANES];
     lane_hints[..n].copy_from_slice(&hints.0[..n]);
     let ap = axis.project4(&q, &lane_hints);
@@ -150,16 +151,16 @@ fn evaluate_lanes(
     hints.0[MAX_SPHERES - 1] = Hint(ap.seg[HULL]);
 
     // Per lane: the section's radius and friction, or the one-sphere path.
-    let mut tube = [0.0; LANES];
-    let mut mu = [0.0; LANES];
+    let mut tube = F4::default();
+    let mut mu = F4::default();
     let mut alone = [false; LANES];
     let mut sec0 = None;
     if ap.seg.iter().all(|&g| g == ap.seg[0]) {
         sec0 = axis.section_of_segment(ap.seg[0]).filter(|s| !s.is_open());
     }
     if let Some(sec) = sec0 {
-        tube = [sec.tube_radius_m; LANES];
-        mu = [friction.unwrap_or(sec.friction); LANES];
+        tube = F4::splat(sec.tube_radius_m);
+        mu = F4::splat(friction.unwrap_or(sec.friction));
     } else {
         for k in 0..LANES {
             match axis.section_of_segment(ap.seg[k]) {
@@ -172,38 +173,37 @@ fn evaluate_lanes(
         }
     }
 
-    // Seed eq. 1-2 lane by lane, as in `contact_force`.
+    // Seed eq. 1-2 in every lane, in `contact_force`'s order of operations.
     let (w, v0) = (angvel_world, body.linvel);
-    let mut f = Points4::default();
-    let mut lever = Points4::default();
-    let mut touch = [false; LANES];
-    for k in 0..LANES {
-        let dist = ap.dist[k];
-        let u = dist + radius[k] - tube[k];
-        let inv = 1.0 / dist;
-        let (ox, oy, oz) = (
-            (q.x[k] - ap.point.x[k]) * inv,
-            (q.y[k] - ap.point.y[k]) * inv,
-            (q.z[k] - ap.point.z[k]) * inv,
-        );
-        let r = radius[k];
-        let (lx, ly, lz) = (arm.x[k] + ox * r, arm.y[k] + oy * r, arm.z[k] + oz * r);
-        let vx = v0.x + (w.y * lz - w.z * ly);
-        let vy = v0.y + (w.z * lx - w.x * lz);
-        let vz = v0.z + (w.x * ly - w.y * lx);
-        let v_out = (ox * vx + oy * vy) + oz * vz;
-        let normal = rc.k * u + rc.c * u * v_out;
-        let (tx, ty, tz) = (vx - ox * v_out, vy - oy * v_out, vz - oz * v_out);
-        let coef = -mu[k] * normal
-            / (((tx * tx + ty * ty) + tz * tz) + FRICTION_REG_MPS * FRICTION_REG_MPS).sqrt();
-        f.x[k] = tx * coef - ox * normal;
-        f.y[k] = ty * coef - oy * normal;
-        f.z[k] = tz * coef - oz * normal;
-        lever.x[k] = lx;
-        lever.y[k] = ly;
-        lever.z[k] = lz;
-        touch[k] = (u > 0.0) & (dist > 0.0) & (normal > 0.0);
-    }
+    let dist = ap.dist;
+    let u = (dist + radius) - tube;
+    let inv = F4::splat(1.0) / dist;
+    let (ox, oy, oz) = (
+        (q.x - ap.point.x) * inv,
+        (q.y - ap.point.y) * inv,
+        (q.z - ap.point.z) * inv,
+    );
+    let lever = Points4 {
+        x: arm.x + ox * radius,
+        y: arm.y + oy * radius,
+        z: arm.z + oz * radius,
+    };
+    let (lx, ly, lz) = (lever.x, lever.y, lever.z);
+    let vx = (lz * w.y - ly * w.z) + v0.x;
+    let vy = (lx * w.z - lz * w.x) + v0.y;
+    let vz = (ly * w.x - lx * w.y) + v0.z;
+    let v_out = (ox * vx + oy * vy) + oz * vz;
+    let normal = u * rc.k + (u * rc.c) * v_out;
+    let (tx, ty, tz) = (vx - ox * v_out, vy - oy * v_out, vz - oz * v_out);
+    let coef = (-mu * normal)
+        / (((tx * tx + ty * ty) + tz * tz) + FRICTION_REG_MPS * FRICTION_REG_MPS).sqrt();
+    let f = Points4 {
+        x: tx * coef - ox * normal,
+        y: ty * coef - oy * normal,
+        z: tz * coef - oz * normal,
+    };
+    let zero = F4::splat(0.0);
+    let touch = u.gt(zero) & dist.gt(zero) & normal.gt(zero);
 
     let mut force = Vec3::zeros();
     let mut torque = Vec3::zeros();
@@ -215,7 +215,7 @@ fn evaluate_lanes(
         let c = if alone[k] {
             let a = ap.get(k);
             contact_force(axis, rc, friction, body, &w, &arm.get(k), radius[k], &a)
-        } else if touch[k] {
+        } else if touch.lane(k) {
             Some(Contact {
                 force: f.get(k),
                 lever: lever.get(k),
