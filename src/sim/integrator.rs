@@ -53,8 +53,12 @@ pub struct Simulator<'a> {
     friction: Option<f64>,
     dt: f64,
     t: f64,
-    body: Body,
-    eval: Eval,
+    /// The latest state with its force evaluation, and the one before, in
+    /// turn: a step writes the older slot, so the previous state is there
+    /// to read without a copy.
+    states: [(Body, Eval); 2],
+    /// Which slot of `states` is the latest.
+    cur: usize,
     hints: Hints,
     /// Whether to step with [`Simulator::step_avx2`].
     avx2: bool,
@@ -77,8 +81,8 @@ impl<'a> Simulator<'a> {
             friction,
             dt,
             t: 0.0,
-            body,
-            eval,
+            states: [(body, eval); 2],
+            cur: 0,
             hints,
             avx2: has_avx2(),
         }
@@ -118,8 +122,7 @@ impl<'a> Simulator<'a> {
     #[inline(always)]
     fn step_inlined(&mut self) {
         let dt = self.dt;
-        let b = self.body;
-        let e0 = self.eval;
+        let (b, e0) = &self.states[self.cur & 1];
         let pos = b.pos + b.linvel * dt + e0.linacc * (0.5 * dt * dt);
         let w_mid = b.angvel + e0.angacc * (0.5 * dt);
         let mut rot = b.rot * rotation(&(w_mid * dt));
@@ -137,23 +140,38 @@ impl<'a> Simulator<'a> {
             &predicted,
             &mut self.hints,
         );
-        self.body = Body {
+        let next = Body {
             pos,
             linvel: b.linvel + (e0.linacc + e1.linacc) * (0.5 * dt),
             rot,
             angvel: b.angvel + (e0.angacc + e1.angacc) * (0.5 * dt),
         };
-        self.eval = e1;
+        self.cur = (self.cur + 1) & 1;
+        self.states[self.cur] = (next, e1);
         self.t += dt;
     }
 
+    #[inline]
     pub fn body(&self) -> &Body {
-        &self.body
+        &self.states[self.cur & 1].0
     }
 
     /// The force evaluation of the latest step.
+    #[inline]
     pub fn eval(&self) -> &Eval {
-        &self.eval
+        &self.states[self.cur & 1].1
+    }
+
+    /// The state before the latest step (at time 0: the start).
+    #[inline]
+    pub fn prev_body(&self) -> &Body {
+        &self.states[(self.cur + 1) & 1].0
+    }
+
+    /// The force evaluation before the latest step.
+    #[inline]
+    pub fn prev_eval(&self) -> &Eval {
+        &self.states[(self.cur + 1) & 1].1
     }
 
     pub fn time_s(&self) -> f64 {
@@ -172,7 +190,7 @@ impl<'a> Simulator<'a> {
     /// gravitational (z = 0 as reference) and the contacts' spring energy. Damping
     /// and friction only ever remove energy.
     pub fn energy_j(&self) -> f64 {
-        let b = &self.body;
+        let b = self.body();
         let m = self.rc.mass_kg;
         let kin = 0.5 * m * b.linvel.norm_squared()
             + 0.5 * b.angvel.dot(&self.rc.inertia.component_mul(&b.angvel));

@@ -2,13 +2,12 @@
 //! stalls, is ejected over a rim or time runs out, recording every step and
 //! sampling the series at a fixed interval.
 
-use super::body::{Body, RiderConsts};
-use super::contact::Eval;
+use super::body::RiderConsts;
 use super::integrator::Simulator;
 use super::options::{STALL_MIN_ADVANCE_M, STALL_WINDOW_S, SimOptions};
 use super::rest::rest_pose;
 use super::series::{Series, Snapshot, Steps};
-use crate::geometry::{Axis, AxisPoint};
+use crate::geometry::Axis;
 use crate::input::InputError;
 use serde::Serialize;
 
@@ -117,50 +116,50 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
     let mass = rc.mass_kg;
     let w = mass * crate::rider::G;
 
-    let mut ap = sim.eval().com;
+    let ap0 = sim.eval().com;
     steps.push(
-        ap.s,
+        ap0.s,
         sim.eval().contact_force.norm() / w,
         sim.eval().contacts,
     );
-    let first = Snapshot::of(axis, 0.0, sim.body(), sim.eval(), &ap, mass);
+    let first = Snapshot::of(axis, 0.0, sim.body(), sim.eval(), &ap0, mass);
     series.push(&first);
     let interval = opts.sample_interval_s;
     let mut next_sample = 1usize;
+    let mut next_sample_t = interval;
     // The snapshot of the previous step, when one was taken.
     let mut prev_snap: Option<(usize, Snapshot)> = Some((0, first));
 
     let mut max_speed = sim.body().linvel.norm();
-    let mut progress_s = ap.s;
+    let mut progress_s = ap0.s;
     let mut progress_t = 0.0;
-    let mut max_s = ap.s;
+    let mut max_s = ap0.s;
     let mut above_rim: Option<(f64, f64)> = None;
     let mut outcome = Outcome::TimeLimit;
     let mut end_t = 0.0;
-    let mut end_s = ap.s;
+    let mut end_s = ap0.s;
     let mut exit_speed = None;
     let mut ejection = None;
     let mut stall = None;
 
     for n in 1..=n_max {
-        let prev_body: Body = *sim.body();
-        let prev_eval: Eval = *sim.eval();
-        let prev_ap: AxisPoint = ap;
         let t_prev = sim.time_s();
         sim.step();
         let t = n as f64 * dt;
-        let body = *sim.body();
-        ap = sim.eval().com;
-        let g = sim.eval().contact_force.norm() / w;
-        steps.push(ap.s, g, sim.eval().contacts);
+        // The latest state and the one before, borrowed from the simulator.
+        let (body, eval) = (sim.body(), sim.eval());
+        let (prev_body, prev_eval) = (sim.prev_body(), sim.prev_eval());
+        let (ap, prev_ap) = (&eval.com, &prev_eval.com);
+        let g = eval.contact_force.norm() / w;
+        steps.push(ap.s, g, eval.contacts);
         let speed = body.linvel.norm();
         max_speed = max_speed.max(speed);
         max_s = max_s.max(ap.s);
 
         // Samples due in (t_prev, t], interpolated between the two steps.
-        while (next_sample as f64) * interval <= t + 1e-9 * dt {
-            let ts = next_sample as f64 * interval;
-            let b = Snapshot::of(axis, t, &body, sim.eval(), &ap, mass);
+        while next_sample_t <= t + 1e-9 * dt {
+            let ts = next_sample_t;
+            let b = Snapshot::of(axis, t, body, eval, ap, mass);
             let lam = ((ts - t_prev) / dt).clamp(0.0, 1.0);
             // On the step itself (dt divides the interval) no interpolation.
             let mut s = if lam > 1.0 - 1e-9 {
@@ -168,7 +167,7 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
             } else {
                 let a = match prev_snap {
                     Some((k, s)) if k == n - 1 => s,
-                    _ => Snapshot::of(axis, t_prev, &prev_body, &prev_eval, &prev_ap, mass),
+                    _ => Snapshot::of(axis, t_prev, prev_body, prev_eval, prev_ap, mass),
                 };
                 a.lerp(&b, lam)
             };
@@ -176,6 +175,7 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
             series.push(&s);
             prev_snap = Some((n, b));
             next_sample += 1;
+            next_sample_t = next_sample as f64 * interval;
         }
 
         end_t = t;
@@ -194,9 +194,9 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
             outcome = Outcome::Exited;
             break;
         }
-        let sec = axis.section_at_point(&ap);
+        let sec = axis.section_at_point(ap);
         if ap.dist > 0.0 && (sec.is_open() || ap.dist > sec.tube_radius_m) {
-            let f = axis.frame_at_point(&ap);
+            let f = axis.frame_at_point(ap);
             let out = (body.pos - ap.point) / ap.dist;
             let beyond_rim = -out.dot(&f.u) < sec.open_angle_rad.cos();
             if sec.is_open() && beyond_rim {
