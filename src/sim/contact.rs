@@ -208,6 +208,18 @@ fn evaluate_lanes(
     let mut force = Vec3::zeros();
     let mut torque = Vec3::zeros();
     let mut contacts = 0u8;
+    if !alone.iter().any(|&a| a) {
+        // Every lane computed above (nearly always).
+        for k in 0..LANES {
+            if rc.lane_used[k] && touch.lane(k) {
+                let (fk, lk) = (f.get(k), lever.get(k));
+                force += fk;
+                torque += lk.cross(&fk);
+                contacts += 1;
+            }
+        }
+        return accelerations(rc, body, &rm, force, torque, contacts, ap.get(HULL));
+    }
     for k in 0..LANES {
         if !rc.lane_used[k] {
             continue;
