@@ -66,6 +66,43 @@ impl F4 {
         self.test(o, |a, b| a <= b)
     }
 
+    #[inline(always)]
+    pub fn lt(self, o: F4) -> M4 {
+        self.test(o, |a, b| a < b)
+    }
+
+    #[inline(always)]
+    pub fn abs(self) -> F4 {
+        F4(self.0.map(f64::abs))
+    }
+
+    /// [`super::fast_atan2`] in every lane, bit for bit: the same reduction
+    /// and polynomial, each branch taken by selecting.
+    #[inline(always)]
+    pub fn atan2(y: F4, x: F4) -> F4 {
+        use super::segment::ATAN_POLY;
+        use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, SQRT_2};
+        let zero = F4::splat(0.0);
+        let (ax, ay) = (x.abs(), y.abs());
+        let x_bigger = ax.gt(ay);
+        let lo = F4::select(x_bigger, ay, ax);
+        let hi = F4::select(x_bigger, ax, ay);
+        let a = lo / hi;
+        let big = a.gt(F4::splat(SQRT_2 - 1.0));
+        let a = F4::select(big, (a - 1.0) / (a + 1.0), a);
+        let z = a * a;
+        let mut poly = F4::splat(ATAN_POLY[7]);
+        for c in ATAN_POLY[..7].iter().rev() {
+            poly = F4::splat(*c) + z * poly;
+        }
+        let mut r = a * poly;
+        r = F4::select(big, r + FRAC_PI_4, r);
+        r = F4::select(ay.gt(ax), F4::splat(FRAC_PI_2) - r, r);
+        r = F4::select(x.lt(zero), F4::splat(PI) - r, r);
+        r = F4::select(y.lt(zero), -r, r);
+        F4::select(hi.le(zero), zero, r)
+    }
+
     /// `a` where `m` holds, else `b`.
     #[inline(always)]
     pub fn select(m: M4, a: F4, b: F4) -> F4 {
@@ -417,6 +454,39 @@ pub(crate) mod tests {
             .wrapping_mul(6_364_136_223_846_793_005)
             .wrapping_add(1_442_695_040_888_963_407);
         (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The four-lane atan2 gives the bits of the one-lane one, on a dense
+    /// sweep of directions and magnitudes, the axes and zero included.
+    #[test]
+    fn four_lane_atan2_gives_the_bits_of_fast_atan2() {
+        let mut pts = vec![(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (1.0, 1.0)];
+        pts.extend([(0.0, 0.0), (-0.0, -1.0), (1e-300, -1e-300), (-2.0, -2.0)]);
+        for i in 0..=20_000 {
+            let ang = -std::f64::consts::PI + i as f64 * std::f64::consts::TAU / 20_000.0;
+            for r in [1e-9, 0.3, 1.0, 7.0, 1e6] {
+                pts.push((r * ang.sin(), r * ang.cos()));
+            }
+        }
+        for c in pts.chunks(LANES) {
+            let mut y = F4::default();
+            let mut x = F4::default();
+            for (k, &(a, b)) in c.iter().enumerate() {
+                y[k] = a;
+                x[k] = b;
+            }
+            let got = F4::atan2(y, x);
+            for k in 0..c.len() {
+                let want = crate::geometry::fast_atan2(y[k], x[k]);
+                assert_eq!(
+                    got[k].to_bits(),
+                    want.to_bits(),
+                    "atan2({}, {})",
+                    y[k],
+                    x[k]
+                );
+            }
+        }
     }
 
     fn same(a: &AxisPoint, b: &AxisPoint) -> bool {

@@ -327,7 +327,7 @@ pub(crate) fn cubic_arclen(b: &Vec3, c: &Vec3, d: &Vec3, u: f64) -> f64 {
 /// atan(a)/a as a polynomial in z = a² on [0, tan²(π/8)]: interpolation at
 /// the 8 Chebyshev nodes (near minimax), |a·p(z) - atan(a)| < 3e-13 there;
 /// atan's Taylor series needed 11 terms for 7e-11.
-const ATAN_POLY: [f64; 8] = [
+pub(crate) const ATAN_POLY: [f64; 8] = [
     0.999_999_999_999_244_5,
     -0.333_333_332_769_160_9,
     0.199_999_930_531_132_5,

@@ -3,6 +3,7 @@
 
 use super::body::Body;
 use super::contact::Eval;
+use crate::geometry::lanes::F4;
 use crate::geometry::{Axis, AxisPoint, fast_atan2};
 use crate::rider::G;
 use serde::Serialize;
@@ -78,11 +79,18 @@ impl Snapshot {
         // asin and acos through the fast atan2 (within 1e-10 rad): libm's took
         // a sixth of the sampling's time.
         let sp = (-rel[(2, 0)]).clamp(-1.0, 1.0);
-        let pitch = fast_atan2(sp, (1.0 - sp * sp).sqrt());
-        let roll = fast_atan2(rel[(2, 1)], rel[(2, 2)]);
-        let yaw = fast_atan2(rel[(1, 0)], rel[(0, 0)]);
         let d = body.pos - ap.point;
-        let wall = fast_atan2(d.dot(&f.l), -d.dot(&f.u));
+        // Pitch, roll, yaw and the wall angle in four lanes.
+        let angles = F4::atan2(
+            F4([sp, rel[(2, 1)], rel[(1, 0)], d.dot(&f.l)]),
+            F4([
+                (1.0 - sp * sp).sqrt(),
+                rel[(2, 2)],
+                rel[(0, 0)],
+                -d.dot(&f.u),
+            ]),
+        );
+        let [pitch, roll, yaw, wall] = angles.0;
         // Angle between the belly direction and the way to the axis: 0 lying on
         // the back against the wall, beyond 90 turned over.
         let belly = body.rot * nalgebra::Vector3::z();
