@@ -142,11 +142,15 @@ fn evaluate_lanes(
         z: arm.z + pos.z,
     };
     let radius = rc.lane_radius;
-    let mut lane_hints = [hints.0[MAX_SPHERES - 1]; LANES];
-    lane_hints[..n].copy_from_slice(&hints.0[..n]);
+    // Fixed-length copies (a slice of length n would call memcpy).
+    let com_hint = hints.0[MAX_SPHERES - 1];
+    let lane_hints: [Hint; LANES] =
+        std::array::from_fn(|k| if k < n { hints.0[k] } else { com_hint });
     let ap = axis.project4(&q, &lane_hints);
-    for (h, &g) in hints.0[..n].iter_mut().zip(&ap.seg) {
-        *h = Hint(g);
+    for k in 0..HULL {
+        if k < n {
+            hints.0[k] = Hint(ap.seg[k]);
+        }
     }
     hints.0[MAX_SPHERES - 1] = Hint(ap.seg[HULL]);
 
