@@ -25,11 +25,19 @@ impl Body {
         self.linvel + angvel_world.cross(lever)
     }
 
+    /// Every component finite; checked at every step, so without branches:
+    /// `x - x` is 0 for a finite `x` and NaN otherwise, and one NaN makes
+    /// the sum NaN.
+    #[inline]
+    #[allow(clippy::eq_op, reason = "x - x is the finiteness test")]
     pub fn is_finite(&self) -> bool {
-        self.pos.iter().all(|x| x.is_finite())
-            && self.linvel.iter().all(|x| x.is_finite())
-            && self.angvel.iter().all(|x| x.is_finite())
-            && self.rot.coords.iter().all(|x| x.is_finite())
+        let zeros = |v: &[f64]| v.iter().fold(0.0, |a, x| a + (x - x));
+        let c = &self.rot.coords;
+        zeros(self.pos.as_slice())
+            + zeros(self.linvel.as_slice())
+            + zeros(self.angvel.as_slice())
+            + zeros(c.as_slice())
+            == 0.0
     }
 }
 
@@ -93,5 +101,35 @@ impl RiderConsts {
 
     pub fn spheres(&self) -> &[Vec3] {
         &self.spheres[..self.n_spheres]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A NaN or an infinity in any of the 13 components is caught; finite
+    /// states, huge ones included, pass.
+    #[test]
+    fn is_finite_catches_every_component() {
+        let ok = Body {
+            pos: Vec3::new(1.0, -2.0, 1e300),
+            linvel: Vec3::new(0.0, -0.0, 3.0),
+            rot: UnitQuaternion::from_scaled_axis(Vec3::new(0.1, 0.2, 0.3)),
+            angvel: Vec3::new(-1e-300, 5.0, 6.0),
+        };
+        assert!(ok.is_finite());
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for k in 0..13 {
+                let mut b = ok;
+                match k {
+                    0..=2 => b.pos[k] = bad,
+                    3..=5 => b.linvel[k - 3] = bad,
+                    6..=8 => b.angvel[k - 6] = bad,
+                    _ => b.rot.as_mut_unchecked().coords[k - 9] = bad,
+                }
+                assert!(!b.is_finite(), "component {k} = {bad}");
+            }
+        }
     }
 }
