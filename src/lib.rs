@@ -20,3 +20,5 @@ pub mod safety;
 pub mod service;
 /// Pure ride simulation.
 pub mod sim;
+#[cfg(test)]
+mod test_support;

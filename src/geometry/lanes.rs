@@ -444,17 +444,9 @@ impl Axis {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-    use crate::geometry::Design;
-
-    /// Deterministic pseudo-random numbers in [0, 1).
-    pub(crate) fn lcg(state: &mut u64) -> f64 {
-        *state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (*state >> 11) as f64 / (1u64 << 53) as f64
-    }
+    use crate::test_support::{example_axes, lcg};
 
     /// The four-lane atan2 gives the bits of the one-lane one, on a dense
     /// sweep of directions and magnitudes, the axes and zero included.
@@ -502,13 +494,7 @@ pub(crate) mod tests {
     fn four_lanes_give_the_bits_of_one_point_projections() {
         let mut rng = 7u64;
         let mut checked = 0;
-        for json in [
-            include_str!("../../examples/designs/family-tube.json"),
-            include_str!("../../examples/designs/speed-slide.json"),
-            include_str!("../../examples/designs/helix-points.json"),
-            include_str!("../../examples/designs/half-pipe.json"),
-        ] {
-            let axis = Design::from_json_str(json).expect("example is valid").axis;
+        for axis in example_axes() {
             let len = axis.length_m();
             for _ in 0..4000 {
                 let s = (lcg(&mut rng) * 1.1 - 0.05) * len;

@@ -211,15 +211,7 @@ mod tests {
         if !has_avx2() {
             eprintln!("no AVX2 here: portable against portable");
         }
-        for json in [
-            include_str!("../../examples/designs/family-tube.json"),
-            include_str!("../../examples/designs/speed-slide.json"),
-            include_str!("../../examples/designs/helix-points.json"),
-            include_str!("../../examples/designs/half-pipe.json"),
-        ] {
-            let axis = crate::geometry::Design::from_json_str(json)
-                .expect("example is valid")
-                .axis;
+        for axis in crate::test_support::example_axes() {
             for preset in ["adult", "child", "heavy"] {
                 let rc = RiderConsts::new(&crate::rider::Rider::preset(preset).expect("preset"));
                 let rest = super::super::rest::rest_pose(&axis, &rc, 0.0, 1.0).expect("rest");
