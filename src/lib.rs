@@ -24,6 +24,8 @@ pub mod geometry;
 pub mod input;
 /// Shared numerics: g, a fast atan2, four-lane arithmetic.
 pub mod math;
+/// Measured runs: logger files read, aligned, compared and calibrated against.
+pub mod measured;
 /// One ride: the request, the run judged by its rule set, the result document.
 pub mod ride;
 /// Rider presets and custom riders.

@@ -6,6 +6,8 @@
 
 /// Property tests at volume: no panic, rides within their caps, no NaN.
 mod fuzz;
+/// Synthetic measured runs: import, alignment, comparison, calibration.
+mod measured;
 /// Rides against closed forms, each with its tolerance and why.
 mod physics;
 /// Nearest-axis-point projection against brute-force sampling.

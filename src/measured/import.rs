@@ -1,0 +1,903 @@
+//! Reading a measured run from a ride data logger's CSV (docs/measured.md,
+//! "File layouts"): the generic layout `t_s,ax_g,ay_g,az_g[,speed_mps]` in
+//! the rider's body frame, and phyphox's "Acceleration with g" export. Units
+//! and axes are declared or detected (with a warning); the samples are put on
+//! an even time grid at the logger's rate; timing gates come as a column
+//! (`gate_s_m`) or a file of their own. Every error names the line, and the
+//! column where there is one.
+
+use super::axes::AxisMap;
+use crate::math::G;
+use serde::Serialize;
+use std::fmt;
+
+/// The sampling rates accepted (Hz).
+pub const RATE_RANGE_HZ: (f64, f64) = (50.0, 1000.0);
+/// A step longer than this many median steps is a gap: samples were lost.
+pub const MAX_GAP_STEPS: f64 = 4.0;
+/// The least a run must hold (s).
+pub const MIN_DURATION_S: f64 = 1.0;
+/// How long the quiet start is taken to be for detecting units and axes (s).
+pub const REST_WINDOW_S: f64 = 0.5;
+
+/// Which logger's layout a file is in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Layout {
+    /// `t_s,ax_g,ay_g,az_g[,speed_mps][,wx_rps,..][,gate_s_m]`, body frame.
+    Generic,
+    /// phyphox's "Acceleration with g" CSV export, phone frame.
+    Phyphox,
+}
+
+impl Layout {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Layout::Generic => "generic",
+            Layout::Phyphox => "phyphox",
+        }
+    }
+}
+
+/// The unit of the acceleration columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Unit {
+    #[serde(rename = "g")]
+    G,
+    #[serde(rename = "m/s2")]
+    Mps2,
+}
+
+impl Unit {
+    pub fn parse(s: &str) -> Option<Unit> {
+        match s {
+            "g" => Some(Unit::G),
+            "mps2" | "m/s2" | "m/s^2" => Some(Unit::Mps2),
+            _ => None,
+        }
+    }
+
+    fn to_g(self) -> f64 {
+        match self {
+            Unit::G => 1.0,
+            Unit::Mps2 => 1.0 / G,
+        }
+    }
+}
+
+/// What the user declared about a file.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ImportOptions {
+    pub units: Option<Unit>,
+    pub axes: Option<AxisMap>,
+}
+
+/// A timing gate: the rider passed chute position `s_m` at `t_s`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Gate {
+    pub s_m: f64,
+    pub t_s: f64,
+}
+
+/// A measured run, on an even time grid, acceleration in g in the body frame
+/// (x towards the feet, y left, z out of the chest).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasuredRun {
+    pub layout: Layout,
+    /// Sampling rate of the grid (Hz), the logger's median rate.
+    pub rate_hz: f64,
+    /// Time of the first sample on the logger's clock (s).
+    pub t0_s: f64,
+    /// Specific force (what an accelerometer reads) per sample (g).
+    pub acc_g: Vec<[f64; 3]>,
+    /// Angular rate per sample (rad/s), where the file has it.
+    pub gyro_rps: Option<Vec<[f64; 3]>>,
+    /// Speed per sample (m/s), where the file has it (empty rows interpolated).
+    pub speed_mps: Option<Vec<f64>>,
+    pub gates: Vec<Gate>,
+    pub unit: Unit,
+    /// How the unit was known: `declared`, `header` or `detected`.
+    pub unit_from: &'static str,
+    pub axes: AxisMap,
+    /// How the axes were known: `body frame` (the generic layout), `declared` or `detected`.
+    pub axes_from: &'static str,
+    /// Rows read from the file.
+    pub rows: usize,
+    pub warnings: Vec<String>,
+}
+
+impl MeasuredRun {
+    pub fn len(&self) -> usize {
+        self.acc_g.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.acc_g.is_empty()
+    }
+
+    pub fn dt_s(&self) -> f64 {
+        1.0 / self.rate_hz
+    }
+
+    /// Logger time of sample `i` (s).
+    pub fn t_at(&self, i: usize) -> f64 {
+        self.t0_s + i as f64 / self.rate_hz
+    }
+
+    pub fn duration_s(&self) -> f64 {
+        (self.len().saturating_sub(1)) as f64 / self.rate_hz
+    }
+
+    /// |acceleration| per sample (g).
+    pub fn magnitude_g(&self) -> Vec<f64> {
+        self.acc_g
+            .iter()
+            .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
+            .collect()
+    }
+}
+
+/// Why a file was refused: the line (from 1) and column where known.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub struct ImportError {
+    pub line: Option<usize>,
+    pub column: Option<String>,
+    pub message: String,
+}
+
+impl ImportError {
+    fn at(line: usize, column: Option<&str>, message: impl Into<String>) -> Self {
+        ImportError {
+            line: Some(line),
+            column: column.map(str::to_string),
+            message: message.into(),
+        }
+    }
+
+    fn whole(message: impl Into<String>) -> Self {
+        ImportError {
+            line: None,
+            column: None,
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for ImportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (&self.line, &self.column) {
+            (Some(l), Some(c)) => write!(f, "line {l}, column {c}: {}", self.message),
+            (Some(l), None) => write!(f, "line {l}: {}", self.message),
+            _ => write!(f, "{}", self.message),
+        }
+    }
+}
+
+/// What a column holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Col {
+    Time,
+    Acc(usize, Option<Unit>),
+    Gyro(usize, f64),
+    Speed,
+    Gate,
+    Ignored,
+}
+
+/// A CSV split into lines of fields: the header's line number and fields,
+/// then every data line's.
+struct Table {
+    header: (usize, Vec<String>),
+    rows: Vec<(usize, Vec<String>)>,
+    /// `;`-separated exports write decimal commas.
+    decimal_comma: bool,
+}
+
+fn split(text: &str) -> Result<Table, ImportError> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let Some((hl, header)) = lines.next() else {
+        return Err(ImportError::whole(
+            "the file holds no header and no data: expected a header line such as t_s,ax_g,ay_g,az_g",
+        ));
+    };
+    let sep = if header.contains('\t') {
+        '\t'
+    } else if header.contains(';') {
+        ';'
+    } else {
+        ','
+    };
+    let fields = |l: &str| -> Vec<String> {
+        l.split(sep)
+            .map(|f| f.trim().trim_matches('"').trim().to_string())
+            .collect()
+    };
+    Ok(Table {
+        header: (hl, fields(header)),
+        rows: lines.map(|(n, l)| (n, fields(l))).collect(),
+        decimal_comma: sep == ';',
+    })
+}
+
+/// The columns of a generic header, or the first it cannot read.
+fn generic_columns(line: usize, names: &[String]) -> Result<Vec<Col>, ImportError> {
+    let known =
+        "t_s, ax_g|ax_mps2|ax, ay_.., az_.., speed_mps, wx_rps|wx_dps, wy_.., wz_.., gate_s_m";
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            if i == 0 {
+                return if n == "t_s" {
+                    Ok(Col::Time)
+                } else {
+                    Err(ImportError::at(
+                        line,
+                        Some(n),
+                        "the first column must be t_s, the time in seconds",
+                    ))
+                };
+            }
+            let axis = |c: char| match c {
+                'x' => Some(0),
+                'y' => Some(1),
+                'z' => Some(2),
+                _ => None,
+            };
+            let mut ch = n.chars();
+            let (a, b) = (ch.next(), ch.next());
+            let rest: String = n.chars().skip(2).collect();
+            if let (Some('a'), Some(c)) = (a, b)
+                && let Some(k) = axis(c)
+            {
+                return match rest.as_str() {
+                    "" => Ok(Col::Acc(k, None)),
+                    "_g" => Ok(Col::Acc(k, Some(Unit::G))),
+                    "_mps2" => Ok(Col::Acc(k, Some(Unit::Mps2))),
+                    _ => Err(ImportError::at(
+                        line,
+                        Some(n),
+                        format!("unknown unit \"{rest}\"; an acceleration is _g or _mps2"),
+                    )),
+                };
+            }
+            if let (Some('w'), Some(c)) = (a, b)
+                && let Some(k) = axis(c)
+            {
+                return match rest.as_str() {
+                    "_rps" => Ok(Col::Gyro(k, 1.0)),
+                    "_dps" => Ok(Col::Gyro(k, 1f64.to_radians())),
+                    _ => Err(ImportError::at(
+                        line,
+                        Some(n),
+                        format!("unknown unit \"{rest}\"; an angular rate is _rps or _dps"),
+                    )),
+                };
+            }
+            match n.as_str() {
+                "speed_mps" => Ok(Col::Speed),
+                "gate_s_m" => Ok(Col::Gate),
+                _ => Err(ImportError::at(
+                    line,
+                    Some(n),
+                    format!("unknown column; the generic layout knows {known}"),
+                )),
+            }
+        })
+        .collect()
+}
+
+/// The columns of a phyphox header.
+fn phyphox_columns(line: usize, names: &[String]) -> Result<Vec<Col>, ImportError> {
+    names
+        .iter()
+        .map(|n| {
+            let lower = n.to_ascii_lowercase();
+            let k = |s: &str| match s {
+                "x" => Some(0),
+                "y" => Some(1),
+                "z" => Some(2),
+                _ => None,
+            };
+            if lower == "time (s)" {
+                return Ok(Col::Time);
+            }
+            if lower.starts_with("linear acceleration") {
+                return Err(ImportError::at(
+                    line,
+                    Some(n),
+                    "phyphox's linear acceleration has gravity taken out, so it is not what the \
+                     rider feels; record with the \"Acceleration with g\" experiment",
+                ));
+            }
+            let parts: Vec<&str> = lower.split_whitespace().collect();
+            if let ["acceleration", axis, unit] = parts.as_slice()
+                && let Some(i) = k(axis)
+            {
+                let u = match *unit {
+                    "(m/s^2)" => Unit::Mps2,
+                    "(g)" => Unit::G,
+                    _ => {
+                        return Err(ImportError::at(
+                            line,
+                            Some(n),
+                            format!("unknown unit {unit}; expected (m/s^2)"),
+                        ));
+                    }
+                };
+                return Ok(Col::Acc(i, Some(u)));
+            }
+            if let ["gyroscope", axis, unit] = parts.as_slice()
+                && let Some(i) = k(axis)
+            {
+                return match *unit {
+                    "(rad/s)" => Ok(Col::Gyro(i, 1.0)),
+                    _ => Err(ImportError::at(
+                        line,
+                        Some(n),
+                        format!("unknown unit {unit}; expected (rad/s)"),
+                    )),
+                };
+            }
+            // "Absolute acceleration (m/s^2)" and anything else phyphox adds.
+            Ok(Col::Ignored)
+        })
+        .collect()
+}
+
+fn number(
+    s: &str,
+    decimal_comma: bool,
+    line: usize,
+    column: &str,
+) -> Result<Option<f64>, ImportError> {
+    if s.is_empty() {
+        return Ok(None);
+    }
+    let owned;
+    let s = if decimal_comma {
+        owned = s.replace(',', ".");
+        owned.as_str()
+    } else {
+        s
+    };
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(Some(x)),
+        _ => Err(ImportError::at(
+            line,
+            Some(column),
+            format!("\"{s}\" is not a number"),
+        )),
+    }
+}
+
+/// One data row as read.
+struct Row {
+    line: usize,
+    t: f64,
+    acc: [f64; 3],
+    gyro: [f64; 3],
+    speed: Option<f64>,
+    gate: Option<f64>,
+}
+
+/// Reads a measured run from CSV `text` (either layout, told by its header).
+pub fn read(text: &str, opts: &ImportOptions) -> Result<MeasuredRun, ImportError> {
+    let table = split(text)?;
+    let (hl, names) = &table.header;
+    let layout = if names.first().is_some_and(|n| n == "t_s") {
+        Layout::Generic
+    } else if names
+        .first()
+        .is_some_and(|n| n.eq_ignore_ascii_case("time (s)"))
+    {
+        Layout::Phyphox
+    } else {
+        return Err(ImportError::at(
+            *hl,
+            None,
+            format!(
+                "unknown header \"{}\": expected the generic layout (t_s,ax_g,ay_g,az_g[,speed_mps]) \
+                 or phyphox's export (\"Time (s)\",\"Acceleration x (m/s^2)\",..)",
+                names.join(",")
+            ),
+        ));
+    };
+    let cols = match layout {
+        Layout::Generic => generic_columns(*hl, names)?,
+        Layout::Phyphox => phyphox_columns(*hl, names)?,
+    };
+    let mut warnings = Vec::new();
+    // Each acceleration axis once, one unit for the three.
+    let mut acc_unit: [Option<Option<Unit>>; 3] = [None; 3];
+    for (c, n) in cols.iter().zip(names) {
+        if let Col::Acc(k, u) = c {
+            if acc_unit[*k].is_some() {
+                return Err(ImportError::at(*hl, Some(n), "the axis is given twice"));
+            }
+            acc_unit[*k] = Some(*u);
+        }
+    }
+    for (k, u) in acc_unit.iter().enumerate() {
+        if u.is_none() {
+            let name = ["x", "y", "z"][k];
+            return Err(ImportError::at(
+                *hl,
+                None,
+                format!("no acceleration column for axis {name} (a{name}_g or a{name}_mps2)"),
+            ));
+        }
+    }
+    let header_units: Vec<Option<Unit>> = acc_unit.iter().map(|u| u.flatten()).collect();
+    if header_units.iter().any(Option::is_some)
+        && header_units.iter().any(|u| *u != header_units[0])
+    {
+        return Err(ImportError::at(
+            *hl,
+            None,
+            "the three accelerations must be in one unit (all _g or all _mps2)",
+        ));
+    }
+    let has = |f: fn(&Col) -> bool| cols.iter().any(f);
+    let has_gyro = has(|c| matches!(c, Col::Gyro(..)));
+    let has_speed = has(|c| *c == Col::Speed);
+
+    let mut rows: Vec<Row> = Vec::with_capacity(table.rows.len());
+    for (line, fields) in &table.rows {
+        if fields.len() != names.len() {
+            return Err(ImportError::at(
+                *line,
+                None,
+                format!(
+                    "{} fields, but the header has {}",
+                    fields.len(),
+                    names.len()
+                ),
+            ));
+        }
+        let mut row = Row {
+            line: *line,
+            t: 0.0,
+            acc: [0.0; 3],
+            gyro: [0.0; 3],
+            speed: None,
+            gate: None,
+        };
+        for ((c, f), n) in cols.iter().zip(fields).zip(names) {
+            let x = number(f, table.decimal_comma, *line, n)?;
+            let required = |x: Option<f64>| {
+                x.ok_or_else(|| ImportError::at(*line, Some(n), "is empty; a value is required"))
+            };
+            match *c {
+                Col::Time => row.t = required(x)?,
+                Col::Acc(k, _) => row.acc[k] = required(x)?,
+                Col::Gyro(k, scale) => row.gyro[k] = required(x)? * scale,
+                Col::Speed => {
+                    if let Some(v) = x
+                        && !(0.0..=50.0).contains(&v)
+                    {
+                        return Err(ImportError::at(
+                            *line,
+                            Some(n),
+                            format!("{v} m/s is outside 0-50 m/s"),
+                        ));
+                    }
+                    row.speed = x;
+                }
+                Col::Gate => row.gate = x,
+                Col::Ignored => {}
+            }
+        }
+        if let Some(prev) = rows.last()
+            && row.t <= prev.t
+        {
+            return Err(ImportError::at(
+                *line,
+                Some(&names[0]),
+                format!(
+                    "time {} s is not after the previous line's {} s: the time must increase",
+                    row.t, prev.t
+                ),
+            ));
+        }
+        rows.push(row);
+    }
+    if rows.len() < 2 {
+        return Err(ImportError::whole(format!(
+            "the file holds {} data line(s); a run needs at least {MIN_DURATION_S} s of samples",
+            rows.len()
+        )));
+    }
+    let rate_hz = check_timing(&rows)?;
+
+    let unit_of_header = header_units[0];
+    let (unit, unit_from) = match (opts.units, unit_of_header) {
+        (Some(u), _) => (u, "declared"),
+        (None, Some(u)) => (u, "header"),
+        (None, None) => {
+            let u = detect_unit(&rows, rate_hz)?;
+            warnings.push(format!(
+                "the acceleration's unit was detected as {} from the resting magnitude; declare it (--units) to be sure",
+                match u {
+                    Unit::G => "g",
+                    Unit::Mps2 => "m/s²",
+                }
+            ));
+            (u, "detected")
+        }
+    };
+    let scale = unit.to_g();
+    let sensor: Vec<[f64; 3]> = rows.iter().map(|r| r.acc.map(|a| a * scale)).collect();
+    let (axes, axes_from) = match (opts.axes, layout) {
+        (Some(m), _) => (m, "declared"),
+        (None, Layout::Generic) => (AxisMap::IDENTITY, "body frame"),
+        (None, Layout::Phyphox) => {
+            let n_rest = ((REST_WINDOW_S * rate_hz) as usize).clamp(1, sensor.len());
+            let rest = mean3(&sensor[..n_rest]);
+            let m = AxisMap::detect(rest, &sensor);
+            warnings.push(format!(
+                "the sensor's axes were detected as {} (body = phone) from gravity at rest and the ride's side load; \
+                 declare them (--axes) to be sure",
+                m.text()
+            ));
+            (m, "detected")
+        }
+    };
+    let gates = gates_of(&rows)?;
+    let grid = Grid::new(rows[0].t, rows[rows.len() - 1].t, rate_hz);
+    let acc_g = grid.resample3(&rows, |r| axes.apply(r.acc.map(|a| a * scale)));
+    let gyro_rps = has_gyro.then(|| grid.resample3(&rows, |r| axes.apply(r.gyro)));
+    let speed_mps = if has_speed {
+        Some(speed_series(&rows, &grid)?)
+    } else {
+        None
+    };
+    Ok(MeasuredRun {
+        layout,
+        rate_hz,
+        t0_s: rows[0].t,
+        acc_g,
+        gyro_rps,
+        speed_mps,
+        gates,
+        unit,
+        unit_from,
+        axes,
+        axes_from,
+        rows: rows.len(),
+        warnings,
+    })
+}
+
+/// The median rate, checked: within [`RATE_RANGE_HZ`], no gap, long enough.
+fn check_timing(rows: &[Row]) -> Result<f64, ImportError> {
+    let mut steps: Vec<f64> = rows.windows(2).map(|w| w[1].t - w[0].t).collect();
+    steps.sort_by(f64::total_cmp);
+    let median = steps[steps.len() / 2];
+    let rate = 1.0 / median;
+    if !(RATE_RANGE_HZ.0 * 0.98..=RATE_RANGE_HZ.1 * 1.02).contains(&rate) {
+        return Err(ImportError::whole(format!(
+            "the sampling rate is {rate:.1} Hz (median step {median} s), outside the {}-{} Hz accepted",
+            RATE_RANGE_HZ.0, RATE_RANGE_HZ.1
+        )));
+    }
+    for w in rows.windows(2) {
+        let dt = w[1].t - w[0].t;
+        if dt > MAX_GAP_STEPS * median {
+            return Err(ImportError::at(
+                w[1].line,
+                None,
+                format!(
+                    "{dt:.4} s since the previous line, {:.0} times the median step {median} s: samples are missing",
+                    dt / median
+                ),
+            ));
+        }
+    }
+    let duration = rows[rows.len() - 1].t - rows[0].t;
+    if duration < MIN_DURATION_S {
+        return Err(ImportError::whole(format!(
+            "the run lasts {duration:.3} s; at least {MIN_DURATION_S} s is needed"
+        )));
+    }
+    Ok(rate)
+}
+
+/// g or m/s² from the median magnitude of the quiet start.
+fn detect_unit(rows: &[Row], rate_hz: f64) -> Result<Unit, ImportError> {
+    let n = ((REST_WINDOW_S * rate_hz) as usize).clamp(1, rows.len());
+    let mut mags: Vec<f64> = rows[..n]
+        .iter()
+        .map(|r| (r.acc[0].powi(2) + r.acc[1].powi(2) + r.acc[2].powi(2)).sqrt())
+        .collect();
+    mags.sort_by(f64::total_cmp);
+    let m = mags[mags.len() / 2];
+    if (0.7..=1.3).contains(&m) {
+        Ok(Unit::G)
+    } else if (0.7 * G..=1.3 * G).contains(&m) {
+        Ok(Unit::Mps2)
+    } else {
+        Err(ImportError::whole(format!(
+            "cannot tell the acceleration's unit: the first {REST_WINDOW_S} s read {m:.3} in magnitude, \
+             neither about 1 (g) nor about 9.81 (m/s²), as a rider at rest would; declare it (--units g or --units mps2)"
+        )))
+    }
+}
+
+fn mean3(v: &[[f64; 3]]) -> [f64; 3] {
+    let n = v.len().max(1) as f64;
+    [0, 1, 2].map(|k| v.iter().map(|x| x[k]).sum::<f64>() / n)
+}
+
+/// Gates from the `gate_s_m` column: each at its row's time, in order along
+/// the chute.
+fn gates_of(rows: &[Row]) -> Result<Vec<Gate>, ImportError> {
+    let mut gates: Vec<Gate> = Vec::new();
+    for r in rows {
+        if let Some(s) = r.gate {
+            if let Some(prev) = gates.last()
+                && s <= prev.s_m
+            {
+                return Err(ImportError::at(
+                    r.line,
+                    Some("gate_s_m"),
+                    format!(
+                        "gate at {s} m is not beyond the previous gate at {} m",
+                        prev.s_m
+                    ),
+                ));
+            }
+            if s < 0.0 {
+                return Err(ImportError::at(
+                    r.line,
+                    Some("gate_s_m"),
+                    format!("{s} m is before the start of the chute"),
+                ));
+            }
+            gates.push(Gate { s_m: s, t_s: r.t });
+        }
+    }
+    Ok(gates)
+}
+
+/// Reads timing gates from a file of their own: `gate_s_m,t_s` (either
+/// order), the logger's clock.
+pub fn read_gates(text: &str) -> Result<Vec<Gate>, ImportError> {
+    let table = split(text)?;
+    let (hl, names) = &table.header;
+    let find = |want: &str| names.iter().position(|n| n == want);
+    let (Some(is), Some(it)) = (find("gate_s_m"), find("t_s")) else {
+        return Err(ImportError::at(
+            *hl,
+            None,
+            format!(
+                "a gates file has the header gate_s_m,t_s, not \"{}\"",
+                names.join(",")
+            ),
+        ));
+    };
+    let mut gates: Vec<Gate> = Vec::new();
+    for (line, f) in &table.rows {
+        if f.len() != names.len() {
+            return Err(ImportError::at(
+                *line,
+                None,
+                format!("{} fields, but the header has {}", f.len(), names.len()),
+            ));
+        }
+        let need = |i: usize| {
+            number(&f[i], table.decimal_comma, *line, &names[i])?
+                .ok_or_else(|| ImportError::at(*line, Some(&names[i]), "is empty"))
+        };
+        let g = Gate {
+            s_m: need(is)?,
+            t_s: need(it)?,
+        };
+        if let Some(p) = gates.last()
+            && (g.s_m <= p.s_m || g.t_s <= p.t_s)
+        {
+            return Err(ImportError::at(
+                *line,
+                None,
+                format!(
+                    "gate at {} m, {} s does not follow the previous one ({} m, {} s): gates go down the chute in time",
+                    g.s_m, g.t_s, p.s_m, p.t_s
+                ),
+            ));
+        }
+        gates.push(g);
+    }
+    if gates.is_empty() {
+        return Err(ImportError::whole("the gates file holds no gate"));
+    }
+    Ok(gates)
+}
+
+/// The even grid the samples are put on.
+struct Grid {
+    t0: f64,
+    dt: f64,
+    n: usize,
+}
+
+impl Grid {
+    fn new(t0: f64, t1: f64, rate: f64) -> Grid {
+        let dt = 1.0 / rate;
+        Grid {
+            t0,
+            dt,
+            n: ((t1 - t0) / dt + 1e-9).floor() as usize + 1,
+        }
+    }
+
+    /// For each grid time: the index of the row at or before it and the
+    /// interpolation weight towards the next.
+    fn weights(&self, rows: &[Row]) -> Vec<(usize, f64)> {
+        let mut j = 0;
+        (0..self.n)
+            .map(|k| {
+                let t = self.t0 + k as f64 * self.dt;
+                while j + 2 < rows.len() && rows[j + 1].t <= t {
+                    j += 1;
+                }
+                let (a, b) = (&rows[j], &rows[(j + 1).min(rows.len() - 1)]);
+                let lam = if b.t > a.t {
+                    ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (j, lam)
+            })
+            .collect()
+    }
+
+    fn resample3(&self, rows: &[Row], f: impl Fn(&Row) -> [f64; 3]) -> Vec<[f64; 3]> {
+        self.weights(rows)
+            .into_iter()
+            .map(|(j, lam)| {
+                let a = f(&rows[j]);
+                let b = f(&rows[(j + 1).min(rows.len() - 1)]);
+                [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * lam)
+            })
+            .collect()
+    }
+}
+
+/// The speed column on the grid: rows without a speed are interpolated
+/// between those with one; none at all is an error.
+fn speed_series(rows: &[Row], grid: &Grid) -> Result<Vec<f64>, ImportError> {
+    let known: Vec<(f64, f64)> = rows
+        .iter()
+        .filter_map(|r| r.speed.map(|v| (r.t, v)))
+        .collect();
+    if known.is_empty() {
+        return Err(ImportError::whole(
+            "the speed_mps column is empty on every line; leave it out or fill it",
+        ));
+    }
+    let ts: Vec<f64> = known.iter().map(|k| k.0).collect();
+    let vs: Vec<f64> = known.iter().map(|k| k.1).collect();
+    Ok((0..grid.n)
+        .map(|k| crate::measured::interp(&ts, &vs, grid.t0 + k as f64 * grid.dt))
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn generic(rows: usize, rate: f64, unit: &str, scale: f64) -> String {
+        let mut s = format!("t_s,ax_{unit},ay_{unit},az_{unit},speed_mps\n");
+        for i in 0..rows {
+            let t = i as f64 / rate;
+            s.push_str(&format!(
+                "{t:.6},{:.5},{:.5},{:.5},{:.3}\n",
+                -0.1 * scale,
+                0.02 * scale,
+                0.99 * scale,
+                t
+            ));
+        }
+        s
+    }
+
+    #[test]
+    fn the_generic_layout_reads_in_g_and_in_mps2() {
+        let a = read(&generic(300, 100.0, "g", 1.0), &ImportOptions::default()).unwrap();
+        assert_eq!(a.layout, Layout::Generic);
+        assert_eq!(a.unit_from, "header");
+        assert!((a.rate_hz - 100.0).abs() < 1e-6);
+        assert_eq!(a.len(), 300);
+        let b = read(&generic(300, 100.0, "mps2", G), &ImportOptions::default()).unwrap();
+        for (x, y) in a.acc_g.iter().zip(&b.acc_g) {
+            for k in 0..3 {
+                assert!((x[k] - y[k]).abs() < 1e-5);
+            }
+        }
+        assert!(a.warnings.is_empty() && b.warnings.is_empty());
+    }
+
+    #[test]
+    fn a_unit_left_out_is_detected_with_a_warning() {
+        let text = generic(300, 200.0, "g", G).replace("_g", "");
+        let r = read(&text, &ImportOptions::default()).unwrap();
+        assert_eq!((r.unit, r.unit_from), (Unit::Mps2, "detected"));
+        assert!(r.warnings[0].contains("detected"), "{:?}", r.warnings);
+        assert!((r.acc_g[10][2] - 0.99).abs() < 1e-4);
+    }
+
+    #[test]
+    fn bad_files_name_the_line_and_column() {
+        let ok = generic(300, 100.0, "g", 1.0);
+        let err = |text: &str| {
+            read(text, &ImportOptions::default())
+                .unwrap_err()
+                .to_string()
+        };
+        let mut lines: Vec<String> = ok.lines().map(str::to_string).collect();
+        lines[7] = "0.06,abc,0,1,0".into();
+        assert_eq!(
+            err(&lines.join("\n")),
+            "line 8, column ax_g: \"abc\" is not a number"
+        );
+        let mut lines: Vec<String> = ok.lines().map(str::to_string).collect();
+        lines[9] = lines[8].clone();
+        assert!(err(&lines.join("\n")).starts_with("line 10, column t_s: time"));
+        let mut lines: Vec<String> = ok.lines().map(str::to_string).collect();
+        lines[4] = "0.03,1,2".into();
+        assert_eq!(
+            err(&lines.join("\n")),
+            "line 5: 3 fields, but the header has 5"
+        );
+        assert!(err(&generic(300, 20.0, "g", 1.0)).contains("20.0 Hz"));
+        assert!(err(&generic(300, 2000.0, "g", 1.0)).contains("outside"));
+        assert!(err("t_s,ax_g,ay_g\n0,0,0\n").contains("axis z"));
+        assert!(err("time,x,y,z\n").starts_with("line 1: unknown header"));
+        assert!(err(&ok.replace("speed_mps", "speed_kmh")).contains("column speed_kmh"));
+        let mut lines: Vec<String> = ok.lines().map(str::to_string).collect();
+        lines.drain(100..120);
+        assert!(err(&lines.join("\n")).starts_with("line 101: 0.2100 s"));
+    }
+
+    #[test]
+    fn gates_come_as_a_column_or_a_file() {
+        let mut text = String::from("t_s,ax_g,ay_g,az_g,gate_s_m\n");
+        for i in 0..200 {
+            let gate = match i {
+                50 => "0",
+                150 => "12.5",
+                _ => "",
+            };
+            text.push_str(&format!("{},0,0,1,{gate}\n", i as f64 / 100.0));
+        }
+        let r = read(&text, &ImportOptions::default()).unwrap();
+        assert_eq!(
+            r.gates,
+            [
+                Gate { s_m: 0.0, t_s: 0.5 },
+                Gate {
+                    s_m: 12.5,
+                    t_s: 1.5
+                }
+            ]
+        );
+        let g = read_gates("gate_s_m,t_s\n0,3.2\n20,5.1\n").unwrap();
+        assert_eq!(g.len(), 2);
+        assert!(
+            read_gates("gate_s_m,t_s\n0,3.2\n20,3.1\n")
+                .unwrap_err()
+                .to_string()
+                .starts_with("line 3:")
+        );
+        assert!(
+            read_gates("s,t\n0,1\n")
+                .unwrap_err()
+                .to_string()
+                .starts_with("line 1:")
+        );
+    }
+}

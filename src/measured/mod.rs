@@ -1,0 +1,55 @@
+//! Measured runs: a commissioning test's logger file read, filtered, placed
+//! on the chute and compared with the simulated ride; the measurement judged
+//! by the same rule set; the model's uncertain parameters fitted to it
+//! (docs/measured.md).
+//!
+//! Pure like the rest of the core: text in, documents out.
+
+/// Placing a run on the chute: trigger, gates or cross-correlation.
+pub mod align;
+/// Sensor axes: a declared or detected mapping, and the mount's tilt.
+pub mod axes;
+/// Measured against simulated: misfit, gates, ride time.
+pub mod compare;
+/// The two low-pass filters a measured run can be judged after.
+pub mod filter;
+/// Reading logger CSV: the layouts, units, axes, gates.
+pub mod import;
+/// The measurement judged by the rule set.
+pub mod judge;
+/// The two sides of a comparison, filtered alike.
+pub mod reference;
+/// Synthetic measured runs made by the simulator.
+pub mod synth;
+
+pub use axes::{AxisMap, Tilt};
+pub use compare::{AlignChoice, CompareOptions, Comparison, TiltChoice, compare};
+pub use filter::{Filter, FilterKind};
+pub use import::{Gate, ImportError, ImportOptions, Layout, MeasuredRun, Unit};
+
+/// `ys` at `x` by linear interpolation in increasing `xs`, held at the ends.
+pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let n = xs.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    if x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[n - 1] {
+        return ys[n - 1];
+    }
+    let j = xs.partition_point(|&v| v <= x);
+    let (i, j) = (j - 1, j);
+    let lam = (x - xs[i]) / (xs[j] - xs[i]);
+    ys[i] + (ys[j] - ys[i]) * lam
+}
+
+/// `x` rounded to 4 decimals, as the comparison writes its numbers.
+pub fn rnd(x: f64) -> f64 {
+    if x.is_finite() {
+        (x * 1e4).round() / 1e4 + 0.0
+    } else {
+        x
+    }
+}
