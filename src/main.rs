@@ -24,6 +24,9 @@ enum Command {
     /// The acceptance check over the rider population: exit 0 pass, 1 fail,
     /// 2 invalid input.
     Check(Box<cli::check::CheckArgs>),
+    /// Measured runs against the design, the measurement judged, the model
+    /// calibrated: exit 0 pass, 1 a measured run fails, 2 invalid input.
+    Compare(Box<cli::compare::CompareArgs>),
     /// Run the HTTP service (and the review page) until ctrl-c or SIGTERM.
     Serve(Box<cli::serve::ServeArgs>),
     /// Create, list and revoke the service's API keys (works while it runs).
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
     let run = match Cli::parse().command {
         Command::Simulate(a) => cli::simulate::simulate(&a),
         Command::Check(a) => cli::check::check(&a),
+        Command::Compare(a) => cli::compare::compare(&a),
         Command::Serve(a) => cli::serve::serve(*a),
         Command::Healthcheck(a) => cli::healthcheck::healthcheck(&a),
         Command::Keys(a) => cli::keys::keys(&a),

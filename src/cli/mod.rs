@@ -1,4 +1,4 @@
-//! The command line: `simulate`, `check` and `serve`. Option flags become the
+//! The command line: `simulate`, `check`, `compare` and `serve`. Option flags become the
 //! same `{"design", "options"}` request that HTTP takes, read by the same
 //! field reader, so the command line and the service validate (and answer)
 //! alike; this module holds what the commands share: reading files and
@@ -6,6 +6,8 @@
 
 /// `slidecheck check`.
 pub mod check;
+/// `slidecheck compare`: measured runs against the design.
+pub mod compare;
 /// The one flag table of `simulate` and `check`.
 pub mod flags;
 /// `slidecheck healthcheck`.

@@ -13,6 +13,10 @@ pub struct AxisMap {
 
 const NAMES: [char; 3] = ['x', 'y', 'z'];
 
+/// A start whose rest reading has a component along the body beyond this
+/// share of g is sloped enough to tell x from y by gravity (about 5°).
+pub const SLOPE_SHARE: f64 = 0.08;
+
 impl AxisMap {
     /// The sensor's axes are the body's.
     pub const IDENTITY: AxisMap = AxisMap {
@@ -95,13 +99,15 @@ impl AxisMap {
             .join(",")
     }
 
-    /// Guesses the mapping of a rider lying on the back from the readings
-    /// (sensor frame, any unit): body z is the sensor axis gravity loads most
-    /// at rest (`rest`, the mean of the quiet start); of the other two, body
-    /// y is the one that swings most over the ride (the bends' side load),
-    /// body x the other, signed so that its mean is negative (friction and
-    /// the start's slope push the rider towards the head); y completes a
-    /// right-handed frame.
+    /// Guesses the mapping of a rider lying on the back, feet first, from
+    /// the readings (sensor frame, any unit): body z is the sensor axis
+    /// gravity loads most at rest (`rest`, the mean of the quiet start). Of
+    /// the other two, body x is the one gravity loads at rest on a sloping
+    /// start (a rider lying straight has no side component), signed so that
+    /// it reads negative (up is towards the head); on a start flatter than
+    /// [`SLOPE_SHARE`] of g, the one that swings less over the ride (the
+    /// bends' side load is on y), signed so its mean is negative (friction
+    /// pushes towards the head). y completes a right-handed frame.
     pub fn detect(rest: [f64; 3], readings: &[[f64; 3]]) -> AxisMap {
         let z = (0..3)
             .max_by(|&a, &b| rest[a].abs().total_cmp(&rest[b].abs()))
@@ -113,13 +119,24 @@ impl AxisMap {
             let m = mean(i);
             readings.iter().map(|v| (v[i] - m).powi(2)).sum::<f64>() / n
         };
-        let (y, x) = if var(others[0]) >= var(others[1]) {
-            (others[0], others[1])
+        let size = (rest[0] * rest[0] + rest[1] * rest[1] + rest[2] * rest[2]).sqrt();
+        let (a, b) = (others[0], others[1]);
+        let sloped = rest[a].abs().max(rest[b].abs()) > SLOPE_SHARE * size;
+        let x = if sloped {
+            if rest[a].abs() >= rest[b].abs() { a } else { b }
+        } else if var(a) <= var(b) {
+            a
         } else {
-            (others[1], others[0])
+            b
         };
+        let y = if x == a { b } else { a };
         let sz: i8 = if rest[z] >= 0.0 { 1 } else { -1 };
-        let sx: i8 = if mean(x) <= 0.0 { 1 } else { -1 };
+        let negative = if sloped {
+            rest[x] <= 0.0
+        } else {
+            mean(x) <= 0.0
+        };
+        let sx: i8 = if negative { 1 } else { -1 };
         let mut m = AxisMap {
             axis: [x, y, z],
             sign: [sx, 1, sz],
@@ -252,6 +269,9 @@ mod tests {
             })
             .collect();
         assert_eq!(AxisMap::detect(rest, &ride).text(), "x=-y,y=x,z=z");
+        // A flat start: told apart by the side load's swing instead.
+        let flat = body_to_sensor([0.0, 0.0, 1.0]);
+        assert_eq!(AxisMap::detect(flat, &ride).text(), "x=-y,y=x,z=z");
     }
 
     #[test]

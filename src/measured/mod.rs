@@ -9,6 +9,8 @@
 pub mod align;
 /// Sensor axes: a declared or detected mapping, and the mount's tilt.
 pub mod axes;
+/// Fitting the model's uncertain parameters to measured runs.
+pub mod calibrate;
 /// Measured against simulated: misfit, gates, ride time.
 pub mod compare;
 /// The two low-pass filters a measured run can be judged after.
@@ -17,8 +19,14 @@ pub mod filter;
 pub mod import;
 /// The measurement judged by the rule set.
 pub mod judge;
+/// The population check rerun with the calibration.
+pub mod recheck;
 /// The two sides of a comparison, filtered alike.
 pub mod reference;
+/// The comparison request, read once.
+pub mod request;
+/// The comparison use case: compare, calibrate, recheck.
+pub mod study;
 /// Synthetic measured runs made by the simulator.
 pub mod synth;
 
@@ -26,6 +34,8 @@ pub use axes::{AxisMap, Tilt};
 pub use compare::{AlignChoice, CompareOptions, Comparison, TiltChoice, compare};
 pub use filter::{Filter, FilterKind};
 pub use import::{Gate, ImportError, ImportOptions, Layout, MeasuredRun, Unit};
+pub use request::ComparisonRequest;
+pub use study::{ComparisonResult, StudyError};
 
 /// `ys` at `x` by linear interpolation in increasing `xs`, held at the ends.
 pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {

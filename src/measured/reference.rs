@@ -8,6 +8,8 @@ use super::filter::Filter;
 use super::import::{Gate, MeasuredRun};
 use super::interp;
 use crate::geometry::Axis;
+use crate::sim::body::RiderConsts;
+use crate::sim::rest::rest_pose;
 use crate::sim::{self, NoObserver, Ride, RunError, SimOptions};
 
 /// The comparison grid's step (s): 20 samples per period of a 5 Hz cut-off.
@@ -28,7 +30,8 @@ pub struct Reference {
     pub speed_mps: Vec<f64>,
     /// gx, gy, gz, |G| filtered (g).
     pub g: [Vec<f64>; 4],
-    /// The body-frame G at the start, at rest (g).
+    /// What a sensor on the rider reads at rest in the start pose, before
+    /// the push-off: 1 g straight up, in the body frame (g).
     pub rest: [f64; 3],
     pub end_t_s: f64,
     pub end_s_m: f64,
@@ -48,10 +51,13 @@ impl Reference {
         let mut o = opts.clone();
         o.sample_interval_s = o.dt_s.max(o.max_time_s / sim::options::MAX_SAMPLES);
         let ride = sim::run(axis, &o, &mut NoObserver)?;
-        Ok(Reference::of(ride, filter))
+        let mut r = Reference::of(ride, filter);
+        r.rest = rest_reading(axis, &o)?;
+        Ok(r)
     }
 
-    /// `ride` (its series sampled at `dt_s` or near it) filtered and gridded.
+    /// `ride` (its series sampled at `dt_s` or near it) filtered and gridded;
+    /// `rest` is the first sample's G until set.
     pub fn of(ride: Ride, filter: &Filter) -> Reference {
         let ser = &ride.series;
         let fs = 1.0 / (ser.t_s.get(1).copied().unwrap_or(ride.dt_s) - ser.t_s[0]).max(1e-6);
@@ -107,6 +113,18 @@ impl Reference {
     pub fn at(&self, c: usize, tau: f64) -> f64 {
         on_grid(&self.g[c], 0.0, self.grid_s, tau)
     }
+}
+
+/// What a sensor on the rider reads at rest in the start pose of `opts`:
+/// the world's up in the body frame (g).
+pub fn rest_reading(axis: &Axis, opts: &SimOptions) -> Result<[f64; 3], RunError> {
+    let rc = RiderConsts::for_model(&opts.rider, opts.model);
+    let rest = rest_pose(axis, &rc, opts.start_s_m, opts.start_speed_mps)?;
+    Ok(rest
+        .body
+        .rot
+        .inverse_transform_vector(&nalgebra::Vector3::z())
+        .into())
 }
 
 /// The measured run filtered, on the logger's grid, tilt taken out.

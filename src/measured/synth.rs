@@ -70,8 +70,9 @@ impl Noise {
 }
 
 /// The recording of `ride` (its series sampled finely, at every step or
-/// near it) as CSV text.
-pub fn recording(ride: &Ride, spec: &Spec) -> String {
+/// near it) as CSV text; `rest` is what the sensor reads before the start
+/// ([`super::reference::rest_reading`]).
+pub fn recording(ride: &Ride, rest: [f64; 3], spec: &Spec) -> String {
     let ser = &ride.series;
     let fs_sim = 1.0 / (ser.t_s[1] - ser.t_s[0]);
     // The logger's own anti-alias filter: a quarter of its rate, at most 50 Hz.
@@ -106,11 +107,15 @@ pub fn recording(ride: &Ride, spec: &Spec) -> String {
     for k in 0..n {
         let t = k as f64 / spec.rate_hz;
         let tau = (t - spec.offset_s).clamp(0.0, end);
-        let body = Vector3::new(
-            interp(&ser.t_s, &comp[0], tau),
-            interp(&ser.t_s, &comp[1], tau),
-            interp(&ser.t_s, &comp[2], tau),
-        );
+        let body = if t < spec.offset_s {
+            Vector3::from(rest)
+        } else {
+            Vector3::new(
+                interp(&ser.t_s, &comp[0], tau),
+                interp(&ser.t_s, &comp[1], tau),
+                interp(&ser.t_s, &comp[2], tau),
+            )
+        };
         let mut a: [f64; 3] = (turn * body).into();
         for v in &mut a {
             *v += spec.noise_g * noise.normal();

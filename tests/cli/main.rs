@@ -6,6 +6,8 @@
 mod cad;
 /// `slidecheck check`: exit codes, messages, report, thread-count independence.
 mod check;
+/// `slidecheck compare`: sample layouts, calibration, exit codes, bad files.
+mod compare;
 /// `slidecheck keys`: create, list, revoke, beside a running service.
 mod keys;
 /// `slidecheck serve` from the environment, `healthcheck`, completions, man.

@@ -13,13 +13,22 @@ const DESIGN: &str = "family-short";
 
 /// A recording of the design ridden at `friction`, as `spec` says.
 fn recording(friction: f64, spec: &Spec) -> String {
+    recording_with(friction, 1.0, spec)
+}
+
+/// As [`recording`], the rider's air drag area times `air`.
+fn recording_with(friction: f64, air: f64, spec: &Spec) -> String {
     let d = example(DESIGN);
-    let mut o = SimOptions::default();
-    o.friction = Some(friction);
+    let mut o = SimOptions {
+        friction: Some(friction),
+        ..SimOptions::default()
+    };
+    o.rider.drag_area_m2 *= air;
     o.sample_interval_s = o.dt_s;
     let axis = d.axis_for(true);
     let ride = slidecheck::sim::run(&axis, &o, &mut NoObserver).unwrap();
-    synth::recording(&ride, spec)
+    let rest = measured::reference::rest_reading(&axis, &o).unwrap();
+    synth::recording(&ride, rest, spec)
 }
 
 #[test]
@@ -49,4 +58,208 @@ fn a_run_at_the_design_friction_matches_its_simulation() {
         c.alignment
     );
     assert!((c.tilt.angle_deg - 6.0).abs() < 0.5, "{:?}", c.tilt);
+}
+
+/// Reads `text`, compares it with the design and calibrates `params`.
+fn calibrated(
+    text: &str,
+    params: &[slidecheck::measured::calibrate::Param],
+) -> slidecheck::measured::calibrate::Calibration {
+    use slidecheck::measured::calibrate::{Run, calibrate};
+    let run = measured::import::read(text, &ImportOptions::default()).unwrap();
+    let d = example(DESIGN);
+    let options = RideOptions::new(SimOptions::default());
+    let c = measured::compare(&d, &options, &run, &CompareOptions::default()).unwrap();
+    let runs = [Run {
+        meas: &c.prepared,
+        offset_s: c.comparison.alignment.offset_s,
+    }];
+    let axis = d.axis_for(true);
+    calibrate(
+        &axis,
+        &options.sim,
+        &CompareOptions::default().filter,
+        &runs,
+        params,
+        c.reference.end_t_s,
+        &mut NoObserver,
+    )
+    .unwrap()
+}
+
+/// Issue 15, point 7: runs made at a known friction, resampled at a
+/// logger's rate, with noise, a clock offset and a mount tilt; calibration
+/// recovers the friction within 5 % and the offset within 0.05 s. The
+/// recovered numbers are printed (`--nocapture`).
+#[test]
+fn calibration_recovers_friction_and_offset() {
+    use slidecheck::measured::calibrate::Param;
+    // (true friction, rate Hz, noise g, offset s, tilt axis, tilt deg)
+    let cases = [
+        (0.095, 200.0, 0.05, 3.37, [0.0, 1.0, 0.0], 6.0),
+        (0.065, 50.0, 0.03, 1.81, [1.0, 0.0, 0.0], 4.0),
+        (0.11, 1000.0, 0.10, 5.02, [0.3, 0.9, 0.2], 8.0),
+    ];
+    for (i, (mu, rate, noise, offset, axis, tilt)) in cases.into_iter().enumerate() {
+        let spec = Spec {
+            rate_hz: rate,
+            offset_s: offset,
+            noise_g: noise,
+            tilt_axis: axis,
+            tilt_deg: tilt,
+            seed: 100 + i as u64,
+            ..Spec::default()
+        };
+        let text = recording(mu, &spec);
+        let cal = calibrated(&text, &[Param::Friction]);
+        let f = cal.value(Param::Friction).unwrap();
+        let off = cal.offsets[0].value_s;
+        let sigma = cal.parameters[0].sigma.unwrap();
+        println!(
+            "case {i}: friction {f:.5} ± {sigma:.5} (true {mu}, {:+.2} %), offset {off:.4} ± {:.4} s (true {offset}, {:+.4} s), \
+             {rate} Hz, noise {noise} g, tilt {tilt}°; G RMS {:.4} -> {:.4} g in {} rides",
+            (f / mu - 1.0) * 100.0,
+            cal.offsets[0].sigma_s,
+            off - offset,
+            cal.rms_before_g,
+            cal.rms_after_g,
+            cal.rides
+        );
+        assert!(
+            (f / mu - 1.0).abs() < 0.05,
+            "case {i}: friction {f} for {mu}"
+        );
+        assert!(
+            (off - offset).abs() < 0.05,
+            "case {i}: offset {off} for {offset}"
+        );
+        assert!(cal.rms_after_g < cal.rms_before_g);
+    }
+}
+
+/// All four parameters asked for: the friction still comes out, and what
+/// the data cannot tell is reported as such, kept at its prior.
+#[test]
+fn calibration_reports_what_the_data_cannot_tell() {
+    use slidecheck::measured::calibrate::Param;
+    let spec = Spec {
+        offset_s: 2.2,
+        noise_g: 0.05,
+        tilt_deg: 5.0,
+        ..Spec::default()
+    };
+    let cal = calibrated(&recording(0.095, &spec), &Param::ALL);
+    let f = cal.value(Param::Friction).unwrap();
+    assert!((f / 0.095 - 1.0).abs() < 0.05, "friction {f}");
+    for p in &cal.parameters {
+        println!(
+            "{}: {:.4} ± {:?} identifiable {} {}",
+            p.name,
+            p.value,
+            p.sigma,
+            p.identifiable,
+            p.note.as_deref().unwrap_or("")
+        );
+        // Either a value with an uncertainty, or a reason and the prior.
+        assert_eq!(p.identifiable, p.sigma.is_some());
+        if !p.identifiable {
+            assert_eq!(p.value, p.prior);
+            assert!(p.note.as_ref().unwrap().starts_with("not identified"));
+        }
+    }
+    // At the priors' own values, none of the three improves the fit.
+    assert!(cal.parameters[1..].iter().all(|p| !p.identifiable));
+}
+
+/// A rider with twice the air drag the model assumes, on this 50 m family
+/// slide at 6-7 m/s: the extra drag (about 0.02 g) is within what friction
+/// can take up, so the air factor is reported as not identified, with its
+/// χ², and the friction absorbs it, still within 5 % of the true one: the
+/// data cannot tell the two apart, and the report says so rather than
+/// giving the air factor a precision it does not have.
+#[test]
+fn calibration_says_when_friction_absorbs_the_air() {
+    use slidecheck::measured::calibrate::Param;
+    let spec = Spec {
+        offset_s: 2.7,
+        noise_g: 0.02,
+        tilt_deg: 3.0,
+        speed: true,
+        ..Spec::default()
+    };
+    let cal = calibrated(
+        &recording_with(0.09, 2.0, &spec),
+        &[Param::Friction, Param::Air],
+    );
+    let f = cal.value(Param::Friction).unwrap();
+    let air = &cal.parameters[1];
+    println!("air x2: friction {f:.5} (true 0.09), air {:?}", air.note);
+    assert!((f / 0.09 - 1.0).abs() < 0.05, "friction {f}");
+    assert!(f > 0.09, "the extra drag shows as extra friction: {f}");
+    assert!(
+        !air.identifiable && air.note.as_ref().unwrap().contains("χ²"),
+        "{air:?}"
+    );
+}
+
+/// The sample files of `examples/measured/` and how each was made: the
+/// family tube (short) ridden by the adult at friction 0.095 (the design
+/// says 0.08), recorded as each layout's logger would. They are remade here
+/// and must match byte for byte; `SLIDECHECK_WRITE_SAMPLES=1` writes them.
+pub fn samples() -> Vec<(&'static str, String)> {
+    let generic = Spec {
+        rate_hz: 200.0,
+        offset_s: 2.5,
+        noise_g: 0.03,
+        tilt_axis: [0.0, 1.0, 0.0],
+        tilt_deg: 4.0,
+        seed: 15,
+        speed: true,
+        ..Spec::default()
+    };
+    let gates = Spec {
+        gates_m: vec![0.0, 25.0, 49.8],
+        speed: false,
+        seed: 16,
+        ..generic.clone()
+    };
+    let phyphox = Spec {
+        rate_hz: 100.0,
+        offset_s: 3.1,
+        noise_g: 0.05,
+        tilt_axis: [1.0, 0.0, 0.0],
+        tilt_deg: 3.0,
+        seed: 17,
+        phyphox: true,
+        ..Spec::default()
+    };
+    vec![
+        ("family-short-generic.csv", recording(0.095, &generic)),
+        ("family-short-gates.csv", recording(0.095, &gates)),
+        ("family-short-phyphox.csv", recording(0.095, &phyphox)),
+    ]
+}
+
+#[test]
+fn the_sample_files_are_what_the_simulator_makes() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/measured");
+    for (name, text) in samples() {
+        let path = dir.join(name);
+        if std::env::var_os("SLIDECHECK_WRITE_SAMPLES").is_some() {
+            std::fs::write(&path, &text).unwrap();
+        }
+        let on_disk = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            on_disk == text,
+            "{name} differs from what synth makes; rerun with SLIDECHECK_WRITE_SAMPLES=1"
+        );
+        // Each reads as its layout.
+        let run = measured::import::read(&on_disk, &ImportOptions::default()).unwrap();
+        let layout = if name.contains("phyphox") {
+            "phyphox"
+        } else {
+            "generic"
+        };
+        assert_eq!(run.layout.as_str(), layout);
+    }
 }

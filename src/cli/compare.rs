@@ -1,0 +1,263 @@
+//! `slidecheck compare`: measured runs against the design (docs/measured.md).
+//! The flags build the same `{"design", "options", "measured", "comparison"}`
+//! request that `POST /api/v1/comparisons` takes; the result JSON on
+//! standard output; the exit code is the verdict on the measurements (0
+//! pass, 1 a measured run fails the rule set, 2 invalid input).
+
+use super::flags::{OptionFlags, SIMULATE};
+use super::{Common, Invalid, print_json, read_text};
+use clap::Args;
+use serde_json::{Map, Value, json};
+use slidecheck::input::InputError;
+use slidecheck::measured::{ComparisonRequest, StudyError, study};
+use slidecheck::sim::NoObserver;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    common: Common,
+    #[command(flatten)]
+    flags: OptionFlags<SIMULATE>,
+    /// A measured run: a logger CSV, the generic layout or phyphox's export
+    /// (docs/measured.md). Repeat for several runs, calibrated together.
+    #[arg(long, value_name = "RUN.csv", required = true)]
+    measured: Vec<PathBuf>,
+    /// Timing gates (`gate_s_m,t_s`), one file per --measured, in order.
+    #[arg(long, value_name = "FILE")]
+    gates: Vec<PathBuf>,
+    /// Fit the model's parameters to the runs and rerun the population
+    /// check with them.
+    #[arg(long)]
+    calibrate: bool,
+    /// With --calibrate: the parameters to fit, of friction, air, water,
+    /// damping [default: friction].
+    #[arg(long, value_name = "LIST")]
+    fit: Option<String>,
+    /// With --calibrate: leave the population check out.
+    #[arg(long)]
+    no_recheck: bool,
+    /// The check's options for the rerun, a JSON file (as `check --options`).
+    #[arg(long, value_name = "FILE")]
+    check_options: Option<PathBuf>,
+    /// The filter G is compared and judged after: `zero-phase` (the
+    /// design's) or `butterworth4` (single pass) [default: zero-phase].
+    #[arg(long, value_name = "KIND")]
+    filter: Option<String>,
+    /// The filter's cut-off (Hz) [default: 5].
+    #[arg(long, value_name = "HZ")]
+    cutoff: Option<f64>,
+    /// How each run is placed on the chute: auto, trigger, gates or xcorr
+    /// [default: auto: gates if given, else the trigger if given, else xcorr].
+    #[arg(long, value_name = "METHOD")]
+    align: Option<String>,
+    /// The start trigger on the logger's clock (s), one per --measured.
+    #[arg(long, value_name = "S")]
+    start_t: Vec<f64>,
+    /// The end of the ride on the logger's clock (s), one per --measured.
+    #[arg(long, value_name = "S")]
+    end_t: Vec<f64>,
+    /// How the mount's tilt is found: auto, rest, fit or none [default: auto].
+    #[arg(long, value_name = "METHOD")]
+    tilt: Option<String>,
+    /// The acceleration's unit, g or mps2 [default: from the header, else detected].
+    #[arg(long, value_name = "UNIT")]
+    accel_units: Option<String>,
+    /// Which sensor axis is each body axis, `x=-y,y=x,z=z` [default: the
+    /// generic layout's are the body's; phyphox's are detected].
+    #[arg(long, value_name = "MAP")]
+    axes: Option<String>,
+    /// Leave the overlay series out of the result.
+    #[arg(long)]
+    summary: bool,
+}
+
+impl CompareArgs {
+    fn per_run<T: Copy>(&self, v: &[T], flag: &str) -> Result<Vec<Option<T>>, Invalid> {
+        if !v.is_empty() && v.len() != self.measured.len() {
+            return Err(Invalid(format!(
+                "{flag} is given {} times for {} --measured; give it once per run, in order",
+                v.len(),
+                self.measured.len()
+            )));
+        }
+        Ok((0..self.measured.len())
+            .map(|i| v.get(i).copied())
+            .collect())
+    }
+
+    /// The request body the flags make.
+    fn body(&self) -> Result<Value, Invalid> {
+        let mut options = self.common.options_file()?;
+        options.extend(self.flags.0.options()?);
+        let (design, _) = self.common.design_hashed()?;
+        if !self.gates.is_empty() && self.gates.len() != self.measured.len() {
+            return Err(Invalid(format!(
+                "--gates is given {} times for {} --measured; give one gates file per run",
+                self.gates.len(),
+                self.measured.len()
+            )));
+        }
+        let starts = self.per_run(&self.start_t, "--start-t")?;
+        let ends = self.per_run(&self.end_t, "--end-t")?;
+        let mut runs = Vec::new();
+        for (i, p) in self.measured.iter().enumerate() {
+            let mut r = Map::new();
+            r.insert("csv".into(), read_text(p)?.into());
+            r.insert(
+                "name".into(),
+                p.file_name()
+                    .map_or("-".into(), |s| s.to_string_lossy().into_owned())
+                    .into(),
+            );
+            if let Some(g) = self.gates.get(i) {
+                r.insert("gates_csv".into(), read_text(g)?.into());
+            }
+            if let Some(u) = &self.accel_units {
+                r.insert("units".into(), u.clone().into());
+            }
+            if let Some(a) = &self.axes {
+                r.insert("axes".into(), a.clone().into());
+            }
+            if let Some(s) = starts[i] {
+                r.insert("start_t_s".into(), s.into());
+            }
+            if let Some(e) = ends[i] {
+                r.insert("end_t_s".into(), e.into());
+            }
+            runs.push(Value::Object(r));
+        }
+        let mut cmp = Map::new();
+        if let Some(f) = &self.filter {
+            cmp.insert("filter".into(), f.clone().into());
+        }
+        if let Some(c) = self.cutoff {
+            cmp.insert("cutoff_hz".into(), c.into());
+        }
+        if let Some(a) = &self.align {
+            cmp.insert("align".into(), a.clone().into());
+        }
+        if let Some(t) = &self.tilt {
+            cmp.insert("tilt".into(), t.clone().into());
+        }
+        if self.fit.is_some() && !self.calibrate {
+            return Err(Invalid(
+                "--fit chooses what --calibrate fits: give --calibrate too".into(),
+            ));
+        }
+        if self.calibrate {
+            let list: Vec<Value> = self
+                .fit
+                .as_deref()
+                .unwrap_or("friction")
+                .split(',')
+                .map(|s| Value::from(s.trim()))
+                .collect();
+            cmp.insert("calibrate".into(), Value::Array(list));
+            cmp.insert("recheck".into(), (!self.no_recheck).into());
+            if let Some(p) = &self.check_options {
+                let v: Value = serde_json::from_str(&read_text(p)?).map_err(|e| {
+                    Invalid(format!(
+                        "--check-options {}: not valid JSON: {e}",
+                        p.display()
+                    ))
+                })?;
+                cmp.insert("check".into(), v);
+            }
+        }
+        Ok(json!({"design": design, "options": Value::Object(options),
+            "measured": runs, "comparison": Value::Object(cmp)}))
+    }
+
+    /// Every problem, each under the flag or file that gave it.
+    fn errors(&self, e: &InputError) -> Invalid {
+        let mut ours = Vec::new();
+        let mut rest = Vec::new();
+        for fe in &e.errors {
+            match self.place(&fe.field) {
+                Some(place) => ours.push(format!("  {place}: {}", fe.message)),
+                None => rest.push(fe.clone()),
+            }
+        }
+        let mut parts = Vec::new();
+        if !rest.is_empty() {
+            parts.push(
+                self.common
+                    .errors(&self.flags.0, &InputError { errors: rest })
+                    .0,
+            );
+        }
+        if !ours.is_empty() {
+            parts.push(format!("invalid measurement:\n{}", ours.join("\n")));
+        }
+        Invalid(parts.join("\n"))
+    }
+
+    /// The flag or file a request field comes from, for our own fields.
+    fn place(&self, field: &str) -> Option<String> {
+        if let Some(rest) = field.strip_prefix("measured[") {
+            let (i, sub) = rest.split_once(']')?;
+            let i: usize = i.parse().ok()?;
+            let file = self.measured.get(i).map(|p| p.display().to_string())?;
+            return Some(match sub {
+                ".csv" | "" => format!("--measured {file}"),
+                ".gates_csv" => format!(
+                    "--gates {}",
+                    self.gates.get(i).map_or(file, |g| g.display().to_string())
+                ),
+                ".units" => "--accel-units".into(),
+                ".axes" => "--axes".into(),
+                ".start_t_s" => "--start-t".into(),
+                ".end_t_s" => "--end-t".into(),
+                other => format!("--measured {file} ({other})"),
+            });
+        }
+        if field == "measured" {
+            return Some("--measured".into());
+        }
+        let sub = field.strip_prefix("comparison.")?;
+        Some(
+            match sub.split(['.', '[']).next()? {
+                "filter" => "--filter",
+                "cutoff_hz" => "--cutoff",
+                "align" => "--align",
+                "tilt" => "--tilt",
+                "calibrate" => "--fit",
+                "recheck" => "--calibrate",
+                _ => return Some(format!("--check-options ({sub})")),
+            }
+            .to_string(),
+        )
+    }
+}
+
+/// Compares and prints the result; the exit code is the verdict.
+pub fn compare(a: &CompareArgs) -> Result<ExitCode, Invalid> {
+    super::set_input_limit(a.common.max_input_bytes);
+    let body = a.body()?;
+    let req = ComparisonRequest::from_json(&body).map_err(|e| a.errors(&e))?;
+    let mut result = match study::run(&req, &mut NoObserver) {
+        Ok(r) => r,
+        Err(StudyError::Input(e)) => return Err(a.errors(&e)),
+        Err(StudyError::Interrupted) => {
+            return Err(Invalid("the comparison was interrupted".into()));
+        }
+    };
+    for (r, run) in result.runs.iter().zip(&req.runs) {
+        for w in &run.run.warnings {
+            eprintln!("warning: {}: {w}", r.name);
+        }
+    }
+    if a.summary {
+        for r in &mut result.runs {
+            r.comparison.overlay = Default::default();
+        }
+    }
+    print_json(&result, a.common.pretty)?;
+    Ok(if result.verdict.pass {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

@@ -1,0 +1,822 @@
+//! Calibration (docs/measured.md, "Calibration"): the model's uncertain
+//! parameters fitted to one or more measured runs by least squares, each
+//! with its uncertainty, and those the data cannot tell apart reported as
+//! such instead of given a precision they do not have.
+//!
+//! The parameters: the friction coefficient (one for the whole chute), the
+//! air factor (times the riders' `drag_area_m2`), the water factor (times
+//! `wetted_width_m`, the width the water pushes on: C_w·w together) and the
+//! contact damping factor; and each run's clock offset. The residuals are
+//! the filtered G components, measured less simulated, on the 0.01 s grid,
+//! the speed where recorded (0.1 g per m/s), and the gate times (1 g per s).
+//!
+//! The solver is argmin's Nelder-Mead (argmin 0.11, maintained by the
+//! argmin-rs project): a ride is a simulation, not a formula, so there is
+//! no analytic Jacobian, and a derivative-free simplex is robust to the
+//! small steps a ride's discrete end and contact changes put in the misfit.
+//! The uncertainty comes from a central-difference Jacobian J at the
+//! optimum: covariance ≈ s²(JᵀJ)⁻¹ with s² the residual variance, inflated
+//! by 1/(2·f_c·0.01 s) because the residuals, low-passed at f_c, are
+//! correlated over 1/(2·f_c) and are fewer independent numbers than samples.
+
+use super::filter::Filter;
+use super::reference::{Prepared, Reference};
+use super::rnd;
+use crate::geometry::Axis;
+use crate::sim::{Observer, RunError, SimOptions};
+use argmin::core::{CostFunction, Executor, State};
+use argmin::solver::neldermead::NelderMead;
+use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+use serde::Serialize;
+
+/// Weight of a speed residual (g per m/s).
+pub const W_SPEED: f64 = 0.1;
+/// Weight of a gate-time residual (g per s).
+pub const W_GATE: f64 = 1.0;
+/// A parameter whose standard deviation is above this share of its value,
+/// or correlated above [`MAX_CORRELATION`] with a better-known one, is not
+/// identifiable from the data.
+pub const MAX_RELATIVE_SIGMA: f64 = 0.25;
+pub const MAX_CORRELATION: f64 = 0.98;
+/// Periods of the cut-off kept off each end of the ride in the residuals.
+pub const SETTLE_PERIODS: f64 = 1.5;
+/// Most Gauss-Newton steps after the simplex.
+pub const POLISH_STEPS: usize = 4;
+/// Most simplex iterations per fit.
+pub const MAX_ITERS: u64 = 400;
+
+/// A parameter that can be fitted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Param {
+    Friction,
+    Air,
+    Water,
+    Damping,
+}
+
+impl Param {
+    pub const ALL: [Param; 4] = [Param::Friction, Param::Air, Param::Water, Param::Damping];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Param::Friction => "friction",
+            Param::Air => "air",
+            Param::Water => "water",
+            Param::Damping => "damping",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Param> {
+        Param::ALL.into_iter().find(|p| p.as_str() == s)
+    }
+
+    /// The simplex's first step and the Jacobian's step, in the scaled
+    /// coordinate (value over prior).
+    fn steps(self) -> (f64, f64) {
+        match self {
+            Param::Friction => (0.1, 0.01),
+            _ => (0.3, 0.03),
+        }
+    }
+
+    fn unit(self) -> &'static str {
+        match self {
+            Param::Friction => "",
+            _ => "factor",
+        }
+    }
+}
+
+/// One measured run to fit, prepared and aligned.
+pub struct Run<'a> {
+    pub meas: &'a Prepared,
+    /// The clock offset found by the alignment (s), the fit's start.
+    pub offset_s: f64,
+}
+
+/// One fitted parameter.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Fitted {
+    pub name: &'static str,
+    /// `""` for the friction coefficient, `factor` for the others.
+    pub unit: &'static str,
+    /// The value before the fit (the design's friction, factors 1).
+    pub prior: f64,
+    pub value: f64,
+    /// One standard deviation; null where not identifiable.
+    pub sigma: Option<f64>,
+    pub identifiable: bool,
+    /// Why not, where not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+/// A run's clock offset as fitted.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FittedOffset {
+    pub run: usize,
+    pub aligned_s: f64,
+    pub value_s: f64,
+    pub sigma_s: f64,
+    /// The small rotation fitted on top of the tilt found (degrees about
+    /// body x, y, z).
+    pub tilt_refinement_deg: [f64; 3],
+}
+
+/// The calibration's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Calibration {
+    pub solver: &'static str,
+    pub parameters: Vec<Fitted>,
+    pub offsets: Vec<FittedOffset>,
+    /// RMS of the G residuals before and after (g).
+    pub rms_before_g: f64,
+    pub rms_after_g: f64,
+    pub residuals: usize,
+    pub evaluations: usize,
+    /// Rides the fit ran, in all (evaluations and the Jacobian's).
+    pub rides: usize,
+    /// The correlation between the fitted parameters, in `parameters` order
+    /// (the identifiable ones), offsets left out.
+    pub correlation: Vec<Vec<f64>>,
+}
+
+impl Calibration {
+    /// The fitted value of `p` (its prior where it was not fitted or not
+    /// identifiable).
+    pub fn value(&self, p: Param) -> Option<f64> {
+        self.parameters
+            .iter()
+            .find(|f| f.name == p.as_str())
+            .map(|f| if f.identifiable { f.value } else { f.prior })
+    }
+
+    /// `opts` with the calibrated parameters applied.
+    pub fn apply(&self, opts: &SimOptions) -> SimOptions {
+        let mut o = opts.clone();
+        for p in Param::ALL {
+            if let Some(v) = self.value(p) {
+                set(&mut o, p, v, opts);
+            }
+        }
+        o
+    }
+}
+
+/// Why a calibration did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrateError {
+    #[error("{0}")]
+    Run(#[from] RunError),
+    #[error("the fit failed: {0}")]
+    Solver(String),
+    /// The observer asked to stop.
+    #[error("the calibration was interrupted")]
+    Interrupted,
+}
+
+/// `p` at value `v` in `o` (factors relative to `base`).
+fn set(o: &mut SimOptions, p: Param, v: f64, base: &SimOptions) {
+    match p {
+        Param::Friction => o.friction = Some(v),
+        Param::Air => o.rider.drag_area_m2 = base.rider.drag_area_m2 * v,
+        Param::Water => o.rider.wetted_width_m = base.rider.wetted_width_m * v,
+        Param::Damping => {
+            o.rider.damping_ns_per_m2 = base.rider.damping_ns_per_m2 * v;
+            if let (Some(fc), Some(b)) = (&mut o.rider.full_contact, &base.rider.full_contact) {
+                fc.damping_ns_per_m2 = b.damping_ns_per_m2 * v;
+            }
+        }
+    }
+}
+
+/// The least-squares problem: parameters scaled by their priors, then one
+/// offset per run (in tenths of a second from the aligned one).
+struct Problem<'a> {
+    axis: &'a Axis,
+    base: &'a SimOptions,
+    filter: &'a Filter,
+    params: Vec<Param>,
+    priors: Vec<f64>,
+    runs: &'a [Run<'a>],
+    /// The grid of simulated times the G residuals are taken at.
+    grid: Vec<f64>,
+    evaluations: std::cell::Cell<usize>,
+    /// Hears the share of the evaluation budget used; `false` stops the fit.
+    obs: std::cell::RefCell<&'a mut dyn Observer>,
+    stopped: std::cell::Cell<bool>,
+}
+
+/// The evaluations a fit is expected to take at most, for progress.
+const EXPECTED_EVALUATIONS: f64 = 1500.0;
+
+const OFFSET_SCALE_S: f64 = 0.1;
+/// Nuisance coordinates per run: the clock offset, then a small rotation
+/// (degrees about body x, y, z) on top of the tilt already found. A tilt
+/// found from rest leaves the turn about gravity unseen and carries the
+/// rest's noise, and a leftover pitch of the sensor reads as a steady force
+/// along the chute, which the air and water factors would otherwise absorb.
+const PER_RUN: usize = 4;
+
+/// A nuisance coordinate's simplex step and Jacobian step (`k` within the
+/// run's block).
+fn nuisance_steps(k: usize) -> (f64, f64) {
+    if k == 0 { (1.0, 0.05) } else { (0.5, 0.1) }
+}
+
+impl Problem<'_> {
+    fn options(&self, x: &[f64]) -> SimOptions {
+        let mut o = self.base.clone();
+        for (i, p) in self.params.iter().enumerate() {
+            set(&mut o, *p, x[i] * self.priors[i], self.base);
+        }
+        o
+    }
+
+    fn in_bounds(&self, x: &[f64]) -> bool {
+        self.params.iter().enumerate().all(|(i, p)| {
+            let v = x[i] * self.priors[i];
+            match p {
+                Param::Friction => v > 0.0 && v <= crate::geometry::limits::MAX_FRICTION,
+                _ => (0.05..=5.0).contains(&v),
+            }
+        })
+    }
+
+    /// The residuals at `x`, or `None` where the ride cannot be run.
+    fn residuals(&self, x: &[f64]) -> Option<Vec<f64>> {
+        let n = self.evaluations.get() + 1;
+        self.evaluations.set(n);
+        if self.stopped.get()
+            || !self
+                .obs
+                .borrow_mut()
+                .progress((n as f64 / EXPECTED_EVALUATIONS).min(1.0))
+        {
+            self.stopped.set(true);
+            return None;
+        }
+        let o = self.options(x);
+        let r = Reference::simulate(self.axis, &o, self.filter).ok()?;
+        let np = self.params.len();
+        let mut out = Vec::new();
+        for (j, run) in self.runs.iter().enumerate() {
+            let b = np + PER_RUN * j;
+            let offset = run.offset_s + x[b] * OFFSET_SCALE_S;
+            let turn = turn_of(&x[b + 1..b + 4]);
+            residuals_of(run.meas, &r, offset, &turn, &self.grid, &mut out);
+        }
+        Some(out)
+    }
+}
+
+/// Appends one run's residuals at clock offset `offset`: G components on
+/// `grid` (0 where the recording does not reach), speed, gate times.
+fn residuals_of(
+    meas: &Prepared,
+    r: &Reference,
+    offset: f64,
+    turn: &Rotation3<f64>,
+    grid: &[f64],
+    out: &mut Vec<f64>,
+) {
+    let (t0, t1) = (meas.t0_s, meas.t_end_s());
+    for &tau in grid {
+        let t = offset + tau;
+        let inside = t >= t0 && t <= t1;
+        let m = turn * Vector3::new(meas.at(0, t), meas.at(1, t), meas.at(2, t));
+        for c in 0..3 {
+            out.push(if inside { m[c] - r.at(c, tau) } else { 0.0 });
+        }
+        if meas.speed_mps.is_some() {
+            out.push(if inside {
+                W_SPEED * (meas.speed_at(t).unwrap_or(0.0) - r.speed_at(tau))
+            } else {
+                0.0
+            });
+        }
+    }
+    for g in &meas.gates {
+        let sim = r.time_at_s(g.s_m).unwrap_or(r.end_t_s + 10.0);
+        out.push(W_GATE * ((g.t_s - offset) - sim));
+    }
+}
+
+/// The problem as argmin's cost function (half the sum of squares).
+struct Cost<'p, 'a>(&'p Problem<'a>);
+
+impl CostFunction for Cost<'_, '_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, x: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        if self.0.stopped.get() {
+            return Err(argmin::core::Error::msg("interrupted"));
+        }
+        if !self.0.in_bounds(x) {
+            return Ok(f64::MAX / 4.0);
+        }
+        Ok(match self.0.residuals(x) {
+            Some(r) => 0.5 * r.iter().map(|v| v * v).sum::<f64>(),
+            None => f64::MAX / 4.0,
+        })
+    }
+}
+
+/// The small rotation of a run's nuisance angles (degrees).
+fn turn_of(deg: &[f64]) -> Rotation3<f64> {
+    Rotation3::from_scaled_axis(Vector3::new(deg[0], deg[1], deg[2]) * 1f64.to_radians())
+}
+
+/// Which residuals are G components, in the order [`residuals_of`] writes them.
+fn g_mask(runs: &[Run<'_>], grid: &[f64]) -> Vec<bool> {
+    let mut m = Vec::new();
+    for run in runs {
+        for _ in grid {
+            m.extend([true; 3]);
+            if run.meas.speed_mps.is_some() {
+                m.push(false);
+            }
+        }
+        m.extend(run.meas.gates.iter().map(|_| false));
+    }
+    m
+}
+
+/// The RMS of the G components' residuals inside the recordings (g).
+fn rms_g(p: &Problem<'_>, r: &[f64]) -> f64 {
+    let mask = g_mask(p.runs, &p.grid);
+    let g: Vec<f64> = r
+        .iter()
+        .zip(&mask)
+        .filter(|(v, m)| **m && **v != 0.0)
+        .map(|(v, _)| *v)
+        .collect();
+    (g.iter().map(|v| v * v).sum::<f64>() / g.len().max(1) as f64).sqrt()
+}
+
+/// Fits `params` to `runs` of the design on `axis` ridden with `base`.
+pub fn calibrate(
+    axis: &Axis,
+    base: &SimOptions,
+    filter: &Filter,
+    runs: &[Run<'_>],
+    params: &[Param],
+    design_end_t_s: f64,
+    obs: &mut dyn Observer,
+) -> Result<Calibration, CalibrateError> {
+    let prior_friction = base
+        .friction
+        .unwrap_or_else(|| axis.section_at(base.start_s_m).friction);
+    // The filter's settling time kept off both ends: the recording runs on
+    // from rest into the ride and out into the pool, the simulation starts
+    // and stops there, and a filter smears the two differently.
+    let settle = if filter.cutoff_hz > 0.0 {
+        (SETTLE_PERIODS / filter.cutoff_hz).min(0.25 * design_end_t_s)
+    } else {
+        0.0
+    };
+    let step = super::reference::GRID_S;
+    let grid: Vec<f64> = (0..)
+        .map(|k| settle + k as f64 * step)
+        .take_while(|t| *t <= design_end_t_s - settle)
+        .collect();
+    let ctx = Ctx {
+        axis,
+        base,
+        filter,
+        runs,
+        grid,
+        prior_friction,
+    };
+    let mut rides = 0usize;
+    let mut notes: Vec<(Param, String)> = Vec::new();
+    // Forward selection: the friction (where asked) always; then each other
+    // parameter only where adding it improves the fit significantly.
+    let mut active: Vec<Param> = params
+        .iter()
+        .copied()
+        .filter(|p| *p == Param::Friction)
+        .collect();
+    let mut best = fit_with(&ctx, &active, None, obs, &mut rides)?;
+    let n_eff = ctx.effective_residuals(&best.residuals);
+    let mut candidates: Vec<Param> = params
+        .iter()
+        .copied()
+        .filter(|p| *p != Param::Friction)
+        .collect();
+    loop {
+        let mut chosen: Option<(usize, Fit, f64)> = None;
+        let mut stats = Vec::new();
+        for (i, c) in candidates.iter().enumerate() {
+            let mut with: Vec<Param> = active.clone();
+            with.push(*c);
+            // From the best fit so far, the new parameter at its prior: the
+            // fit with it can only be as good or better.
+            let np = active.len();
+            let mut start = best.x[..np].to_vec();
+            start.push(1.0);
+            start.extend_from_slice(&best.x[np..]);
+            let f = fit_with(&ctx, &with, Some(start), obs, &mut rides)?;
+            let stat = n_eff * (sum2(&best.residuals) / sum2(&f.residuals).max(1e-300)).ln();
+            stats.push((*c, stat));
+            if stat > CHI2_ONE && chosen.as_ref().is_none_or(|(_, _, s)| stat > *s) {
+                chosen = Some((i, f, stat));
+            }
+        }
+        match chosen {
+            Some((i, f, _)) => {
+                active.push(candidates.remove(i));
+                best = f;
+            }
+            None => {
+                for (c, stat) in stats {
+                    notes.push((
+                        c,
+                        format!(
+                            "fitting it improves the fit by {stat:.1} (χ², {n_eff:.0} independent residuals), \
+                             less than the {CHI2_ONE} a real effect needs (p = 0.001)"
+                        ),
+                    ));
+                }
+                break;
+            }
+        }
+    }
+    // Then drop what is too uncertain or too correlated, worst first.
+    loop {
+        let problem = ctx.problem(&active, obs, rides);
+        if let Some((i, why)) = unidentifiable(&problem, &best) {
+            drop(problem);
+            notes.push((active[i], why));
+            active.remove(i);
+            let mut start = best.x.clone();
+            start.remove(i);
+            best = fit_with(&ctx, &active, Some(start), obs, &mut rides)?;
+            continue;
+        }
+        let prior = |p: Param| ctx.prior(p);
+        return Ok(report(&problem, &best, params, &notes, &prior, rides));
+    }
+}
+
+/// χ² with one degree of freedom at p = 0.001.
+pub const CHI2_ONE: f64 = 10.83;
+
+fn sum2(r: &[f64]) -> f64 {
+    r.iter().map(|v| v * v).sum()
+}
+
+/// What every fit of one calibration shares.
+struct Ctx<'a> {
+    axis: &'a Axis,
+    base: &'a SimOptions,
+    filter: &'a Filter,
+    runs: &'a [Run<'a>],
+    grid: Vec<f64>,
+    prior_friction: f64,
+}
+
+impl<'a> Ctx<'a> {
+    fn prior(&self, p: Param) -> f64 {
+        match p {
+            Param::Friction => self.prior_friction,
+            _ => 1.0,
+        }
+    }
+
+    fn problem<'b>(
+        &'b self,
+        active: &[Param],
+        obs: &'b mut dyn Observer,
+        rides: usize,
+    ) -> Problem<'b>
+    where
+        'a: 'b,
+    {
+        Problem {
+            axis: self.axis,
+            base: self.base,
+            filter: self.filter,
+            priors: active.iter().map(|p| self.prior(*p)).collect(),
+            params: active.to_vec(),
+            runs: self.runs,
+            grid: self.grid.clone(),
+            evaluations: std::cell::Cell::new(rides),
+            obs: std::cell::RefCell::new(obs),
+            stopped: std::cell::Cell::new(false),
+        }
+    }
+
+    /// The residuals' count in independent numbers: those inside the
+    /// recordings, over the filter's correlation length in grid steps.
+    fn effective_residuals(&self, r: &[f64]) -> f64 {
+        let used = r.iter().filter(|v| **v != 0.0).count() as f64;
+        used / correlation_steps(self.filter)
+    }
+}
+
+/// Grid steps over which residuals low-passed at the filter's cut-off are
+/// correlated: 1/(2·f_c·0.01 s).
+fn correlation_steps(filter: &Filter) -> f64 {
+    if filter.cutoff_hz > 0.0 {
+        (1.0 / (2.0 * filter.cutoff_hz * super::reference::GRID_S)).max(1.0)
+    } else {
+        1.0
+    }
+}
+
+/// Fits `active` (with the runs' nuisance coordinates).
+fn fit_with(
+    ctx: &Ctx<'_>,
+    active: &[Param],
+    start: Option<Vec<f64>>,
+    obs: &mut dyn Observer,
+    rides: &mut usize,
+) -> Result<Fit, CalibrateError> {
+    let problem = ctx.problem(active, obs, *rides);
+    let f = fit(&problem, start);
+    *rides = problem.evaluations.get();
+    if problem.stopped.get() {
+        return Err(CalibrateError::Interrupted);
+    }
+    f
+}
+
+/// A fit's outcome in scaled coordinates.
+struct Fit {
+    x: Vec<f64>,
+    x0_residuals: Vec<f64>,
+    residuals: Vec<f64>,
+    /// Covariance of x (scaled), `None` where JᵀJ is singular.
+    cov: Option<DMatrix<f64>>,
+    evaluations: usize,
+}
+
+/// Fits from `start` (scaled coordinates; the priors and the aligned
+/// offsets where `None`).
+fn fit(p: &Problem<'_>, start: Option<Vec<f64>>) -> Result<Fit, CalibrateError> {
+    let np = p.params.len();
+    let n = np + PER_RUN * p.runs.len();
+    let x0: Vec<f64> = start
+        .filter(|x| x.len() == n)
+        .unwrap_or_else(|| (0..n).map(|i| if i < np { 1.0 } else { 0.0 }).collect());
+    let x0_residuals = p
+        .residuals(&x0)
+        .ok_or_else(|| CalibrateError::Solver("the design's own ride cannot be run".into()))?;
+    let mut simplex = vec![x0.clone()];
+    for i in 0..n {
+        let mut v = x0.clone();
+        v[i] += if i < np {
+            p.params[i].steps().0
+        } else {
+            nuisance_steps((i - np) % PER_RUN).0
+        };
+        simplex.push(v);
+    }
+    let solver = NelderMead::new(simplex)
+        .with_sd_tolerance(1e-9)
+        .map_err(|e| CalibrateError::Solver(e.to_string()))?;
+    let res = Executor::new(Cost(p), solver)
+        .configure(|s| s.max_iters(MAX_ITERS))
+        .run()
+        .map_err(|e| CalibrateError::Solver(e.to_string()))?;
+    let x = res
+        .state()
+        .get_best_param()
+        .cloned()
+        .ok_or_else(|| CalibrateError::Solver("no best point".into()))?;
+    let (x, residuals, j) = polish(p, x)?;
+    let cov = j.and_then(|j| covariance(p, &j, &residuals));
+    Ok(Fit {
+        evaluations: res
+            .state()
+            .get_func_counts()
+            .get("cost_count")
+            .copied()
+            .unwrap_or(0) as usize,
+        x,
+        x0_residuals,
+        residuals,
+        cov,
+    })
+}
+
+/// Gauss-Newton steps from the simplex's best point, each taken only if it
+/// lowers the sum of squares (halved up to three times): the simplex gets
+/// near the minimum, the steps settle it in a long valley where a simplex
+/// creeps. The point, its residuals and the Jacobian there.
+#[allow(clippy::type_complexity)]
+fn polish(
+    p: &Problem<'_>,
+    mut x: Vec<f64>,
+) -> Result<(Vec<f64>, Vec<f64>, Option<DMatrix<f64>>), CalibrateError> {
+    let failed = || CalibrateError::Solver("the fitted ride cannot be run".into());
+    let mut r = p.residuals(&x).ok_or_else(failed)?;
+    let sum2 = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+    for _ in 0..POLISH_STEPS {
+        let Some(j) = jacobian(p, &x) else { break };
+        let rv = DVector::from_column_slice(&r);
+        let Some(inv) = (j.transpose() * &j).try_inverse() else {
+            return Ok((x, r, Some(j)));
+        };
+        let step = inv * j.transpose() * rv;
+        let mut lam = 1.0;
+        let mut better = None;
+        for _ in 0..4 {
+            let xn: Vec<f64> = x
+                .iter()
+                .zip(step.iter())
+                .map(|(a, d)| a - lam * d)
+                .collect();
+            if p.in_bounds(&xn)
+                && let Some(rn) = p.residuals(&xn)
+                && sum2(&rn) < sum2(&r)
+            {
+                better = Some((xn, rn));
+                break;
+            }
+            lam *= 0.5;
+        }
+        match better {
+            Some((xn, rn)) => {
+                let gain = sum2(&r) - sum2(&rn);
+                x = xn;
+                r = rn;
+                if gain < 1e-9 * sum2(&r) {
+                    break;
+                }
+            }
+            None => return Ok((x, r, Some(j))),
+        }
+    }
+    let j = jacobian(p, &x);
+    Ok((x, r, j))
+}
+
+/// The residuals' Jacobian at `x` by central differences.
+fn jacobian(p: &Problem<'_>, x: &[f64]) -> Option<DMatrix<f64>> {
+    let n = x.len();
+    let np = p.params.len();
+    let r0 = p.residuals(x)?;
+    let m = r0.len();
+    let mut j = DMatrix::zeros(m, n);
+    for k in 0..n {
+        let h = if k < np {
+            p.params[k].steps().1
+        } else {
+            nuisance_steps((k - np) % PER_RUN).1
+        };
+        let (mut a, mut b) = (x.to_vec(), x.to_vec());
+        a[k] += h;
+        b[k] -= h;
+        let (ra, rb) = (p.residuals(&a)?, p.residuals(&b)?);
+        for i in 0..m.min(ra.len()).min(rb.len()) {
+            j[(i, k)] = (ra[i] - rb[i]) / (2.0 * h);
+        }
+    }
+    Some(j)
+}
+
+/// s²(JᵀJ)⁻¹, inflated for the residuals' correlation.
+fn covariance(p: &Problem<'_>, j: &DMatrix<f64>, r: &[f64]) -> Option<DMatrix<f64>> {
+    let n = j.ncols();
+    let used = r.iter().filter(|v| **v != 0.0).count();
+    let dof = used.saturating_sub(n).max(1) as f64;
+    let s2 = r.iter().map(|v| v * v).sum::<f64>() / dof;
+    let inflate = correlation_steps(p.filter);
+    let jtj = j.transpose() * j;
+    jtj.try_inverse().map(|inv| inv * (s2 * inflate))
+}
+
+/// The worst unidentifiable parameter, if any: singular, too uncertain, or
+/// too correlated with another.
+fn unidentifiable(p: &Problem<'_>, f: &Fit) -> Option<(usize, String)> {
+    let np = p.params.len();
+    if np == 0 {
+        return None;
+    }
+    let Some(cov) = &f.cov else {
+        return Some((
+            np - 1,
+            "the data do not move the fit with it (its Jacobian column is zero or a copy of another's)"
+                .into(),
+        ));
+    };
+    let rel: Vec<f64> = (0..np)
+        .map(|i| cov[(i, i)].max(0.0).sqrt() / f.x[i].abs().max(1e-12))
+        .collect();
+    let (worst, &wr) = rel.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
+    if wr > MAX_RELATIVE_SIGMA {
+        return Some((
+            worst,
+            format!(
+                "its uncertainty is {:.0} % of its value (more than {:.0} %)",
+                wr * 100.0,
+                MAX_RELATIVE_SIGMA * 100.0
+            ),
+        ));
+    }
+    for a in 0..np {
+        for b in 0..np {
+            if a == b {
+                continue;
+            }
+            let c = cov[(a, b)] / (cov[(a, a)] * cov[(b, b)]).sqrt();
+            if c.abs() > MAX_CORRELATION && rel[a] >= rel[b] {
+                return Some((
+                    a,
+                    format!(
+                        "it moves with {} (correlation {c:.3}): the data cannot tell them apart",
+                        p.params[b].as_str()
+                    ),
+                ));
+            }
+        }
+    }
+    None
+}
+
+fn report(
+    p: &Problem<'_>,
+    f: &Fit,
+    asked: &[Param],
+    notes: &[(Param, String)],
+    prior: &dyn Fn(Param) -> f64,
+    rides: usize,
+) -> Calibration {
+    let np = p.params.len();
+    let sd = |i: usize| f.cov.as_ref().map(|c| c[(i, i)].max(0.0).sqrt());
+    let parameters = asked
+        .iter()
+        .map(|&q| match p.params.iter().position(|x| *x == q) {
+            Some(i) => Fitted {
+                name: q.as_str(),
+                unit: q.unit(),
+                prior: prior(q),
+                value: f.x[i] * p.priors[i],
+                sigma: sd(i).map(|s| s * p.priors[i]),
+                identifiable: true,
+                note: None,
+            },
+            None => Fitted {
+                name: q.as_str(),
+                unit: q.unit(),
+                prior: prior(q),
+                value: prior(q),
+                sigma: None,
+                identifiable: false,
+                note: notes.iter().find(|(x, _)| *x == q).map(|(_, n)| {
+                    format!("not identified from these data: {n}; kept at its prior")
+                }),
+            },
+        })
+        .collect();
+    let offsets = p
+        .runs
+        .iter()
+        .enumerate()
+        .map(|(j, r)| FittedOffset {
+            run: j,
+            aligned_s: rnd(r.offset_s),
+            value_s: r.offset_s + f.x[np + PER_RUN * j] * OFFSET_SCALE_S,
+            sigma_s: sd(np + PER_RUN * j).map_or(f64::NAN, |s| s * OFFSET_SCALE_S),
+            tilt_refinement_deg: [1, 2, 3].map(|k| rnd(f.x[np + PER_RUN * j + k])),
+        })
+        .collect();
+    let correlation = (0..np)
+        .map(|a| {
+            (0..np)
+                .map(|b| match &f.cov {
+                    Some(c) => rnd(c[(a, b)] / (c[(a, a)] * c[(b, b)]).sqrt()),
+                    None => f64::NAN,
+                })
+                .collect()
+        })
+        .collect();
+    Calibration {
+        solver: "argmin 0.11 Nelder-Mead; uncertainty from a central-difference Jacobian",
+        parameters,
+        offsets,
+        rms_before_g: rms_g(p, &f.x0_residuals),
+        rms_after_g: rms_g(p, &f.residuals),
+        residuals: f.residuals.len(),
+        evaluations: f.evaluations,
+        rides,
+        correlation,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameters_read_by_name() {
+        for p in Param::ALL {
+            assert_eq!(Param::parse(p.as_str()), Some(p));
+        }
+        assert_eq!(Param::parse("stiffness"), None);
+    }
+}

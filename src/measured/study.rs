@@ -1,0 +1,247 @@
+//! The comparison use case (`slidecheck compare`, `POST /api/v1/comparisons`):
+//! every measured run compared with the design; with `calibrate`, the
+//! parameters fitted to all runs together, each run compared again with the
+//! calibrated model, and (with `recheck`) the population check rerun.
+
+use super::calibrate::{self, CalibrateError, Calibration};
+use super::compare::{CompareError, Comparison, SignalMisfit, compare};
+use super::judge::MeasuredVerdict;
+use super::recheck::{self, Recheck};
+use super::request::ComparisonRequest;
+use crate::check::{CheckError, CheckRequest};
+use crate::input::InputError;
+use crate::ride::RideOptions;
+use crate::safety::rulebook::RuleSetInfo;
+use crate::sim::{Observer, RunError};
+use serde::Serialize;
+
+/// Why a comparison produced no result.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// Something in the request does not fit (paths from the body).
+    #[error("{0}")]
+    Input(#[from] InputError),
+    /// The observer asked to stop.
+    #[error("the comparison was interrupted")]
+    Interrupted,
+}
+
+/// One run compared again with the calibrated model.
+#[derive(Debug, Clone, Serialize)]
+pub struct Recompared {
+    pub offset_s: f64,
+    pub correlation: f64,
+    pub misfit: Vec<SignalMisfit>,
+    pub measured: MeasuredVerdict,
+}
+
+/// One run's part of the result.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunResult {
+    pub name: String,
+    #[serde(flatten)]
+    pub comparison: Comparison,
+    /// With calibration: the run against the calibrated model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub calibrated: Option<Recompared>,
+}
+
+/// Pass when every measured run passes the rule set.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudyVerdict {
+    pub pass: bool,
+    pub runs: usize,
+    pub runs_failed: usize,
+    pub reasons: Vec<String>,
+}
+
+/// The design compared, as named in the result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignRef {
+    pub name: String,
+    pub sha256: String,
+    pub slide_length_m: f64,
+}
+
+/// The comparison result document (docs/contract.md, "Comparisons").
+#[derive(Debug, Clone, Serialize)]
+pub struct ComparisonResult {
+    /// The verdict on the measurements.
+    pub verdict: StudyVerdict,
+    pub design: DesignRef,
+    pub rule_set: RuleSetInfo,
+    pub runs: Vec<RunResult>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<Calibration>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recheck: Option<Recheck>,
+}
+
+/// A share of the observer's progress: `[from, from + span]`.
+struct Part<'a> {
+    obs: &'a mut dyn Observer,
+    from: f64,
+    span: f64,
+}
+
+impl Observer for Part<'_> {
+    fn progress(&mut self, f: f64) -> bool {
+        self.obs.progress(self.from + self.span * f.clamp(0.0, 1.0))
+    }
+}
+
+fn compare_error(e: CompareError, run: usize) -> StudyError {
+    match e {
+        CompareError::Run(RunError::Input(e)) => StudyError::Input(e.prefixed("options")),
+        CompareError::Run(RunError::Interrupted) => StudyError::Interrupted,
+        CompareError::Align(a) => {
+            StudyError::Input(InputError::one(format!("measured[{run}]"), a.0))
+        }
+    }
+}
+
+/// Runs the comparison; `obs` hears the fraction done and may stop it.
+pub fn run(
+    req: &ComparisonRequest,
+    obs: &mut dyn Observer,
+) -> Result<ComparisonResult, StudyError> {
+    let mut compared = Vec::new();
+    for (i, r) in req.runs.iter().enumerate() {
+        let c = compare(&req.design, &req.options, &r.run, &req.compare_options(r))
+            .map_err(|e| compare_error(e, i))?;
+        compared.push(c);
+        if !obs.progress(0.05 * (i + 1) as f64 / req.runs.len() as f64) {
+            return Err(StudyError::Interrupted);
+        }
+    }
+    let (calibration, recompared) = if req.calibrate.is_empty() {
+        (None, vec![None; req.runs.len()])
+    } else {
+        let runs: Vec<calibrate::Run> = compared
+            .iter()
+            .map(|c| calibrate::Run {
+                meas: &c.prepared,
+                offset_s: c.comparison.alignment.offset_s,
+            })
+            .collect();
+        let axis = req
+            .design
+            .axis_for(req.options.sim.model == crate::sim::options::Model::Full);
+        let end = compared[0].reference.end_t_s;
+        let mut part = Part {
+            obs: &mut *obs,
+            from: 0.05,
+            span: 0.6,
+        };
+        let cal = calibrate::calibrate(
+            &axis,
+            &req.options.sim,
+            &req.filter,
+            &runs,
+            &req.calibrate,
+            end,
+            &mut part,
+        )
+        .map_err(|e| match e {
+            CalibrateError::Interrupted => StudyError::Interrupted,
+            CalibrateError::Run(RunError::Interrupted) => StudyError::Interrupted,
+            CalibrateError::Run(RunError::Input(e)) => StudyError::Input(e.prefixed("options")),
+            CalibrateError::Solver(m) => {
+                StudyError::Input(InputError::one("comparison.calibrate", m))
+            }
+        })?;
+        let options = RideOptions {
+            sim: cal.apply(&req.options.sim),
+            rules: req.options.rules.clone(),
+        };
+        let mut again = Vec::new();
+        for (i, r) in req.runs.iter().enumerate() {
+            let c = compare(&req.design, &options, &r.run, &req.compare_options(r))
+                .map_err(|e| compare_error(e, i))?
+                .comparison;
+            again.push(Some(Recompared {
+                offset_s: c.alignment.offset_s,
+                correlation: c.alignment.correlation,
+                misfit: c.misfit,
+                measured: c.measured,
+            }));
+        }
+        (Some(cal), again)
+    };
+    let recheck = match (&calibration, req.recheck) {
+        (Some(cal), true) => {
+            let body = req.check_body();
+            let creq = CheckRequest::from_json(&body).map_err(|e| {
+                StudyError::Input(InputError {
+                    errors: e
+                        .errors
+                        .into_iter()
+                        .map(|mut fe| {
+                            fe.field = fe.field.replacen("options", "comparison.check", 1);
+                            fe
+                        })
+                        .collect(),
+                })
+            })?;
+            let mut part = Part {
+                obs: &mut *obs,
+                from: 0.7,
+                span: 0.3,
+            };
+            let (r, _, _) = recheck::recheck(&creq, cal, &mut part).map_err(|e| match e {
+                CheckError::Input(e) => StudyError::Input(e.prefixed("comparison.check")),
+                CheckError::Interrupted => StudyError::Interrupted,
+            })?;
+            Some(r)
+        }
+        _ => None,
+    };
+    let runs: Vec<RunResult> = req
+        .runs
+        .iter()
+        .zip(compared)
+        .zip(recompared)
+        .map(|((r, c), again)| RunResult {
+            name: r.name.clone(),
+            comparison: c.comparison,
+            calibrated: again,
+        })
+        .collect();
+    let failed: Vec<&RunResult> = runs
+        .iter()
+        .filter(|r| !r.comparison.measured.verdict.pass)
+        .collect();
+    let verdict = StudyVerdict {
+        pass: failed.is_empty(),
+        runs: runs.len(),
+        runs_failed: failed.len(),
+        reasons: failed
+            .iter()
+            .flat_map(|r| {
+                r.comparison
+                    .measured
+                    .verdict
+                    .reasons
+                    .iter()
+                    .map(move |x| format!("{}: {x}", r.name))
+            })
+            .collect(),
+    };
+    obs.progress(1.0);
+    Ok(ComparisonResult {
+        verdict,
+        design: DesignRef {
+            name: req.design.name.clone(),
+            sha256: req.design_sha256.clone(),
+            slide_length_m: req.design.axis.length_m(),
+        },
+        rule_set: req
+            .options
+            .rules
+            .book
+            .info(req.options.rules.overrides.clone()),
+        runs,
+        calibration,
+        recheck,
+    })
+}

@@ -1,0 +1,270 @@
+//! `slidecheck compare` through the real binary: each sample layout from
+//! the file to a verdict on the measurement and a calibrated check, the
+//! exit codes (0 pass, 1 the measurement fails, 2 bad input), and bad
+//! files refused naming the file, line and column.
+
+use super::support::{assert_refused, scratch, slidecheck, text};
+use serde_json::Value;
+
+const DESIGN: &str = "examples/designs/family-short.json";
+
+fn sample(name: &str) -> String {
+    format!("examples/measured/family-short-{name}.csv")
+}
+
+/// Runs compare with `extra` flags; the exit code and the JSON.
+fn compare(measured: &str, extra: &[&str]) -> (i32, Value, String) {
+    let mut args = vec!["compare", DESIGN, "--measured", measured, "--summary"];
+    args.extend_from_slice(extra);
+    let o = slidecheck(&args);
+    let err = text(&o.stderr);
+    let code = o.status.code().unwrap_or(-1);
+    let v = serde_json::from_slice(&o.stdout).unwrap_or(Value::Null);
+    (code, v, err)
+}
+
+#[test]
+fn the_generic_sample_calibrates_to_its_friction_and_clock() {
+    // Made at friction 0.095 against the design's 0.08, the ride starting
+    // at 2.5 s on the logger's clock (tests/core/measured.rs, `samples`).
+    let (code, v, err) = compare(&sample("generic"), &["--calibrate"]);
+    assert_eq!(code, 0, "{err}");
+    let run = &v["runs"][0];
+    assert_eq!(run["measurement"]["layout"], "generic");
+    assert_eq!(run["alignment"]["method"], "xcorr");
+    assert_eq!(run["tilt"]["method"], "rest");
+    let cal = &v["calibration"];
+    let f = cal["parameters"][0]["value"].as_f64().unwrap();
+    let off = cal["offsets"][0]["value_s"].as_f64().unwrap();
+    println!(
+        "generic sample: friction {f:.5} (true 0.095), offset {off:.4} s (true 2.5), tilt {} deg (true 4)",
+        run["tilt"]["angle_deg"]
+    );
+    assert!((f / 0.095 - 1.0).abs() < 0.05, "friction {f}");
+    assert!((off - 2.5).abs() < 0.05, "offset {off}");
+    assert!((run["tilt"]["angle_deg"].as_f64().unwrap() - 4.0).abs() < 1.0);
+    // Calibration lowers the misfit, and the rerun check says what changed.
+    assert!(cal["rms_after_g"].as_f64() < cal["rms_before_g"].as_f64());
+    let rc = &v["recheck"];
+    assert!(
+        rc["applied"][0]
+            .as_str()
+            .unwrap()
+            .starts_with("friction values ×"),
+        "{rc}"
+    );
+    let run_out = rc["rules"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["rule"] == "run_out")
+        .unwrap();
+    // More friction: slower riders, a wider run-out margin.
+    assert!(
+        run_out["margin_after"].as_f64() > run_out["margin_before"].as_f64(),
+        "{run_out}"
+    );
+    assert_eq!(v["verdict"]["pass"], true);
+    assert_eq!(run["measured"]["verdict"]["rule_set"], "en1069-1");
+    // The speed column is compared too.
+    assert!(
+        run["misfit"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m["signal"] == "speed_mps")
+    );
+}
+
+#[test]
+fn the_gates_sample_aligns_by_its_gates_and_times_the_ride() {
+    let (code, v, err) = compare(&sample("gates"), &[]);
+    assert_eq!(code, 0, "{err}");
+    let run = &v["runs"][0];
+    assert_eq!(run["alignment"]["method"], "gates");
+    assert_eq!(run["gates"].as_array().unwrap().len(), 3);
+    // Gates at the start and the end time the ride: 12.255 - 2.5 s.
+    assert_eq!(run["ride_time"]["measured_s"], 9.755);
+    assert!(run["gates"][2]["measured_mean_speed_mps"].as_f64().unwrap() > 5.0);
+    assert!(v.get("calibration").is_none());
+}
+
+#[test]
+fn the_phyphox_sample_reads_with_detected_or_declared_axes() {
+    let (code, v, err) = compare(&sample("phyphox"), &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("axes were detected as x=-y,y=x,z=z"), "{err}");
+    let m = &v["runs"][0]["measurement"];
+    assert_eq!(
+        (m["layout"].as_str(), m["unit"].as_str()),
+        (Some("phyphox"), Some("m/s2"))
+    );
+    let (code, v, err) = compare(&sample("phyphox"), &["--axes", "x=-y,y=x,z=z"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("detected"), "{err}");
+    assert_eq!(v["runs"][0]["measurement"]["axes_from"], "declared");
+    assert!(v["runs"][0]["alignment"]["correlation"].as_f64().unwrap() > 0.5);
+}
+
+#[test]
+fn a_measurement_over_the_limit_exits_1() {
+    // The generic sample with 0.4 s of its middle tripled: above 2.6 g for
+    // longer than EN 1069-1's 0.1 s.
+    let text = std::fs::read_to_string(sample("generic")).unwrap();
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        if (1400..1480).contains(&i) {
+            let f: Vec<&str> = line.split(',').collect();
+            let z: f64 = f[3].parse().unwrap();
+            out.push_str(&format!(
+                "{},{},{},{:.5},{}\n",
+                f[0],
+                f[1],
+                f[2],
+                z * 3.0,
+                f[4]
+            ));
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    let path = scratch("measured-over-limit.csv");
+    std::fs::write(&path, out).unwrap();
+    let (code, v, err) = compare(&path, &["--align", "trigger", "--start-t", "2.5"]);
+    assert_eq!(code, 1, "{err}");
+    let m = &v["runs"][0]["measured"];
+    assert_eq!(m["verdict"]["pass"], false);
+    assert!(
+        m["danger_zones"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|z| z["kind"] == "g_duration")
+    );
+    // The design itself passes: the verdict is on the measurement.
+    assert_eq!(v["runs"][0]["simulated"]["pass"], true);
+    assert_eq!(v["verdict"]["runs_failed"], 1);
+}
+
+#[test]
+fn bad_files_and_flags_are_refused_naming_the_place() {
+    let write = |name: &str, body: &str| {
+        let p = scratch(name);
+        std::fs::write(&p, body).unwrap();
+        p
+    };
+    let rows = |n: usize, rate: f64| -> String {
+        (0..n)
+            .map(|i| format!("{:.4},0,0,1\n", i as f64 / rate))
+            .collect()
+    };
+    let cases = [
+        (
+            write(
+                "m-nan.csv",
+                &format!("t_s,ax_g,ay_g,az_g\n{}0.9,x,0,1\n", rows(90, 100.0)),
+            ),
+            "line 92, column ax_g: \"x\" is not a number",
+        ),
+        (
+            write(
+                "m-back.csv",
+                &format!("t_s,ax_g,ay_g,az_g\n{}0.5,0,0,1\n", rows(200, 100.0)),
+            ),
+            "line 202, column t_s: time 0.5 s is not after",
+        ),
+        (
+            write(
+                "m-fields.csv",
+                &format!("t_s,ax_g,ay_g,az_g\n{}2.0,0,1\n", rows(200, 100.0)),
+            ),
+            "line 202: 3 fields, but the header has 4",
+        ),
+        (
+            write(
+                "m-slow.csv",
+                &format!("t_s,ax_g,ay_g,az_g\n{}", rows(100, 10.0)),
+            ),
+            "sampling rate is 10.0 Hz",
+        ),
+        (
+            write(
+                "m-linear.csv",
+                "\"Time (s)\",\"Linear Acceleration x (m/s^2)\",\"Linear Acceleration y (m/s^2)\",\"Linear Acceleration z (m/s^2)\"\n0,0,0,0\n",
+            ),
+            "line 1, column Linear Acceleration x (m/s^2): phyphox's linear acceleration has gravity taken out",
+        ),
+        (
+            write("m-header.csv", "time,x,y,z\n0,0,0,1\n"),
+            "line 1: unknown header",
+        ),
+        (
+            write(
+                "m-unit.csv",
+                &format!(
+                    "t_s,ax,ay,az\n{}",
+                    (0..200)
+                        .map(|i| format!("{:.3},0,0,4\n", i as f64 / 100.0))
+                        .collect::<String>()
+                ),
+            ),
+            "cannot tell the acceleration's unit",
+        ),
+    ];
+    for (path, want) in &cases {
+        let o = slidecheck(&["compare", DESIGN, "--measured", path]);
+        assert_refused(&o, want);
+        assert_refused(&o, &format!("--measured {path}: "));
+    }
+    let g = sample("generic");
+    for (flags, want) in [
+        (vec!["--fit", "friction"], "give --calibrate too"),
+        (
+            vec!["--filter", "bessel"],
+            "--filter: unknown filter \"bessel\"",
+        ),
+        (
+            vec!["--calibrate", "--fit", "friction,stiffness"],
+            "--fit: \"stiffness\" is not a parameter",
+        ),
+        (
+            vec!["--align", "trigger"],
+            "needs the start time (--start-t)",
+        ),
+        (
+            vec!["--align", "trigger", "--start-t", "99"],
+            "outside the recording",
+        ),
+        (
+            vec!["--axes", "x=y,y=x,z=z"],
+            "--axes: \"x=y,y=x,z=z\" is a mirror image",
+        ),
+        (
+            vec!["--cutoff", "80"],
+            "--cutoff: 80 Hz must be at most a quarter of the 200 Hz",
+        ),
+        (vec!["--align", "gates"], "needs timing gates"),
+    ] {
+        let mut args = vec!["compare", DESIGN, "--measured", g.as_str()];
+        args.extend(flags.iter().copied());
+        assert_refused(&slidecheck(&args), want);
+    }
+}
+
+#[test]
+fn the_practice_filter_is_reported_with_the_verdict() {
+    let (code, v, err) = compare(
+        &sample("generic"),
+        &["--filter", "butterworth4", "--cutoff", "5"],
+    );
+    assert_eq!(code, 0, "{err}");
+    let m = &v["runs"][0]["measured"];
+    assert_eq!(m["filter"]["kind"], "butterworth4");
+    assert_eq!(m["filter"]["cutoff_hz"], 5.0);
+    // A single pass lags: the peak is found a little further down the chute
+    // than with the zero-phase filter, never before it.
+    let (_, z, _) = compare(&sample("generic"), &[]);
+    let at = |v: &Value| v["runs"][0]["measured"]["max_g_at_m"].as_f64().unwrap();
+    assert!(at(&v) >= at(&z) - 0.05, "{} vs {}", at(&v), at(&z));
+}
