@@ -5,15 +5,13 @@ slide in examples/real sampled every 2 ms (a series of about 8 MB as CSV),
 then opens CLIENTS connections from other loopback addresses that each ask for
 it as CSV and read nothing for HOLD seconds, while a normal client times
 /healthz. Prints the server's peak and final resident memory (with --pid).
+Exit 1 past --max-latency or --max-after-mib.
 
     python3 scripts/hostile/no_read.py --port 8080 --clients 64 --hold 40 --pid PID
 """
 import argparse, json, socket, time, http.client, os
+from common import rss_mib, verdict
 
-def rss_mib(pid):
-    for line in open(f"/proc/{pid}/status"):
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024
 
 def main():
     p = argparse.ArgumentParser()
@@ -21,6 +19,8 @@ def main():
     p.add_argument("--clients", type=int, default=64)
     p.add_argument("--hold", type=float, default=40)
     p.add_argument("--pid", type=int, required=True)
+    p.add_argument("--max-latency", type=float, help="exit 1 when /healthz is slower (s) or fails")
+    p.add_argument("--max-after-mib", type=float, help="exit 1 when the server holds more afterwards")
     a = p.parse_args()
     here = os.path.dirname(os.path.abspath(__file__))
     design = json.load(open(os.path.join(here, "../../examples/real/escape-longest.json")))
@@ -57,7 +57,13 @@ def main():
         s.close()
     time.sleep(2)
     print(f"answer: {size / 1e6:.1f} MB of CSV; {a.clients} clients asked and read nothing for {a.hold:.0f} s")
-    print(f"server RSS: floor {floor:.0f} MiB, peak {peak:.0f} MiB, after {rss_mib(a.pid):.0f} MiB; /healthz worst {worst * 1000:.0f} ms")
+    after = rss_mib(a.pid)
+    print(f"server RSS: floor {floor:.0f} MiB, peak {peak:.0f} MiB, after {after:.0f} MiB; /healthz worst {worst * 1000:.0f} ms")
+    code = verdict(worst, 0, a.max_latency)
+    if a.max_after_mib is not None and after > a.max_after_mib:
+        print(f"FAIL: {after:.0f} MiB held afterwards (bound {a.max_after_mib:.0f} MiB)")
+        code = 1
+    raise SystemExit(code)
 
 if __name__ == "__main__":
     main()

@@ -10,18 +10,13 @@ and refused, and the server's resident memory (with --pid).
 
     python3 scripts/hostile/slowloris.py --port 8080 --conns 3000 --addrs 60 --seconds 30 --pid PID
 
+Exit 1 when a normal request fails or is slower than --max-latency.
 Bounded: it stops after --seconds and closes everything. Loopback only: the
 target is 127.0.0.1 and cannot be changed.
 """
 import argparse, socket, statistics, time, http.client, selectors
+from common import rss_mib, verdict
 
-def rss_mib(pid):
-    try:
-        for line in open(f"/proc/{pid}/status"):
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1]) / 1024
-    except OSError:
-        return None
 
 def main():
     p = argparse.ArgumentParser()
@@ -31,6 +26,7 @@ def main():
     p.add_argument("--trickle", type=float, default=2.0)
     p.add_argument("--seconds", type=float, default=30)
     p.add_argument("--pid", type=int)
+    p.add_argument("--max-latency", type=float, help="exit 1 when a normal request is slower (s) or fails")
     a = p.parse_args()
     target = ("127.0.0.1", a.port)
     lines = [b"GET /api/v1/examples HTTP/1.1\r\n", b"Host: x\r\n"] + [b"X-Pad-%d: y\r\n" % i for i in range(1000)]
@@ -100,6 +96,7 @@ def main():
     if a.pid:
         time.sleep(1)
         print(f"server RSS: peak {peak:.0f} MiB, after {rss_mib(a.pid):.0f} MiB")
+    raise SystemExit(verdict(max(finite, default=float("inf")), len(lat) - len(finite), a.max_latency))
 
 if __name__ == "__main__":
     main()

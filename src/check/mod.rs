@@ -55,7 +55,7 @@ use envelope::{Bins, Envelope, RideBins};
 use rayon::prelude::*;
 use result::{CaseResult, CheckVerdict, DesignInfo, RunSettings, Software};
 use rule_table::Reached;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Why a check produced no result.
 #[derive(Debug, thiserror::Error)]
@@ -126,13 +126,33 @@ fn ride_case(
 /// Runs the check on rayon's global pool; `obs` hears the fraction of rides
 /// done after each ride and may stop the check by answering `false`.
 pub fn run(req: &CheckRequest, obs: &mut dyn Observer) -> Result<CheckResult, CheckError> {
-    run_on(None, req, obs)
+    run_on(Rides::Pool(None), req, obs)
 }
 
-/// [`run`] with the rides on `pool` instead of the global pool (the service
-/// runs them on threads of its own, at lower priority than its HTTP threads).
+/// Takes turns at the CPU for a check's rides: the service's fair scheduler
+/// between clients and jobs (`src/service/gate.rs`).
+pub trait Gate: Sync {
+    /// Blocks until one more ride of this check may run.
+    fn acquire(&self);
+    /// That ride has ended.
+    fn release(&self);
+}
+
+/// Where a check's rides run.
+#[derive(Clone, Copy)]
+pub enum Rides<'a> {
+    /// On rayon: this pool, or the global one.
+    Pool(Option<&'a rayon::ThreadPool>),
+    /// On `threads` threads of the check's own (inheriting the caller's
+    /// scheduling priority), each ride taken under a turn of `gate`: rides of
+    /// different checks interleave ride by ride however many run at once.
+    Gated { threads: usize, gate: &'a dyn Gate },
+}
+
+/// [`run`] with the rides where `rides` says (the service runs them under its
+/// fair scheduler, at lower priority than its HTTP threads).
 pub fn run_on(
-    pool: Option<&rayon::ThreadPool>,
+    rides: Rides<'_>,
     req: &CheckRequest,
     obs: &mut dyn Observer,
 ) -> Result<CheckResult, CheckError> {
@@ -143,7 +163,7 @@ pub fn run_on(
     let cases = o.population.cases();
     let bins = Bins::new(axis.length_m(), o.bin_m);
     let grid = Grid::new(o.sim.start_s_m, axis.length_m(), o.dispatch_gap_m);
-    let tally = ride_all(pool, req, &cases, &bins, &grid, obs)?;
+    let tally = ride_all(rides, req, &cases, &bins, &grid, obs)?;
     Ok(tally.result(req, audit))
 }
 
@@ -162,11 +182,11 @@ fn audit_for(req: &CheckRequest) -> Vec<Finding> {
     )
 }
 
-/// Rides every case on `pool` (or the global pool), each boiled down as it
+/// Rides every case where `rides` says, each boiled down as it
 /// finishes; `obs` hears the fraction done after each ride and may stop the
 /// check. The first failing case by index decides the error.
 fn ride_all(
-    pool: Option<&rayon::ThreadPool>,
+    rides: Rides<'_>,
     req: &CheckRequest,
     cases: &[Case],
     bins: &Bins,
@@ -182,18 +202,45 @@ fn ride_all(
     std::thread::scope(|scope| {
         let cancel = &cancel;
         scope.spawn(move || {
-            let rides = move || {
-                cases.par_iter().for_each_with(tx, |tx, case| {
-                    if !cancel.load(Ordering::Relaxed) {
-                        let d = ride_case(req, case, bins, grid, cancel);
-                        // The receiver lives until every sender is gone.
-                        let _ = tx.send((case.index, d));
+            match rides {
+                Rides::Pool(pool) => {
+                    let all = move || {
+                        cases.par_iter().for_each_with(tx, |tx, case| {
+                            if !cancel.load(Ordering::Relaxed) {
+                                let d = ride_case(req, case, bins, grid, cancel);
+                                // The receiver lives until every sender is gone.
+                                let _ = tx.send((case.index, d));
+                            }
+                        });
+                    };
+                    match pool {
+                        Some(p) => p.install(all),
+                        None => all(),
                     }
-                });
-            };
-            match pool {
-                Some(p) => p.install(rides),
-                None => rides(),
+                }
+                Rides::Gated { threads, gate } => {
+                    let next = AtomicUsize::new(0);
+                    std::thread::scope(|s| {
+                        for _ in 0..threads.clamp(1, n.max(1)) {
+                            let (tx, next) = (tx.clone(), &next);
+                            s.spawn(move || {
+                                while !cancel.load(Ordering::Relaxed) {
+                                    gate.acquire();
+                                    let Some(case) =
+                                        cases.get(next.fetch_add(1, Ordering::Relaxed))
+                                    else {
+                                        gate.release();
+                                        break;
+                                    };
+                                    let d = ride_case(req, case, bins, grid, cancel);
+                                    gate.release();
+                                    let _ = tx.send((case.index, d));
+                                }
+                            });
+                        }
+                        drop(tx);
+                    });
+                }
             }
         });
         let mut done = 0usize;

@@ -3,12 +3,12 @@
 use super::Invalid;
 use clap::Args;
 use slidecheck::service::config::{
-    DEFAULT_BODY_READ_TIMEOUT_S, DEFAULT_CHECK_WALL_TIME_S, DEFAULT_HEADER_READ_TIMEOUT_S,
-    DEFAULT_JOB_WALL_TIME_S, DEFAULT_MAX_ANSWER_MEMORY_MIB, DEFAULT_MAX_BODY_BYTES,
-    DEFAULT_MAX_CHECK_RIDES, DEFAULT_MAX_CONNECTIONS, DEFAULT_MAX_CONNECTIONS_PER_ADDR,
-    DEFAULT_MAX_PARALLEL_BODIES, DEFAULT_MAX_WAIT_S, DEFAULT_MAX_WAITERS_PER_ADDR,
-    DEFAULT_MIN_BODY_RATE_BPS, DEFAULT_QUEUE_CAPACITY, DEFAULT_QUEUE_SHARE, DEFAULT_SEND_TIMEOUT_S,
-    DEFAULT_SHUTDOWN_GRACE_S,
+    DEFAULT_BODY_READ_TIMEOUT_S, DEFAULT_CHECK_JOBS, DEFAULT_CHECK_WALL_TIME_S,
+    DEFAULT_CLIENT_CHECKS, DEFAULT_HEADER_READ_TIMEOUT_S, DEFAULT_JOB_WALL_TIME_S,
+    DEFAULT_MAX_ANSWER_MEMORY_MIB, DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_CHECK_RIDES,
+    DEFAULT_MAX_CONNECTIONS, DEFAULT_MAX_CONNECTIONS_PER_ADDR, DEFAULT_MAX_PARALLEL_BODIES,
+    DEFAULT_MAX_WAIT_S, DEFAULT_MAX_WAITERS_PER_ADDR, DEFAULT_MIN_BODY_RATE_BPS,
+    DEFAULT_QUEUE_CAPACITY, DEFAULT_QUEUE_SHARE, DEFAULT_SEND_TIMEOUT_S, DEFAULT_SHUTDOWN_GRACE_S,
 };
 use slidecheck::service::{Config, serve as run};
 use std::path::{Path, PathBuf};
@@ -52,6 +52,13 @@ pub struct ServeArgs {
     /// The fraction of the queue's places one client (address) may hold.
     #[arg(long, env = "SLIDECHECK_QUEUE_SHARE", value_name = "FRACTION", default_value_t = DEFAULT_QUEUE_SHARE)]
     queue_share: f64,
+    /// Acceptance checks running at once; their rides take turns at the
+    /// workers, ride by ride, with single rides and each other.
+    #[arg(long, env = "SLIDECHECK_CHECK_JOBS", value_name = "N", default_value_t = DEFAULT_CHECK_JOBS)]
+    check_jobs: usize,
+    /// Running acceptance checks one client may hold.
+    #[arg(long, env = "SLIDECHECK_CLIENT_CHECKS", value_name = "N", default_value_t = DEFAULT_CLIENT_CHECKS)]
+    client_checks: usize,
     /// Request body limit (bytes).
     #[arg(long, env = "SLIDECHECK_MAX_BODY_BYTES", value_name = "BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES)]
     max_body_bytes: usize,
@@ -159,6 +166,8 @@ pub fn serve(a: ServeArgs) -> Result<ExitCode, Invalid> {
         workers: a.workers.unwrap_or(d.workers),
         queue_capacity: a.queue_capacity,
         queue_share: a.queue_share,
+        check_jobs: a.check_jobs,
+        client_checks: a.client_checks,
         max_body_bytes: a.max_body_bytes,
         max_wait_s: a.max_wait,
         job_wall_time_s: a.job_wall_time,

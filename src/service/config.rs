@@ -14,6 +14,12 @@ pub const DEFAULT_QUEUE_CAPACITY: usize = 256;
 /// Default share of the queue's places one client may hold (a fraction): a
 /// pipeline alone may queue half the places, and others still find room.
 pub const DEFAULT_QUEUE_SHARE: f64 = 0.5;
+/// Default number of acceptance checks running at once: their rides take
+/// turns at the workers ride by ride, so a running check costs memory for its
+/// tally and a parked thread per worker, not a worker.
+pub const DEFAULT_CHECK_JOBS: usize = 8;
+/// Default number of running checks one client may hold.
+pub const DEFAULT_CLIENT_CHECKS: usize = 2;
 /// Longest `?wait=S` honoured (s); longer waits are cut to this.
 pub const DEFAULT_MAX_WAIT_S: f64 = 60.0;
 /// Default wall-clock cap on one job (s); beyond it the job fails.
@@ -80,6 +86,10 @@ pub struct Config {
     pub queue_capacity: usize,
     /// The fraction of `queue_capacity` one client may hold (0 < x <= 1).
     pub queue_share: f64,
+    /// Acceptance checks running at once.
+    pub check_jobs: usize,
+    /// Running checks one client may hold.
+    pub client_checks: usize,
     /// Request body limit (bytes); larger bodies get 413.
     pub max_body_bytes: usize,
     /// Cap on `?wait=S` (s).
@@ -134,6 +144,8 @@ impl Default for Config {
             workers: std::thread::available_parallelism().map_or(2, |n| n.get()),
             queue_capacity: DEFAULT_QUEUE_CAPACITY,
             queue_share: DEFAULT_QUEUE_SHARE,
+            check_jobs: DEFAULT_CHECK_JOBS,
+            client_checks: DEFAULT_CLIENT_CHECKS,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             max_wait_s: DEFAULT_MAX_WAIT_S,
             job_wall_time_s: DEFAULT_JOB_WALL_TIME_S,
@@ -221,9 +233,12 @@ impl Config {
             || self.max_connections == 0
             || self.max_parallel_bodies == 0
             || self.max_answer_memory_mib == 0
+            || self.check_jobs == 0
+            || self.client_checks == 0
         {
             return Err("workers, queue_capacity, max_body_bytes, max_check_rides, \
-                 max_connections, max_parallel_bodies and max_answer_memory_mib must be at least 1"
+                 max_connections, max_parallel_bodies, max_answer_memory_mib, check_jobs \
+                 and client_checks must be at least 1"
                 .into());
         }
         if self.max_check_rides > DEFAULT_MAX_CHECK_RIDES {

@@ -12,6 +12,8 @@ pub mod clients;
 pub mod config;
 /// Body and query extractors that answer with problems.
 pub mod extract;
+/// Turns at the CPU, ride by ride, fair between clients.
+pub mod gate;
 /// The `Host` allowlist and the security headers.
 pub mod hosts;
 /// Jobs: submission, the worker pool, progress, cancel, recovery, shutdown.

@@ -13,9 +13,12 @@
 //! - workers take clients in turn (round robin), each client's own jobs in
 //!   the order it sent them: a client with 100 queued jobs does not make
 //!   another's one job wait behind them;
-//! - acceptance checks run on at most `check_slots` workers at once (all
-//!   but one when there are two or more): a worker stays free for single
-//!   rides, so a 5 ms ride never waits behind checks of minutes.
+//! - at most `check_slots` acceptance checks run at once, at most
+//!   `client_checks` of them one client's: a client with ten checks queued
+//!   leaves slots for others' checks. Running checks and single rides share
+//!   the CPU ride by ride through [`crate::service::gate`], so a running
+//!   check costs its rides' turns, not a worker, and a 5 ms ride never waits
+//!   behind checks of minutes.
 
 use std::collections::{HashMap, VecDeque};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
@@ -29,12 +32,13 @@ pub enum Full {
     Share(usize),
 }
 
-/// Which kind of worker time a job takes.
+/// Which kind of job it is, for the check slots.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Lane {
     /// One ride: any worker.
     Ride,
-    /// An acceptance check: at most `check_slots` at once.
+    /// An acceptance check: at most `check_slots` at once, `client_checks`
+    /// of one client.
     Check,
 }
 
@@ -55,6 +59,7 @@ struct State {
     reserved_by: HashMap<String, usize>,
     len: usize,
     checks_running: usize,
+    checks_running_by: HashMap<String, usize>,
     closed: bool,
 }
 
@@ -83,20 +88,26 @@ impl State {
         self.len += 1;
     }
 
-    /// The next job in turn that may start now, its client moved to the back.
-    /// A client's jobs keep their order, but for its rides, which may pass
-    /// its own waiting checks while no check may start.
-    fn next(&mut self, check_slots: usize) -> Option<Item> {
-        let checks_may_start = self.checks_running < check_slots;
+    /// The next job of `lane` in turn that may start now, and its client,
+    /// moved to the back. A client's jobs of one lane keep their order.
+    fn next(
+        &mut self,
+        lane: Lane,
+        check_slots: usize,
+        client_checks: usize,
+    ) -> Option<(String, Item)> {
         for k in 0..self.turn.len() {
             let client = self.turn[k].clone();
+            let may_start = lane == Lane::Ride
+                || (self.checks_running < check_slots
+                    && self.checks_running_by.get(&client).copied().unwrap_or(0) < client_checks);
             let Some(q) = self.queued.get_mut(&client) else {
                 continue;
             };
-            let pick = if checks_may_start {
-                Some(0)
+            let pick = if may_start {
+                q.iter().position(|i| i.lane == lane)
             } else {
-                q.iter().position(|i| i.lane == Lane::Ride)
+                None
             };
             let Some(item) = pick.and_then(|p| q.remove(p)) else {
                 continue;
@@ -106,13 +117,14 @@ impl State {
             if emptied {
                 self.queued.remove(&client);
             } else {
-                self.turn.push_back(client);
+                self.turn.push_back(client.clone());
             }
             self.len -= 1;
             if item.lane == Lane::Check {
                 self.checks_running += 1;
+                *self.checks_running_by.entry(client.clone()).or_default() += 1;
             }
-            return Some(item);
+            return Some((client, item));
         }
         None
     }
@@ -127,6 +139,7 @@ pub struct JobQueue {
     capacity: usize,
     share: usize,
     check_slots: usize,
+    client_checks: usize,
 }
 
 /// A reserved place in the queue; released if dropped unfilled.
@@ -137,17 +150,26 @@ pub struct Slot<'q> {
     filled: bool,
 }
 
-/// A job taken from the queue; a check's lease frees its check slot when the
-/// worker drops it.
+/// A job taken from the queue, with the client it counts under; a check's
+/// lease frees its check slot when the worker drops it.
 #[must_use]
 pub struct Lease {
+    pub client: String,
     queue: Option<Arc<JobQueue>>,
 }
 
 impl Drop for Lease {
     fn drop(&mut self) {
         if let Some(q) = self.queue.take() {
-            q.lock().checks_running -= 1;
+            let mut s = q.lock();
+            s.checks_running -= 1;
+            if let Some(n) = s.checks_running_by.get_mut(&self.client) {
+                *n -= 1;
+                if *n == 0 {
+                    s.checks_running_by.remove(&self.client);
+                }
+            }
+            drop(s);
             q.ready.notify_all();
         }
     }
@@ -157,15 +179,21 @@ impl Drop for Lease {
 pub const RECOVERED: &str = "(recovered)";
 
 impl JobQueue {
-    /// `capacity` places in all, at most `share` per client, and checks on
-    /// at most `check_slots` workers at once.
-    pub fn new(capacity: usize, share: usize, check_slots: usize) -> JobQueue {
+    /// `capacity` places in all, at most `share` per client; at most
+    /// `check_slots` checks running at once, `client_checks` of one client.
+    pub fn new(
+        capacity: usize,
+        share: usize,
+        check_slots: usize,
+        client_checks: usize,
+    ) -> JobQueue {
         JobQueue {
             state: Mutex::new(State::default()),
             ready: Condvar::new(),
             capacity: capacity.max(1),
             share: share.clamp(1, capacity.max(1)),
             check_slots: check_slots.max(1),
+            client_checks: client_checks.clamp(1, check_slots.max(1)),
         }
     }
 
@@ -199,18 +227,20 @@ impl JobQueue {
     /// Enqueues an accepted job regardless of capacity (recovery).
     pub fn push_recovered(&self, id: String, lane: Lane) {
         self.lock().enqueue(RECOVERED, Item { id, lane });
-        self.ready.notify_one();
+        self.ready.notify_all();
     }
 
-    /// The next id in turn, waiting for one; `None` once the queue is closed.
-    pub fn pop(self: &Arc<Self>) -> Option<(String, Lease)> {
+    /// The next id of `lane` in turn, waiting for one; `None` once the queue
+    /// is closed. Single rides and checks are taken by threads of their own.
+    pub fn pop(self: &Arc<Self>, lane: Lane) -> Option<(String, Lease)> {
         let mut s = self.lock();
         loop {
             if s.closed {
                 return None;
             }
-            if let Some(item) = s.next(self.check_slots) {
+            if let Some((client, item)) = s.next(lane, self.check_slots, self.client_checks) {
                 let lease = Lease {
+                    client,
                     queue: (item.lane == Lane::Check).then(|| self.clone()),
                 };
                 return Some((item.id, lease));
@@ -268,7 +298,7 @@ impl Slot<'_> {
             s.enqueue(&self.client, Item { id, lane });
         }
         self.filled = true;
-        self.queue.ready.notify_one();
+        self.queue.ready.notify_all();
     }
 }
 
@@ -286,7 +316,7 @@ mod tests {
 
     #[test]
     fn reservations_count_against_capacity_and_are_released() {
-        let q = Arc::new(JobQueue::new(2, 2, 1));
+        let q = Arc::new(JobQueue::new(2, 2, 1, 1));
         let a = q.try_reserve("a");
         let b = q.try_reserve("a");
         assert!(a.is_ok() && b.is_ok());
@@ -301,20 +331,20 @@ mod tests {
         assert_eq!(q.len(), 2);
         assert_eq!(q.try_reserve("c").err(), Some(Full::Queue));
         assert!(q.remove("x"));
-        assert_eq!(q.pop().map(|(id, _)| id).as_deref(), Some("y"));
+        assert_eq!(q.pop(Lane::Ride).map(|(id, _)| id).as_deref(), Some("y"));
         q.push_recovered("r1".into(), Lane::Ride);
         q.push_recovered("r2".into(), Lane::Ride);
         q.push_recovered("r3".into(), Lane::Ride);
         assert_eq!(q.len(), 3, "recovered jobs ignore the capacity");
         q.close();
-        assert!(q.pop().is_none());
+        assert!(q.pop(Lane::Ride).is_none());
     }
 
     #[test]
     fn pop_waits_for_a_push_from_another_thread() {
-        let q = Arc::new(JobQueue::new(4, 4, 1));
+        let q = Arc::new(JobQueue::new(4, 4, 1, 1));
         let q2 = q.clone();
-        let t = std::thread::spawn(move || q2.pop().map(|(id, _)| id));
+        let t = std::thread::spawn(move || q2.pop(Lane::Ride).map(|(id, _)| id));
         std::thread::sleep(std::time::Duration::from_millis(20));
         q.push_recovered("late".into(), Lane::Ride);
         assert_eq!(t.join().ok().flatten().as_deref(), Some("late"));
@@ -331,30 +361,62 @@ mod tests {
 
     #[test]
     fn clients_take_turns_and_each_holds_its_share_at_most() {
-        let q = Arc::new(JobQueue::new(10, 4, 1));
+        let q = Arc::new(JobQueue::new(10, 4, 1, 1));
         let r = Lane::Ride;
         fill(&q, "big", &[("b1", r), ("b2", r), ("b3", r), ("b4", r)]);
         assert_eq!(q.try_reserve("big").err(), Some(Full::Share(4)));
         fill(&q, "small", &[("s1", r)]);
         fill(&q, "other", &[("o1", r), ("o2", r)]);
-        let order: Vec<String> = (0..7).filter_map(|_| q.pop().map(|(id, _)| id)).collect();
+        let order: Vec<String> = (0..7)
+            .filter_map(|_| q.pop(Lane::Ride).map(|(id, _)| id))
+            .collect();
         assert_eq!(order, ["b1", "s1", "o1", "b2", "o2", "b3", "b4"]);
     }
 
     #[test]
-    fn a_ride_never_waits_behind_checks_that_fill_their_slots() {
-        // Two workers: one check at a time, the other worker for rides.
-        let q = Arc::new(JobQueue::new(10, 10, 1));
+    fn rides_and_checks_are_taken_apart_and_a_ride_never_waits_behind_checks() {
+        let q = Arc::new(JobQueue::new(10, 10, 1, 1));
         let c = Lane::Check;
         fill(&q, "big", &[("c1", c), ("c2", c), ("c3", c)]);
-        let (first, lease) = q.pop().expect("a job");
+        let (first, lease) = q.pop(Lane::Check).expect("a job");
         assert_eq!(first, "c1");
         fill(&q, "big", &[("ride", Lane::Ride)]);
-        // c2 may not start while c1 runs; the ride may, although sent later.
-        let (next, _) = q.pop().expect("a job");
+        // A ride thread takes the ride, although sent after the checks.
+        let (next, _) = q.pop(Lane::Ride).expect("a job");
         assert_eq!(next, "ride");
+        // c2 may not start while c1 holds the one check slot.
+        let q2 = q.clone();
+        let t = std::thread::spawn(move || q2.pop(Lane::Check).map(|(id, _)| id));
+        std::thread::sleep(std::time::Duration::from_millis(30));
+        assert!(!t.is_finished(), "c2 waits for the slot");
         drop(lease);
-        let (then, _) = q.pop().expect("a job");
-        assert_eq!(then, "c2", "the check slot is free again");
+        assert_eq!(t.join().ok().flatten().as_deref(), Some("c2"));
+    }
+
+    #[test]
+    fn a_client_runs_its_share_of_the_check_slots_and_leaves_the_rest() {
+        // Four check slots, two per client: big's ten checks leave two for
+        // small's, which it sent after them.
+        let q = Arc::new(JobQueue::new(20, 20, 4, 2));
+        let c = Lane::Check;
+        let big: Vec<String> = (0..10).map(|i| format!("b{i}")).collect();
+        for id in &big {
+            fill(&q, "big", &[(id.as_str(), c)]);
+        }
+        let (b0, l0) = q.pop(c).expect("a job");
+        let (b1, _l1) = q.pop(c).expect("a job");
+        assert_eq!((b0.as_str(), b1.as_str()), ("b0", "b1"));
+        assert_eq!(l0.client, "big");
+        fill(&q, "small", &[("s0", c), ("s1", c), ("s2", c)]);
+        let (s0, l2) = q.pop(c).expect("a job");
+        let (s1, _l3) = q.pop(c).expect("a job");
+        assert_eq!((s0.as_str(), s1.as_str()), ("s0", "s1"));
+        assert_eq!(l2.client, "small");
+        // All four slots taken: a ride may still start.
+        fill(&q, "small", &[("ride", Lane::Ride)]);
+        assert_eq!(q.pop(Lane::Ride).map(|(id, _)| id).as_deref(), Some("ride"));
+        drop(l0);
+        // big's slot is free again, and only big may take it.
+        assert_eq!(q.pop(c).map(|(id, _)| id).as_deref(), Some("b2"));
     }
 }

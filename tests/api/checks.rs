@@ -198,7 +198,11 @@ fn bad_check_input_is_422_with_field_paths_and_kinds_do_not_mix() {
 
 #[test]
 fn checks_wait_dedup_cancel_and_list_like_simulations() {
-    let s = Server::start(|c| c.workers = 1);
+    // One check at a time: the second waits in the queue.
+    let s = Server::start(|c| {
+        c.workers = 1;
+        c.check_jobs = 1;
+    });
     let body = json!({"design": example_json("family-short"), "options": {"riders": ["child"]}});
     let first = s.post(&format!("{CHECKS}?wait=60"), &body);
     assert_eq!(first.status, 200, "{}", first.text());

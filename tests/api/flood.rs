@@ -4,11 +4,11 @@
 //! a normal client on 127.0.0.1 is still answered. Bounded passes: a long run
 //! with thousands of connections is `scripts/hostile/flood.py`.
 
-use crate::harness::{Server, slow_check};
+use crate::harness::{Server, check_sample, id_of, slow_check};
 use crate::http::{self, connect_from};
 use std::io::{Read, Write};
 use std::net::TcpStream;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// What the server sent on `c` within `limit` (nothing, when it waits).
 fn answered(c: &mut TcpStream, limit: Duration) -> String {
@@ -211,10 +211,11 @@ fn clients_share_the_queue_and_a_ride_never_waits_behind_checks() {
     );
     assert_eq!(
         still.iter().filter(|st| *st == "running").count(),
-        1,
-        "checks run on one worker of two: {still:?}"
+        2,
+        "one client runs two checks at once (client_checks): {still:?}"
     );
-    // The queue's share: one client holds half of the 8 places at most.
+    // The queue's share: one client holds half of the 8 places at most (two
+    // running checks hold none).
     let mut codes = Vec::new();
     for k in 0..4 {
         let r = from(2, "/api/v1/checks", &slow_check(50 + k));
@@ -225,8 +226,8 @@ fn clients_share_the_queue_and_a_ride_never_waits_behind_checks() {
     }
     assert_eq!(
         codes,
-        [202, 202, 429, 429],
-        "2 queued + 2 more = the share of 4"
+        [202, 202, 202, 429],
+        "1 queued + 3 more = the share of 4"
     );
     // Another client still finds room.
     let r = from(4, "/api/v1/checks", &slow_check(60));
@@ -239,6 +240,49 @@ fn clients_share_the_queue_and_a_ride_never_waits_behind_checks() {
         if let Some(id) = id["id"].as_str() {
             s.send("DELETE", &format!("/api/v1/checks/{id}"), &[], None);
         }
+    }
+}
+
+#[test]
+fn a_small_check_takes_turns_with_big_ones_ride_by_ride() {
+    let s = Server::start(|c| c.workers = 2);
+    let from = |n: u8, path: &str, body: &serde_json::Value| {
+        http::request_from(n, s.addr, "POST", path, Some(body)).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let status = |kind: &str, id: &str| {
+        s.get(&format!("/api/v1/{kind}/{id}")).json()["status"]
+            .as_str()
+            .unwrap_or("")
+            .to_string()
+    };
+    // One client keeps both workers busy with three checks of 3,000 rides.
+    let big: Vec<String> = (0..3)
+        .map(|k| id_of(&from(2, "/api/v1/checks", &slow_check(70 + k))))
+        .collect();
+    std::thread::sleep(Duration::from_millis(300));
+    // Another client's 30-ride check: its rides take every other turn, so
+    // it ends while the big ones run (before: it waited for a whole big
+    // check to end first).
+    let t0 = Instant::now();
+    let small = from(3, "/api/v1/checks?wait=60", &check_sample(7, 30));
+    let small_s = t0.elapsed().as_secs_f64();
+    assert_eq!(small.status, 200, "{}", small.text());
+    assert_eq!(small.json()["status"], "done", "{}", small.text());
+    let t1 = Instant::now();
+    let ride = serde_json::json!({"design": crate::support::example_json("family-short"), "options": {"rider": "child"}});
+    let r = from(4, "/api/v1/simulations?wait=20", &ride);
+    let ride_s = t1.elapsed().as_secs_f64();
+    assert_eq!(r.json()["status"], "done", "{}", r.text());
+    let still: Vec<String> = big.iter().map(|id| status("checks", id)).collect();
+    println!(
+        "behind 3 checks of 3,000 rides: a 30-ride check took {small_s:.2} s, a ride {ride_s:.2} s; the big ones: {still:?}"
+    );
+    assert!(
+        still.iter().all(|st| st == "running" || st == "queued"),
+        "the big checks were still going: {still:?}"
+    );
+    for id in &big {
+        s.send("DELETE", &format!("/api/v1/checks/{id}"), &[], None);
     }
 }
 

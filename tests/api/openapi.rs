@@ -470,6 +470,8 @@ fn check_routes(c: &mut Checker) {
     let s = Server::start(|c| {
         c.workers = 1;
         c.queue_capacity = 1;
+        // One check at a time, so that the third waits and the fourth is refused.
+        c.check_jobs = 1;
     });
     let body = json!({"design": example_json("family-short"), "options": {"riders": ["adult"]}});
     let done = c.send(

@@ -4,7 +4,7 @@
 
 use super::Limits;
 use super::kind::{Failure, Finished};
-use crate::check::{self, CheckError, CheckRequest, html};
+use crate::check::{self, CheckError, CheckRequest, Rides, html};
 use crate::input::{FieldError, InputError};
 use crate::sim::Observer;
 use serde_json::Value;
@@ -42,11 +42,11 @@ pub fn parse_request(body: &Value, limits: &Limits) -> Result<CheckRequest, Inpu
 pub fn run(
     body: &Value,
     limits: &Limits,
-    pool: &rayon::ThreadPool,
+    rides: Rides<'_>,
     obs: &mut dyn Observer,
 ) -> Result<Finished, Failure> {
     let req = parse_request(body, limits).map_err(Failure::Input)?;
-    let result = check::run_on(Some(pool), &req, obs).map_err(|e| match e {
+    let result = check::run_on(rides, &req, obs).map_err(|e| match e {
         CheckError::Input(e) => Failure::Input(e.prefixed("options")),
         CheckError::Interrupted => Failure::Interrupted,
     })?;

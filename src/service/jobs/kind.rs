@@ -2,6 +2,7 @@
 //! the content hash that deduplicates them, and what a run leaves behind.
 
 use super::{Limits, check, simulation};
+use crate::check::Rides;
 use crate::input::InputError;
 use crate::sim::Observer;
 use serde_json::Value;
@@ -67,14 +68,14 @@ impl JobKind {
         self,
         input_json: &str,
         limits: &Limits,
-        pool: &rayon::ThreadPool,
+        rides: Rides<'_>,
         obs: &mut dyn Observer,
     ) -> Result<Finished, Failure> {
         let body: Value = serde_json::from_str(input_json)
             .map_err(|e| Failure::Input(InputError::one("", format!("stored input: {e}"))))?;
         match self {
             JobKind::Simulation => simulation::run(&body, limits, obs),
-            JobKind::Check => check::run(&body, limits, pool, obs),
+            JobKind::Check => check::run(&body, limits, rides, obs),
         }
     }
 

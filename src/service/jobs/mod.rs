@@ -17,6 +17,7 @@ mod worker;
 pub use kind::JobKind;
 
 use super::config::Config;
+use super::gate::RideGate;
 use super::metrics::{Gauges, Metrics};
 use super::problem::Problem;
 use super::queue::{Full, JobQueue, Lane};
@@ -30,7 +31,8 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 use tokio::sync::broadcast;
-use worker::{JobCtl, Stop};
+pub use worker::JobCtl;
+use worker::Stop;
 
 /// Why the job service could not start.
 #[derive(Debug, thiserror::Error)]
@@ -39,8 +41,6 @@ pub enum StartError {
     Store(#[from] StoreError),
     #[error("cannot start the worker threads: {0}")]
     Threads(std::io::Error),
-    #[error("cannot start the ride threads of the checks: {0}")]
-    Pool(String),
 }
 
 /// The per-job caps.
@@ -48,7 +48,9 @@ pub enum StartError {
 pub struct Limits {
     /// Wall-clock cap per simulation job (s).
     pub job_wall_time_s: f64,
-    /// Wall-clock cap per check job (s).
+    /// Cap per check job (s): on the time its rides held the workers over
+    /// the number of workers, the time it would take alone (time spent
+    /// waiting for turns behind other clients' rides does not count).
     pub check_wall_time_s: f64,
     /// Cap on `options.max_time_s` (s).
     pub max_sim_time_s: f64,
@@ -78,9 +80,9 @@ pub struct Shared {
     running: Mutex<HashMap<String, Arc<JobCtl>>>,
     metrics: Arc<Metrics>,
     limits: Limits,
-    /// The checks' rides run here, at the workers' low priority, not on
-    /// rayon's global pool.
-    check_pool: rayon::ThreadPool,
+    /// Turns at the CPU, ride by ride, fair between clients: every ride
+    /// (a single ride's job, or one ride of a check) takes one.
+    gate: RideGate,
     busy: AtomicUsize,
     /// The id of every job that ends; `?wait` listens.
     finished: broadcast::Sender<String>,
@@ -161,11 +163,16 @@ impl Jobs {
     /// finished is queued again, then the workers start.
     pub fn start(store: Store, config: &Config, metrics: Arc<Metrics>) -> Result<Jobs, StartError> {
         let unfinished = store.recover_unfinished()?;
-        // Checks run on all workers but one (when there are two or more):
-        // one stays free for single rides.
-        let check_slots = config.workers.saturating_sub(1).max(1);
+        // `check_jobs` checks may run at once, each on a job thread of its
+        // own besides the `workers` that stay for single rides; the CPU is
+        // shared by the gate's turns.
         let share = ((config.queue_capacity as f64 * config.queue_share).ceil() as usize).max(1);
-        let queue = Arc::new(JobQueue::new(config.queue_capacity, share, check_slots));
+        let queue = Arc::new(JobQueue::new(
+            config.queue_capacity,
+            share,
+            config.check_jobs,
+            config.client_checks,
+        ));
         if !unfinished.is_empty() {
             tracing::info!(jobs = unfinished.len(), "re-queueing unfinished jobs");
         }
@@ -186,18 +193,23 @@ impl Jobs {
                     .min(crate::sim::options::MAX_MAX_TIME_S),
                 max_check_rides: config.max_check_rides,
             },
-            check_pool: worker::ride_pool(config.workers.max(1)).map_err(StartError::Pool)?,
+            gate: RideGate::new(config.workers.max(1)),
             busy: AtomicUsize::new(0),
             finished: broadcast::channel(ENDED_BACKLOG).0,
             unstored: Mutex::new(HashMap::new()),
         });
         let workers = config.workers.max(1);
-        let mut threads = (0..workers)
-            .map(|i| {
+        // `workers` threads for single rides, `check_jobs` for checks.
+        let lanes = std::iter::repeat_n(("worker", Lane::Ride), workers).chain(
+            std::iter::repeat_n(("check", Lane::Check), config.check_jobs.max(1)),
+        );
+        let mut threads = lanes
+            .enumerate()
+            .map(|(i, (name, lane))| {
                 let sh = shared.clone();
                 std::thread::Builder::new()
-                    .name(format!("slidecheck-worker-{i}"))
-                    .spawn(move || worker::work(sh))
+                    .name(format!("slidecheck-{name}-{i}"))
+                    .spawn(move || worker::work(sh, lane))
             })
             .collect::<Result<Vec<_>, _>>()
             .map_err(StartError::Threads)?;

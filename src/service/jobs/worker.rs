@@ -4,7 +4,9 @@
 
 use super::Shared;
 use super::kind::{Failure, JobKind};
+use crate::check::{Gate, Rides};
 use crate::service::problem::Problem;
+use crate::service::queue::Lane;
 use crate::service::store::{JobStatus, StoreError, now_unix_ms};
 use crate::sim::Observer;
 use axum::http::StatusCode;
@@ -29,9 +31,21 @@ pub enum Stop {
 pub struct JobCtl {
     progress_bits: AtomicU64,
     stop: AtomicU8,
+    /// Time the job's rides held turns at the workers (ns, summed).
+    busy_ns: AtomicU64,
 }
 
 impl JobCtl {
+    /// Adds one turn's length to the job's busy time.
+    pub fn add_busy(&self, d: Duration) {
+        let ns = u64::try_from(d.as_nanos()).unwrap_or(u64::MAX);
+        self.busy_ns.fetch_add(ns, Ordering::Relaxed);
+    }
+
+    fn busy(&self) -> Duration {
+        Duration::from_nanos(self.busy_ns.load(Ordering::Relaxed))
+    }
+
     pub fn progress(&self) -> f64 {
         f64::from_bits(self.progress_bits.load(Ordering::Relaxed))
     }
@@ -49,11 +63,21 @@ impl JobCtl {
     }
 }
 
-/// Reports progress and stops the ride when asked to or out of wall time (a
-/// stop with no [`Stop`] request is the wall-time cap).
+/// Reports progress and stops the job when asked to or past its time cap (a
+/// stop with no [`Stop`] request is the cap).
 struct JobObserver<'a> {
     ctl: &'a JobCtl,
-    deadline: Instant,
+    clock: Clock,
+}
+
+/// What a job's time cap is measured on.
+enum Clock {
+    /// A single ride holds one turn throughout: the wall clock from its
+    /// turn's start.
+    Wall { deadline: Instant },
+    /// A check: its rides' turns summed, over the number of workers (the
+    /// time it would take alone; waits for turns do not count).
+    Turns { cap: Duration, workers: u32 },
 }
 
 impl Observer for JobObserver<'_> {
@@ -64,7 +88,10 @@ impl Observer for JobObserver<'_> {
         if self.ctl.stop() != Stop::None {
             return false;
         }
-        Instant::now() < self.deadline
+        match self.clock {
+            Clock::Wall { deadline } => Instant::now() < deadline,
+            Clock::Turns { cap, workers } => self.ctl.busy() / workers.max(1) < cap,
+        }
     }
 }
 
@@ -82,17 +109,6 @@ fn lower_priority() {
             tracing::debug!("could not lower the worker thread's priority");
         }
     }
-}
-
-/// The pool the checks' rides run on: `threads` threads at the workers'
-/// priority.
-pub fn ride_pool(threads: usize) -> Result<rayon::ThreadPool, String> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .thread_name(|i| format!("slidecheck-ride-{i}"))
-        .start_handler(|_| lower_priority())
-        .build()
-        .map_err(|e| e.to_string())
 }
 
 /// Pause before a job whose start could not be stored is tried again (ms).
@@ -175,16 +191,18 @@ pub fn flush_unstored(sh: &Shared) {
     }
 }
 
-/// One worker thread's life: until the queue closes.
-pub fn work(shared: Arc<Shared>) {
+/// One job thread's life: jobs of `lane` until the queue closes. Its
+/// priority is lowered once; the threads a check starts for its rides
+/// inherit it.
+pub fn work(shared: Arc<Shared>, lane: Lane) {
     lower_priority();
     // The lease holds a check's slot until its job has run.
-    while let Some((id, _lease)) = shared.queue.pop() {
-        run_one(&shared, &id);
+    while let Some((id, lease)) = shared.queue.pop(lane) {
+        run_one(&shared, &id, &lease.client);
     }
 }
 
-fn run_one(sh: &Shared, id: &str) {
+fn run_one(sh: &Shared, id: &str, client: &str) {
     let ctl = Arc::new(JobCtl::default());
     sh.lock_running().insert(id.to_string(), ctl.clone());
     let started = Instant::now();
@@ -222,15 +240,41 @@ fn run_one(sh: &Shared, id: &str) {
     tracing::info!(job = id, kind = %row.kind, attempt = row.attempts, "job started");
     let kind = JobKind::parse(&row.kind);
     let wall_cap_s = kind.map_or(sh.limits.job_wall_time_s, |k| k.wall_time_s(&sh.limits));
-    let mut obs = JobObserver {
-        ctl: &ctl,
-        deadline: started + Duration::from_secs_f64(wall_cap_s),
-    };
+    let gate = sh.gate.for_job(client, &ctl);
     let outcome = match (kind, sh.store.input(id)) {
-        (Some(kind), Ok(Some(input))) => catch_unwind(AssertUnwindSafe(|| {
-            kind.run(&input, &sh.limits, &sh.check_pool, &mut obs)
-        }))
-        .unwrap_or_else(|_| Err(Failure::Output("the job panicked".into()))),
+        (Some(JobKind::Check), Ok(Some(input))) => {
+            let mut obs = JobObserver {
+                ctl: &ctl,
+                clock: Clock::Turns {
+                    cap: Duration::from_secs_f64(wall_cap_s),
+                    workers: u32::try_from(sh.gate.permits()).unwrap_or(u32::MAX),
+                },
+            };
+            let rides = Rides::Gated {
+                threads: sh.gate.permits(),
+                gate: &gate,
+            };
+            catch_unwind(AssertUnwindSafe(|| {
+                JobKind::Check.run(&input, &sh.limits, rides, &mut obs)
+            }))
+            .unwrap_or_else(|_| Err(Failure::Output("the job panicked".into())))
+        }
+        (Some(kind), Ok(Some(input))) => {
+            // One turn for the whole ride.
+            gate.acquire();
+            let mut obs = JobObserver {
+                ctl: &ctl,
+                clock: Clock::Wall {
+                    deadline: Instant::now() + Duration::from_secs_f64(wall_cap_s),
+                },
+            };
+            let out = catch_unwind(AssertUnwindSafe(|| {
+                kind.run(&input, &sh.limits, Rides::Pool(None), &mut obs)
+            }))
+            .unwrap_or_else(|_| Err(Failure::Output("the job panicked".into())));
+            gate.release();
+            out
+        }
         (None, _) => Err(Failure::Output(format!("unknown job kind {}", row.kind))),
         (_, Ok(None)) => Err(Failure::Output("the job has no stored input".into())),
         (_, Err(e)) => Err(Failure::Output(e.to_string())),
