@@ -475,8 +475,16 @@ paths:
       parameters:
         - name: step_m
           in: query
-          description: Sample spacing (m); widened on long axes to at most 20 000 samples.
+          description: Sample spacing (m); widened on long axes to at most 20 000 samples in an answer.
           schema: {type: number, minimum: 0.01, maximum: 1000, default: 0.5}
+        - name: from_m
+          in: query
+          description: 'The start of the part of the axis answered (m, below its length; default 0). Pages the joints: give the answer''s `joints_next_from_m`.'
+          schema: {type: number, minimum: 0, maximum: 10000000}
+        - name: to_m
+          in: query
+          description: The end of the part answered (m, above `from_m`; default and at most the axis length).
+          schema: {type: number, minimum: 0, maximum: 10000000}
         - $ref: '#/components/parameters/CsvName'
         - $ref: '#/components/parameters/CsvTubeRadius'
         - $ref: '#/components/parameters/CsvOpenAngle'
@@ -1382,14 +1390,19 @@ components:
       items: {type: [number, 'null']}
     Geometry:
       type: object
-      required: [name, length_m, drop_m, step_m, joints_m, samples, audit]
+      required: [name, length_m, drop_m, step_m, from_m, to_m, joints_m, joints_total, samples_at_joints, samples, audit]
       additionalProperties: false
       properties:
         name: {type: string}
         length_m: {type: number}
         drop_m: {type: number}
         step_m: {type: number, description: The spacing used.}
-        joints_m: {type: array, items: {type: number}}
+        from_m: {type: number, description: 'The part of the axis answered: from `?from_m`, by default 0.'}
+        to_m: {type: number, description: 'To `?to_m`, by default the axis length.'}
+        joints_m: {type: array, items: {type: number}, description: 'The joints between elements (or CAD spline pieces) in the range, the first 20 000.'}
+        joints_total: {type: integer, description: How many joints the range holds.}
+        joints_next_from_m: {type: number, description: 'When `joints_m` was cut at 20 000: the `from_m` of the next page.'}
+        samples_at_joints: {type: boolean, description: 'True when the samples include every joint of the range (at most 10 000 joints); else they are evenly spaced.'}
         samples:
           type: array
           items: {$ref: '#/components/schemas/AxisSample'}

@@ -23,19 +23,39 @@ impl Axis {
     /// Samples from 0 to the end at most `step_m` apart, the end and every joint
     /// included (so a curvature jump shows on both sides).
     pub fn sample(&self, step_m: f64) -> Vec<AxisSample> {
+        self.sample_range(0.0, self.length_m(), step_m, true)
+    }
+
+    /// Samples from `from_m` to `to_m` (within the axis) at most `step_m`
+    /// apart, both ends included, and the joints between them when
+    /// `at_joints`.
+    pub fn sample_range(
+        &self,
+        from_m: f64,
+        to_m: f64,
+        step_m: f64,
+        at_joints: bool,
+    ) -> Vec<AxisSample> {
         let len = self.length_m();
+        let to = to_m.clamp(0.0, len);
+        let from = from_m.clamp(0.0, to);
         let step = step_m.max(len / 1e6).max(1e-3);
         let mut s_values: Vec<f64> = Vec::new();
-        let joints: Vec<f64> = self.joints().chain(std::iter::once(len)).collect();
-        let mut from = 0.0;
-        for &j in &joints {
-            let n = ((j - from) / step).ceil().max(1.0) as usize;
+        let inside = self.joints().filter(|j| (from..=to).contains(j));
+        let breaks: Vec<f64> = if at_joints {
+            inside.chain(std::iter::once(to)).collect()
+        } else {
+            vec![to]
+        };
+        let mut a = from;
+        for &b in &breaks {
+            let n = ((b - a) / step).ceil().max(1.0) as usize;
             for k in 0..n {
-                s_values.push(from + (j - from) * k as f64 / n as f64);
+                s_values.push(a + (b - a) * k as f64 / n as f64);
             }
-            from = j;
+            a = b;
         }
-        s_values.push(len);
+        s_values.push(to);
         s_values.into_iter().map(|s| self.sample_at(s)).collect()
     }
 

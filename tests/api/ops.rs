@@ -123,6 +123,62 @@ fn geometry_preview_samples_the_axis() {
 }
 
 #[test]
+fn a_large_cad_geometry_is_capped_and_its_joints_paged() {
+    let s = Server::start(|_| {});
+    // A 100,000-point helix (a joint per point): 2.7 MB of JSON.
+    let n = 100_000;
+    let points: Vec<serde_json::Value> = (0..n)
+        .map(|i| {
+            let t = f64::from(i) / f64::from(n) * 6.0 * std::f64::consts::PI;
+            json!([8.0 * t.cos(), 8.0 * t.sin(), 40.0 - 4e-4 * f64::from(i)])
+        })
+        .collect();
+    let design = json!({"name": "big", "points": points});
+    let g = s.post("/api/v1/geometry", &design);
+    assert_eq!(g.status, 200, "{}", g.text());
+    let bytes = g.body.len();
+    let doc = g.json();
+    let total = doc["joints_total"].as_u64().unwrap_or(0);
+    let joints = doc["joints_m"].as_array().map_or(0, Vec::len);
+    let samples = doc["samples"].as_array().map_or(0, Vec::len);
+    println!("100k points: {bytes} bytes, {samples} samples, {joints} of {total} joints");
+    // Before: 31 MB, every joint sampled and listed.
+    assert!(bytes < 8_000_000, "{bytes} bytes");
+    assert!(total > 90_000 && joints == 20_000, "{joints} of {total}");
+    assert_eq!(doc["samples_at_joints"], false);
+    assert!(samples <= 20_001, "{samples}");
+    // The next page starts at the first joint left out, and the pages
+    // together list every joint once.
+    let mut listed = joints as u64;
+    let mut next = doc["joints_next_from_m"].as_f64();
+    let mut pages = 1;
+    while let Some(from) = next {
+        let p = s.post(&format!("/api/v1/geometry?from_m={from}"), &design);
+        assert_eq!(p.status, 200, "{}", p.text());
+        let d = p.json();
+        assert_eq!(d["from_m"].as_f64(), Some(from));
+        assert_eq!(d["joints_m"][0].as_f64(), Some(from));
+        assert_eq!(d["samples"][0]["s_m"].as_f64(), Some(from));
+        listed += d["joints_m"].as_array().map_or(0, Vec::len) as u64;
+        next = d["joints_next_from_m"].as_f64();
+        pages += 1;
+        assert!(pages <= 10, "paging ends");
+    }
+    assert_eq!(listed, total, "{pages} pages");
+    // A range past the end is refused, naming the parameter.
+    let bad = s.post("/api/v1/geometry?from_m=500", &design);
+    assert_eq!(bad.status, 400);
+    assert!(
+        bad.text().contains("from_m must be below"),
+        "{}",
+        bad.text()
+    );
+    let bad = s.post("/api/v1/geometry?from_m=20&to_m=10", &design);
+    assert_eq!(bad.status, 400);
+    assert!(bad.text().contains("to_m must be above"), "{}", bad.text());
+}
+
+#[test]
 fn a_token_guards_the_write_routes_only() {
     let s = Server::start(|c| c.api_token = Some("s3cret".into()));
     let body = json!({"design": example_json("family-tube")}).to_string();

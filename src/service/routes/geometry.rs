@@ -24,6 +24,12 @@ use serde_json::Value;
 pub const DEFAULT_STEP_M: f64 = 0.5;
 /// Most samples in one answer; a finer step on a long axis is widened to fit.
 pub const MAX_SAMPLES: f64 = 20_000.0;
+/// Most joints listed in one answer; past it the answer gives the `from_m`
+/// of the next page.
+pub const MAX_JOINTS: usize = 20_000;
+/// Joints in the range beyond which the samples are spaced evenly rather
+/// than also taken at every joint (a CAD spline has a joint per point).
+pub const MAX_SAMPLED_JOINTS: usize = 10_000;
 
 pub fn router() -> Router<AppState> {
     Router::new().route("/api/v1/geometry", post(geometry))
@@ -37,8 +43,22 @@ pub struct Geometry {
     pub drop_m: f64,
     /// The spacing used (m): the one asked for, or wider to stay within the sample cap.
     pub step_m: f64,
-    /// Chute lengths of the joints between elements (m).
+    /// The part of the axis answered (m): `?from_m` and `?to_m`, by default
+    /// all of it.
+    pub from_m: f64,
+    pub to_m: f64,
+    /// Chute lengths of the joints between elements (m) in the range, the
+    /// first [`MAX_JOINTS`] of them.
     pub joints_m: Vec<f64>,
+    /// How many joints the range holds.
+    pub joints_total: usize,
+    /// When `joints_m` was cut at [`MAX_JOINTS`]: the `from_m` that lists
+    /// the next ones.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joints_next_from_m: Option<f64>,
+    /// True when the samples include every joint of the range (at most
+    /// [`MAX_SAMPLED_JOINTS`]); else they are evenly spaced.
+    pub samples_at_joints: bool,
     pub samples: Vec<AxisSample>,
     /// The design audit's findings (curvature jumps, self-proximity, slope
     /// profile), in order along the chute.
@@ -53,6 +73,22 @@ pub struct Geometry {
     /// would double a large answer.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub design: Option<Value>,
+}
+
+/// The range asked for, within an axis `length_m` long.
+fn range(from: Option<f64>, to: Option<f64>, length_m: f64) -> Result<(f64, f64), Problem> {
+    let (from, to) = (from.unwrap_or(0.0), to.unwrap_or(length_m));
+    if from >= length_m {
+        return Err(Problem::bad_query(format!(
+            "from_m must be below the axis length, {length_m:.2} m, got {from}"
+        )));
+    }
+    if to <= from {
+        return Err(Problem::bad_query(format!(
+            "to_m must be above from_m ({from}), got {to}"
+        )));
+    }
+    Ok((from, to.min(length_m)))
 }
 
 /// A bare design, or `{"design": {..}}`; paths in errors follow the body.
@@ -79,8 +115,10 @@ async fn geometry(
     q: Params,
     JsonOrCsvBody(body, _slot): JsonOrCsvBody,
 ) -> Result<Response, Problem> {
-    q.deny_unknown(&["step_m"])?;
+    q.deny_unknown(&["step_m", "from_m", "to_m"])?;
     let step = q.number("step_m", 0.01, 1000.0)?.unwrap_or(DEFAULT_STEP_M);
+    let from_q = q.number("from_m", 0.0, 1e7)?;
+    let to_q = q.number("to_m", 0.0, 1e7)?;
     if let DesignPayload::Json(_) = &body {
         q.deny_csv_only(&[])?;
     }
@@ -93,14 +131,36 @@ async fn geometry(
         }
         .map_err(Problem::invalid_input)?;
         let axis = &design.axis;
-        let step_m = step.max(axis.length_m() / MAX_SAMPLES);
+        let (from_m, to_m) = range(from_q, to_q, axis.length_m())?;
+        let in_range: Vec<f64> = axis
+            .joints()
+            .filter(|j| (from_m..=to_m).contains(j))
+            .collect();
+        let samples_at_joints = in_range.len() <= MAX_SAMPLED_JOINTS;
+        // The joints taken as samples count against the cap too.
+        let room = MAX_SAMPLES
+            - if samples_at_joints {
+                in_range.len() as f64
+            } else {
+                0.0
+            };
+        let step_m = step.max((to_m - from_m) / room.max(1.0));
+        let joints_total = in_range.len();
+        let joints_next_from_m = in_range.get(MAX_JOINTS).copied();
+        let mut joints_m = in_range;
+        joints_m.truncate(MAX_JOINTS);
         Ok(Geometry {
             name: design.name.clone(),
             length_m: axis.length_m(),
             drop_m: axis.drop_m(),
             step_m,
-            joints_m: axis.joints().collect(),
-            samples: axis.sample(step_m),
+            from_m,
+            to_m,
+            joints_m,
+            joints_total,
+            joints_next_from_m,
+            samples_at_joints,
+            samples: axis.sample_range(from_m, to_m, step_m, samples_at_joints),
             audit: audit(&design),
             points_fit: design.points_fit.clone(),
             design: doc,
