@@ -19,7 +19,7 @@ const CHUNK: usize = 64 * 1024;
 /// Answers built at once.
 const BUILDING: usize = 2;
 /// An answer at least this large gives memory back once it is gone.
-const TRIM_AT: usize = 4 * 1024 * 1024;
+const TRIM_AT: usize = 256 * 1024;
 
 /// The budget of answers in flight.
 #[derive(Debug)]
@@ -108,7 +108,7 @@ impl Drop for Sending {
         if self.bytes.len() >= TRIM_AT {
             // Drop the bytes first, then hand the freed pages back.
             self.bytes = Bytes::new();
-            give_back_memory();
+            give_back_memory_soon();
         }
     }
 }
@@ -134,6 +134,35 @@ fn chunked(bytes: Vec<u8>, permit: OwnedSemaphorePermit) -> Body {
     .fuse();
     Body::from_stream(stream)
 }
+
+/// Asks for [`give_back_memory`] shortly, from a thread of its own: after
+/// the frees still under way (a request's value, its answer) are done, and
+/// once for many asks in a burst (at most every [`TRIM_PAUSE`]).
+pub fn give_back_memory_soon() {
+    static ASKED: std::sync::OnceLock<std::sync::mpsc::SyncSender<()>> = std::sync::OnceLock::new();
+    let tx = ASKED.get_or_init(|| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<()>(1);
+        let spawned = std::thread::Builder::new()
+            .name("slidecheck-trim".into())
+            .spawn(move || {
+                while rx.recv().is_ok() {
+                    std::thread::sleep(TRIM_PAUSE);
+                    // Asks during the pause are covered by this trim.
+                    while rx.try_recv().is_ok() {}
+                    give_back_memory();
+                }
+            });
+        if spawned.is_err() {
+            tracing::warn!("cannot start the thread that gives memory back");
+        }
+        tx
+    });
+    // Full: a trim is due already.
+    let _ = tx.try_send(());
+}
+
+/// The pause before a trim asked for by [`give_back_memory_soon`].
+const TRIM_PAUSE: Duration = Duration::from_millis(200);
 
 /// Asks the allocator to return free memory to the system (glibc keeps it
 /// in its arenas otherwise: the issue saw 4.4 GB held after a flood).

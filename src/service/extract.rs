@@ -18,7 +18,28 @@ use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 /// limit, read within the deadline, and syntactically JSON. What it means is
 /// checked by the handler. The permit is one of the body slots
 /// ([`BodyPolicy::slots`]); the handler holds it until it is done with the value.
-pub struct JsonBody(pub Value, pub OwnedSemaphorePermit);
+pub struct JsonBody(pub Value, pub BodySlot);
+
+/// One of the body slots, held while a body's value is in use. A large body
+/// (its parsed value many times its bytes) hands its freed memory back to
+/// the system when the slot is let go: glibc would keep it in its arenas,
+/// and a flood of large designs would leave the service hundreds of MiB
+/// above its floor.
+pub struct BodySlot {
+    _permit: OwnedSemaphorePermit,
+    bytes: usize,
+}
+
+/// Bodies from this size on give memory back when done (bytes).
+const BODY_TRIM_AT: usize = 1024 * 1024;
+
+impl Drop for BodySlot {
+    fn drop(&mut self) {
+        if self.bytes >= BODY_TRIM_AT {
+            crate::service::answer::give_back_memory_soon();
+        }
+    }
+}
 
 /// Whether a `Content-Type` names JSON: `application/json` or `application/*+json`,
 /// with any parameters (`; charset=utf-8`).
@@ -66,10 +87,7 @@ fn content_type(req: &Request) -> Option<String> {
 /// budget of bodies in flight; then a body slot for parsing (waited for at
 /// most the read timeout). A slow sender therefore holds no slot: slots go
 /// only to bodies that have arrived.
-async fn read_body<S: Send + Sync>(
-    req: Request,
-    _state: &S,
-) -> Result<(Bytes, OwnedSemaphorePermit), Problem> {
+async fn read_body<S: Send + Sync>(req: Request, _state: &S) -> Result<(Bytes, BodySlot), Problem> {
     let policy = req
         .extensions()
         .get::<BodyPolicy>()
@@ -97,7 +115,14 @@ async fn read_body<S: Send + Sync>(
                 policy.read_timeout.as_secs_f64()
             ))
         })?;
-    Ok((bytes, permit))
+    let bytes_len = bytes.len();
+    Ok((
+        bytes,
+        BodySlot {
+            _permit: permit,
+            bytes: bytes_len,
+        },
+    ))
 }
 
 /// How long a body may take before its rate is judged (s): a slow start
@@ -210,7 +235,7 @@ pub enum DesignPayload {
 /// A body that is JSON (as [`JsonBody`] reads it) or `text/csv` in UTF-8,
 /// under the same body limit, deadline and body slots. CSV that is not UTF-8
 /// is invalid input naming the line of the first bad byte.
-pub struct JsonOrCsvBody(pub DesignPayload, pub OwnedSemaphorePermit);
+pub struct JsonOrCsvBody(pub DesignPayload, pub BodySlot);
 
 impl<S: Send + Sync> FromRequest<S> for JsonOrCsvBody {
     type Rejection = Problem;
