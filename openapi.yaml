@@ -50,6 +50,7 @@ servers:
 tags:
   - name: simulations
   - name: checks
+  - name: comparisons
   - name: geometry
   - name: defaults
   - name: examples
@@ -437,6 +438,166 @@ paths:
       tags: [checks]
       operationId: getCheckDesign
       summary: The design a check was submitted with, as posted.
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The design.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Design'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/comparisons:
+    post:
+      tags: [comparisons]
+      operationId: submitComparison
+      summary: Submit measured runs to compare with a design (a commissioning test).
+      description: |
+        Measured runs (logger CSV text in `measured[].csv`, the generic
+        layout or phyphox's export, docs/measured.md) placed on the chute,
+        compared with the simulated ride, judged by the same rule set; with
+        `comparison.calibrate`, the model's parameters fitted to them and the
+        population check rerun (`comparison.recheck`, on by default then).
+        The same request `slidecheck compare` builds from its flags, the same
+        validation and messages: a bad file is a `422` naming
+        `measured[i].csv` and, in the message, the line and column. The life
+        cycle of the other jobs: `202` and the `Location`, `?wait=S`,
+        deduplicated by content hash; `check_wall_time_s` of wall time.
+        `progress` runs 0-0.05 comparing, to 0.65 calibrating, to 1 rechecking.
+      security: [{}, {bearerAuth: []}]
+      parameters:
+        - $ref: '#/components/parameters/Wait'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/ComparisonRequest'}
+      responses:
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The comparison ended within `?wait=S`.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ComparisonJob'}
+        '202':
+          description: Accepted; poll the `Location`.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ComparisonJob'}
+          links:
+            GetComparison:
+              operationId: getComparison
+              parameters: {id: '$response.body#/id'}
+            GetComparisonReport:
+              operationId: getComparisonReport
+              parameters: {id: '$response.body#/id'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '408': {$ref: '#/components/responses/RequestTimeout'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/InvalidInput'}
+        '429': {$ref: '#/components/responses/QueueFull'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+        default: {$ref: '#/components/responses/Internal'}
+    get:
+      tags: [comparisons]
+      operationId: listComparisons
+      summary: The most recent comparisons, newest first.
+      parameters:
+        - $ref: '#/components/parameters/ListLimit'
+        - $ref: '#/components/parameters/ListStatus'
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The comparisons, without their results.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ComparisonJobList'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/comparisons/{id}:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [comparisons]
+      operationId: getComparison
+      summary: A comparison's status, progress and, once done, its result.
+      parameters:
+        - $ref: '#/components/parameters/Wait'
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The comparison.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ComparisonJob'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        default: {$ref: '#/components/responses/Internal'}
+    delete:
+      tags: [comparisons]
+      operationId: cancelComparison
+      summary: Cancel a queued or running comparison.
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The comparison, now `cancelled` (also when it already was).
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ComparisonJob'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/Conflict'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/comparisons/{id}/report:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [comparisons]
+      operationId: getComparisonReport
+      summary: The printable report of a done comparison.
+      description: |
+        One self-contained HTML page: with a recheck, the calibrated check's
+        report with the section "Measured against design" after its rule
+        table; without, that section alone: per run the verdict on the
+        measurement, the alignment and tilt, the misfit table and measured
+        on simulated |G| along the chute; the calibration; the check before
+        and after.
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The report.
+          content:
+            text/html:
+              schema: {type: string}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/Conflict'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/comparisons/{id}/design:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [comparisons]
+      operationId: getComparisonDesign
+      summary: The design a comparison was submitted with, as posted.
       security: [{}, {bearerAuth: []}]
       responses:
         '401': {$ref: '#/components/responses/Unauthorized'}
@@ -893,6 +1054,150 @@ components:
           properties:
             self: {type: string}
             report: {type: string, description: The HTML report, once done.}
+    ComparisonJob:
+      type: object
+      description: A comparison job; the fields of `Job`, with the comparison's result and report link.
+      required: [id, kind, design_name, status, progress, created_unix_ms, started_unix_ms, finished_unix_ms, attempts, links]
+      additionalProperties: false
+      properties:
+        id: {type: string}
+        kind: {type: string, enum: [comparison]}
+        design_name: {type: string}
+        status: {$ref: '#/components/schemas/JobStatus'}
+        progress: {type: number, minimum: 0, maximum: 1}
+        created_unix_ms: {type: integer}
+        started_unix_ms: {type: [integer, 'null']}
+        finished_unix_ms: {type: [integer, 'null']}
+        attempts: {type: integer, minimum: 0}
+        reused: {type: boolean}
+        result: {$ref: '#/components/schemas/ComparisonResult'}
+        error: {$ref: '#/components/schemas/Problem'}
+        links:
+          type: object
+          required: [self]
+          additionalProperties: false
+          properties:
+            self: {type: string}
+            report: {type: string, description: The HTML report, once done.}
+    ComparisonJobList:
+      type: object
+      required: [jobs, limit]
+      additionalProperties: false
+      properties:
+        jobs:
+          type: array
+          items: {$ref: '#/components/schemas/ComparisonJob'}
+        limit: {type: integer}
+    ComparisonRequest:
+      type: object
+      required: [design, measured]
+      additionalProperties: false
+      description: docs/measured.md; `slidecheck compare` builds the same from its flags.
+      properties:
+        design: {$ref: '#/components/schemas/Design'}
+        options: {$ref: '#/components/schemas/Options'}
+        measured:
+          type: array
+          minItems: 1
+          maxItems: 10
+          items:
+            type: object
+            required: [csv]
+            additionalProperties: false
+            properties:
+              csv: {type: string, description: 'The logger file''s text: `t_s,ax_g,ay_g,az_g[,speed_mps][,gate_s_m]` (body frame) or phyphox''s "Acceleration with g" export.'}
+              gates_csv: {type: string, description: 'Timing gates, `gate_s_m,t_s` per line.'}
+              name: {type: string}
+              units: {type: string, enum: [g, mps2]}
+              axes: {type: string, description: 'Body axis from sensor axis, as `x=-y,y=x,z=z`.'}
+              start_t_s: {type: number, minimum: 0, description: The start trigger on the logger's clock (s).}
+              end_t_s: {type: number, minimum: 0, description: The end of the ride on the logger's clock (s).}
+        comparison:
+          type: object
+          additionalProperties: false
+          properties:
+            filter: {type: string, enum: [zero-phase, butterworth4], default: zero-phase}
+            cutoff_hz: {type: number, minimum: 0, default: 5}
+            align: {type: string, enum: [auto, trigger, gates, xcorr], default: auto}
+            tilt: {type: string, enum: [auto, rest, fit, none], default: auto}
+            calibrate:
+              oneOf:
+                - {type: boolean}
+                - {type: array, items: {type: string, enum: [friction, air, water, damping]}}
+            recheck: {type: boolean}
+            check: {$ref: '#/components/schemas/CheckOptions'}
+    ComparisonResult:
+      type: object
+      description: docs/contract.md, "Comparisons"; docs/measured.md.
+      required: [verdict, design, rule_set, runs]
+      additionalProperties: false
+      properties:
+        verdict:
+          type: object
+          required: [pass, runs, runs_failed, reasons]
+          additionalProperties: false
+          properties:
+            pass: {type: boolean, description: Every measured run passes the rule set.}
+            runs: {type: integer}
+            runs_failed: {type: integer}
+            reasons: {type: array, items: {type: string}}
+        design:
+          type: object
+          required: [name, sha256, slide_length_m]
+          additionalProperties: false
+          properties:
+            name: {type: string}
+            sha256: {type: string}
+            slide_length_m: {type: number}
+        rule_set: {type: object}
+        runs:
+          type: array
+          items:
+            type: object
+            required: [name, measurement, filter, alignment, tilt, misfit, gates, ride_time, measured, simulated, overlay]
+            additionalProperties: false
+            properties:
+              name: {type: string}
+              measurement: {type: object, required: [layout, rows, rate_hz, duration_s, unit, unit_from, axes, axes_from, has_speed, has_gyro, gates, warnings]}
+              filter: {type: object, required: [kind, cutoff_hz], properties: {kind: {type: string, enum: [zero-phase, butterworth4]}, cutoff_hz: {type: number}}}
+              alignment: {type: object, required: [method, offset_s, stretch, correlation, coverage], properties: {method: {type: string, enum: [trigger, gates, xcorr]}}}
+              tilt: {type: object, required: [method, angle_deg, axis]}
+              misfit:
+                type: array
+                items:
+                  type: object
+                  required: [signal, rms, max_diff, max_diff_at_m, measured_peak, measured_peak_at_m, simulated_peak, simulated_peak_at_m, peak_diff]
+                  properties:
+                    signal: {type: string, enum: [g, gx, gy, gz, speed_mps]}
+              gates: {type: array, items: {type: object}}
+              ride_time: {type: object, required: [simulated_s, measured_s]}
+              measured: {type: object, required: [verdict, danger_zones, filter, not_judged, max_g, max_g_at_m, exit_speed_mps]}
+              simulated: {type: object, required: [pass, standard, rule_set, rule_set_version, reasons, warnings]}
+              overlay: {type: object, required: [s_m, t_s, simulated_g, measured_g]}
+              calibrated: {type: object, required: [offset_s, correlation, misfit, measured]}
+        calibration:
+          type: object
+          required: [solver, parameters, offsets, rms_before_g, rms_after_g, residuals, evaluations, rides, correlation]
+          properties:
+            parameters:
+              type: array
+              items:
+                type: object
+                required: [name, unit, prior, value, sigma, identifiable]
+                properties:
+                  name: {type: string, enum: [friction, air, water, damping]}
+                  sigma: {type: [number, 'null']}
+                  identifiable: {type: boolean}
+                  note: {type: string}
+        recheck:
+          type: object
+          required: [applied, before, after, rules]
+          properties:
+            rules:
+              type: array
+              items:
+                type: object
+                required: [rule, unit, limit, worst_before, worst_after, margin_before, margin_after, status_before, status_after]
     CheckJobList:
       type: object
       required: [jobs, limit]

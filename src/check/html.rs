@@ -25,7 +25,7 @@ pub fn esc(s: &str) -> String {
     out
 }
 
-const STYLE: &str = "body{font-family:system-ui,sans-serif;max-width:60rem;margin:1.5rem auto;padding:0 1rem;color:#222;font-size:14px}\
+pub const STYLE: &str = "body{font-family:system-ui,sans-serif;max-width:60rem;margin:1.5rem auto;padding:0 1rem;color:#222;font-size:14px}\
 h1{font-size:1.5rem;margin-bottom:.2rem}h2{font-size:1.15rem;border-bottom:1px solid #ccc;margin-top:1.6rem}\
 table{border-collapse:collapse;width:100%;margin:.4rem 0}td,th{border:1px solid #ccc;padding:.2rem .4rem;text-align:left;vertical-align:top}\
 th{background:#f3f3f3}.pass{color:#1b5e20}.fail{color:#b71c1c}.badge{display:inline-block;padding:.2rem .7rem;border-radius:.3rem;color:#fff;font-weight:bold}\
@@ -36,6 +36,12 @@ svg{max-width:100%;height:auto;display:block;margin:.5rem 0}.note{color:#555;fon
 
 /// The report for `r`.
 pub fn report(r: &CheckResult) -> String {
+    report_with(r, None)
+}
+
+/// The report for `r` with `extra` (a section's HTML, as the comparison's
+/// "Measured against design") after the rule table.
+pub fn report_with(r: &CheckResult, extra: Option<&str>) -> String {
     let mut h = String::new();
     let name = esc(&r.design.name);
     let (verdict, class) = if r.verdict.pass {
@@ -64,6 +70,9 @@ pub fn report(r: &CheckResult) -> String {
     inspect::identification(&mut h, r);
     verdict_section(&mut h, r);
     inspect::rule_table(&mut h, r);
+    if let Some(x) = extra {
+        h.push_str(x);
+    }
     pictures(&mut h, r);
     budget_section(&mut h, r);
     zones_section(&mut h, r);

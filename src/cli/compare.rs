@@ -71,6 +71,11 @@ pub struct CompareArgs {
     /// Leave the overlay series out of the result.
     #[arg(long)]
     summary: bool,
+    /// Write the printable HTML report to FILE: the calibrated check's
+    /// report with the section "Measured against design", or the section
+    /// alone without a recheck.
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
 }
 
 impl CompareArgs {
@@ -248,6 +253,10 @@ pub fn compare(a: &CompareArgs) -> Result<ExitCode, Invalid> {
         for w in &run.run.warnings {
             eprintln!("warning: {}: {w}", r.name);
         }
+    }
+    if let Some(p) = &a.report {
+        std::fs::write(p, slidecheck::measured::html::report(&result))
+            .map_err(|e| Invalid(format!("cannot write the report {}: {e}", p.display())))?;
     }
     if a.summary {
         for r in &mut result.runs {

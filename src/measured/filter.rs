@@ -19,6 +19,7 @@ pub const DEFAULT_CUTOFF_HZ: f64 = 5.0;
 pub enum FilterKind {
     /// The design's: 2-pole Butterworth forward and backward, no lag.
     #[default]
+    #[serde(rename = "zero-phase")]
     ZeroPhase,
     /// 4-pole Butterworth, one pass forward (ASTM F2137/F2291 practice).
     Butterworth4,

@@ -15,6 +15,8 @@ pub mod calibrate;
 pub mod compare;
 /// The two low-pass filters a measured run can be judged after.
 pub mod filter;
+/// The report's "Measured against design" section.
+pub mod html;
 /// Reading logger CSV: the layouts, units, axes, gates.
 pub mod import;
 /// The measurement judged by the rule set.

@@ -75,6 +75,9 @@ pub struct ComparisonResult {
     pub calibration: Option<Calibration>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recheck: Option<Recheck>,
+    /// The rerun check's whole result, for the printable report.
+    #[serde(skip)]
+    pub calibrated_check: Option<crate::check::CheckResult>,
 }
 
 /// A share of the observer's progress: `[from, from + span]`.
@@ -168,7 +171,7 @@ pub fn run(
         }
         (Some(cal), again)
     };
-    let recheck = match (&calibration, req.recheck) {
+    let (recheck, calibrated_check) = match (&calibration, req.recheck) {
         (Some(cal), true) => {
             let body = req.check_body();
             let creq = CheckRequest::from_json(&body).map_err(|e| {
@@ -188,13 +191,13 @@ pub fn run(
                 from: 0.7,
                 span: 0.3,
             };
-            let (r, _, _) = recheck::recheck(&creq, cal, &mut part).map_err(|e| match e {
+            let (r, _, after) = recheck::recheck(&creq, cal, &mut part).map_err(|e| match e {
                 CheckError::Input(e) => StudyError::Input(e.prefixed("comparison.check")),
                 CheckError::Interrupted => StudyError::Interrupted,
             })?;
-            Some(r)
+            (Some(r), Some(after))
         }
-        _ => None,
+        _ => (None, None),
     };
     let runs: Vec<RunResult> = req
         .runs
@@ -243,5 +246,6 @@ pub fn run(
         runs,
         calibration,
         recheck,
+        calibrated_check,
     })
 }

@@ -6,6 +6,8 @@
 mod cad;
 /// The acceptance check as a job, its verdict and report.
 mod checks;
+/// Measured runs against a design: verdict, calibration, report, bad files.
+mod comparisons;
 /// kill -9 with jobs queued and running; damaged and torn database files.
 mod crash;
 /// CAD centrelines as CSV to the geometry preview.

@@ -415,6 +415,7 @@ fn every_documented_operation_answers_as_documented() {
     );
 
     check_routes(&mut c);
+    comparison_routes(&mut c);
 
     let missing: Vec<_> = c.operations().difference(&c.covered).cloned().collect();
     assert!(
@@ -445,6 +446,12 @@ fn check_keys_mode(c: &mut Checker) {
         ("post", "/api/v1/geometry"),
         ("post", "/api/v1/checks"),
         ("delete", "/api/v1/checks/{id}"),
+        ("get", "/api/v1/comparisons"),
+        ("get", "/api/v1/comparisons/{id}"),
+        ("get", "/api/v1/comparisons/{id}/report"),
+        ("get", "/api/v1/comparisons/{id}/design"),
+        ("post", "/api/v1/comparisons"),
+        ("delete", "/api/v1/comparisons/{id}"),
     ] {
         let path = template.replace("{id}", job);
         let r = keyed.send(
@@ -459,6 +466,49 @@ fn check_keys_mode(c: &mut Checker) {
     let foreign = keyed.send("GET", "/api/v1/defaults", &[("Host", "evil.example")], None);
     assert_eq!(foreign.status, 421);
     c.check("get", "/api/v1/defaults", &foreign);
+}
+
+/// The comparison's routes (docs/measured.md): a done one with its report,
+/// a bad file, not found, cancelled.
+fn comparison_routes(c: &mut Checker) {
+    const CMPS: &str = "/api/v1/comparisons";
+    const CMP: &str = "/api/v1/comparisons/{id}";
+    const REPORT: &str = "/api/v1/comparisons/{id}/report";
+    const DESIGN: &str = "/api/v1/comparisons/{id}/design";
+    let s = Server::start(|_| {});
+    let csv = include_str!("../../examples/measured/family-short-gates.csv");
+    let body = json!({"design": example_json("family-short"), "measured": [{"csv": csv}],
+        "comparison": {"filter": "butterworth4"}});
+    let done = c.send(
+        &s,
+        ("post", CMPS),
+        "/api/v1/comparisons?wait=60",
+        JSON,
+        body.to_string().as_bytes(),
+    );
+    assert_eq!(done.status, 200, "{}", done.text());
+    let id = id_of(&done);
+    let bad =
+        json!({"design": example_json("family-short"), "measured": [{"csv": "t_s,ax_g\n0,1\n"}]});
+    let r = c.send(&s, ("post", CMPS), CMPS, JSON, bad.to_string().as_bytes());
+    assert_eq!(r.status, 422, "{}", r.text());
+    c.check("get", CMP, &s.get(&format!("{CMPS}/{id}")));
+    c.check("get", CMP, &s.get(&format!("{CMPS}/nope")));
+    c.check("get", REPORT, &s.get(&format!("{CMPS}/{id}/report")));
+    c.check("get", REPORT, &s.get(&format!("{CMPS}/nope/report")));
+    c.check("get", DESIGN, &s.get(&format!("{CMPS}/{id}/design")));
+    c.check("get", DESIGN, &s.get(&format!("{CMPS}/nope/design")));
+    c.check("get", CMPS, &s.get(&format!("{CMPS}?limit=5")));
+    c.check(
+        "delete",
+        CMP,
+        &s.send("DELETE", &format!("{CMPS}/{id}"), &[], None),
+    );
+    c.check(
+        "delete",
+        CMP,
+        &s.send("DELETE", &format!("{CMPS}/nope"), &[], None),
+    );
 }
 
 /// The acceptance check's routes, on a server of their own.

@@ -1,7 +1,7 @@
 //! What a job computes: the kinds, each with its request parser and runner,
 //! the content hash that deduplicates them, and what a run leaves behind.
 
-use super::{Limits, check, simulation};
+use super::{Limits, check, comparison, simulation};
 use crate::check::Rides;
 use crate::input::InputError;
 use crate::sim::Observer;
@@ -15,15 +15,18 @@ pub enum JobKind {
     Simulation,
     /// The acceptance check over the rider population (`/api/v1/checks`).
     Check,
+    /// Measured runs against a design (`/api/v1/comparisons`).
+    Comparison,
 }
 
 impl JobKind {
-    pub const ALL: [JobKind; 2] = [JobKind::Simulation, JobKind::Check];
+    pub const ALL: [JobKind; 3] = [JobKind::Simulation, JobKind::Check, JobKind::Comparison];
 
     pub fn as_str(self) -> &'static str {
         match self {
             JobKind::Simulation => "simulation",
             JobKind::Check => "check",
+            JobKind::Comparison => "comparison",
         }
     }
 
@@ -36,6 +39,7 @@ impl JobKind {
         match self {
             JobKind::Simulation => "/api/v1/simulations",
             JobKind::Check => "/api/v1/checks",
+            JobKind::Comparison => "/api/v1/comparisons",
         }
     }
 
@@ -43,7 +47,7 @@ impl JobKind {
     pub fn wall_time_s(self, limits: &Limits) -> f64 {
         match self {
             JobKind::Simulation => limits.job_wall_time_s,
-            JobKind::Check => limits.check_wall_time_s,
+            JobKind::Check | JobKind::Comparison => limits.check_wall_time_s,
         }
     }
 
@@ -59,6 +63,23 @@ impl JobKind {
                 format!("{:?}", simulation::parse_request(body, limits)?.options)
             }
             JobKind::Check => format!("{:?}", check::parse_request(body, limits)?.options),
+            JobKind::Comparison => {
+                let r = comparison::parse_request(body, limits)?;
+                format!(
+                    "{:?}\n{:?} {:?} {:?} {:?} {} {}\n{}\n{}",
+                    r.options,
+                    r.filter,
+                    r.align,
+                    r.tilt,
+                    r.calibrate,
+                    r.recheck,
+                    Value::Object(r.check_options.clone()),
+                    body.get("measured")
+                        .map(Value::to_string)
+                        .unwrap_or_default(),
+                    Value::Object(r.options_json.clone())
+                )
+            }
         };
         Ok(format!("{design}\n{options}"))
     }
@@ -76,6 +97,7 @@ impl JobKind {
         match self {
             JobKind::Simulation => simulation::run(&body, limits, obs),
             JobKind::Check => check::run(&body, limits, rides, obs),
+            JobKind::Comparison => comparison::run(&body, limits, obs),
         }
     }
 

@@ -7,6 +7,8 @@
 
 /// The acceptance-check job: request within the service's caps, run, report.
 pub mod check;
+/// Measured runs against a design: the comparison job.
+pub mod comparison;
 /// The job kinds, their content hash and what a run leaves.
 pub mod kind;
 /// The simulation job: request, run.

@@ -20,12 +20,20 @@ pub fn router() -> Router<AppState> {
 /// The self-contained report (inline CSS and SVG, no scripts), as stored
 /// when the check finished.
 async fn report(State(st): State<AppState>, Segment(id): Segment) -> Result<Response, Problem> {
-    let s = st.clone();
+    stored_report(st, JobKind::Check, id).await
+}
+
+/// A done job's stored report (a check's, or a comparison's).
+pub(super) async fn stored_report(
+    st: AppState,
+    kind: JobKind,
+    id: String,
+) -> Result<Response, Problem> {
     let html = blocking(move || {
-        load_done(&s, JobKind::Check, &id, "the report")?;
-        s.jobs
-            .document(&id, Store::report)?
-            .ok_or_else(|| Problem::internal(&format!("check {id} is done but has no report")))
+        load_done(&st, kind, &id, "the report")?;
+        st.jobs.document(&id, Store::report)?.ok_or_else(|| {
+            Problem::internal(&format!("{} {id} is done but has no report", kind.as_str()))
+        })
     })
     .await?;
     Ok(Html(html).into_response())

@@ -53,7 +53,7 @@ pub struct Links {
     pub series: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub series_csv: Option<String>,
-    /// A done check's HTML report.
+    /// A done check's or comparison's HTML report.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub report: Option<String>,
 }
@@ -70,7 +70,7 @@ pub fn build(st: &AppState, job: JobRow, with_result: bool) -> Result<JobDoc, Pr
     let base = format!("{collection}/{}", job.id);
     let done = job.status == JobStatus::Done;
     let sim = done && kind == Some(JobKind::Simulation);
-    let check = done && kind == Some(JobKind::Check);
+    let check = done && matches!(kind, Some(JobKind::Check | JobKind::Comparison));
     let result = if with_result && done {
         raw(st.jobs.document(&job.id, Store::result)?)
     } else {

@@ -4,6 +4,8 @@
 
 /// `/api/v1/checks`: the acceptance check and its report.
 mod checks;
+/// `/api/v1/comparisons`: measured runs against a design, and the report.
+mod comparisons;
 /// `GET /api/v1/defaults`: defaults, rider presets and built-in rule sets.
 mod defaults;
 /// `/api/v1/examples`: the example designs, embedded.
@@ -79,6 +81,7 @@ pub fn router(state: AppState) -> Router {
     let api = Router::new()
         .merge(simulations::router())
         .merge(checks::router())
+        .merge(comparisons::router())
         .merge(geometry::router())
         .merge(defaults::router())
         .merge(examples::router())

@@ -1,0 +1,229 @@
+//! The report's "Measured against design" section (docs/measured.md): per
+//! run, the verdict on the measurement, the alignment and tilt, the misfit
+//! table and the overlay of measured on simulated |G| along the chute; the
+//! calibration and how the population check changed. Inside the calibrated
+//! check's report, or as a page of its own when no check was rerun.
+
+use super::compare::Overlay;
+use super::study::ComparisonResult;
+use crate::check::html::{STYLE, esc, report_with};
+use std::fmt::Write as _;
+
+/// The section's HTML.
+pub fn section(r: &ComparisonResult) -> String {
+    let mut h = String::new();
+    h.push_str("<section id=\"measured\"><h2>Measured against design</h2>");
+    let v = &r.verdict;
+    let _ = write!(
+        h,
+        "<p><span class=\"badge {}\">{}</span> {} of {} measured runs fail {} ({}).</p>",
+        if v.pass { "pass" } else { "fail" },
+        if v.pass {
+            "MEASUREMENT PASSES"
+        } else {
+            "MEASUREMENT FAILS"
+        },
+        v.runs_failed,
+        v.runs,
+        esc(&r.rule_set.standard),
+        esc(&r.rule_set.id)
+    );
+    for run in &r.runs {
+        let c = &run.comparison;
+        let a = &c.alignment;
+        let _ = write!(
+            h,
+            "<h3>{}</h3><p>{} layout, {} Hz, {} rows ({} s); unit {} ({}), axes {} ({}). Filter {} at {} Hz.</p>",
+            esc(&run.name),
+            c.measurement.layout,
+            c.measurement.rate_hz,
+            c.measurement.rows,
+            c.measurement.duration_s,
+            match c.measurement.unit {
+                super::Unit::G => "g",
+                super::Unit::Mps2 => "m/s²",
+            },
+            c.measurement.unit_from,
+            esc(&c.measurement.axes),
+            c.measurement.axes_from,
+            c.filter.kind.as_str(),
+            c.filter.cutoff_hz
+        );
+        let _ = write!(
+            h,
+            "<p>Aligned by {}: the ride starts at {:.3} s on the logger's clock, stretch {:.4}, |G| correlation {:.3}, coverage {:.0} %. Sensor tilt {:.2}° ({}).</p>",
+            a.method.name(),
+            a.offset_s,
+            a.stretch,
+            a.correlation,
+            a.coverage * 100.0,
+            c.tilt.angle_deg,
+            c.tilt.method
+        );
+        let mv = &c.measured;
+        let _ = write!(
+            h,
+            "<p>Verdict on the measurement: <b class=\"{}\">{}</b> (peak filtered G {:.2} g at {:.1} m); the design's simulated ride: <b class=\"{}\">{}</b>.</p>",
+            if mv.verdict.pass { "pass" } else { "fail" },
+            if mv.verdict.pass { "pass" } else { "fail" },
+            mv.max_g,
+            mv.max_g_at_m,
+            if c.simulated.pass { "pass" } else { "fail" },
+            if c.simulated.pass { "pass" } else { "fail" },
+        );
+        for line in &mv.verdict.reasons {
+            let _ = write!(h, "<p class=\"fail\">{}</p>", esc(line));
+        }
+        h.push_str("<table><tr><th>signal</th><th>RMS misfit</th><th>largest difference</th><th>at</th><th>measured peak</th><th>simulated peak</th></tr>");
+        for m in &c.misfit {
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td>{:.3}</td><td>{:+.3}</td><td>{:.1} m</td><td>{:.3} at {:.1} m</td><td>{:.3} at {:.1} m</td></tr>",
+                m.signal,
+                m.rms,
+                m.max_diff,
+                m.max_diff_at_m,
+                m.measured_peak,
+                m.measured_peak_at_m,
+                m.simulated_peak,
+                m.simulated_peak_at_m
+            );
+        }
+        h.push_str("</table>");
+        h.push_str(&overlay_svg(&c.overlay));
+        if let Some(t) = c.ride_time.measured_s {
+            let _ = write!(
+                h,
+                "<p>Ride time: measured {t:.2} s, simulated {:.2} s.</p>",
+                c.ride_time.simulated_s
+            );
+        }
+        if !mv.not_judged.is_empty() {
+            let _ = write!(
+                h,
+                "<p class=\"note\">Not judged from the recording: {}.</p>",
+                esc(&mv.not_judged.join("; "))
+            );
+        }
+    }
+    if let Some(cal) = &r.calibration {
+        h.push_str("<h3>Calibration</h3><table><tr><th>parameter</th><th>prior</th><th>fitted</th><th>±1σ</th><th>note</th></tr>");
+        for p in &cal.parameters {
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td><td>{}</td></tr>",
+                p.name,
+                p.prior,
+                p.value,
+                p.sigma.map_or("—".into(), |s| format!("{s:.4}")),
+                esc(p.note.as_deref().unwrap_or(""))
+            );
+        }
+        let _ = write!(
+            h,
+            "</table><p class=\"note\">G misfit {:.4} g before, {:.4} g after; {} rides. {}</p>",
+            cal.rms_before_g, cal.rms_after_g, cal.rides, cal.solver
+        );
+    }
+    if let Some(rc) = &r.recheck {
+        let _ = write!(
+            h,
+            "<h3>The population check with the calibration</h3><p>Before: <b class=\"{}\">{}</b> ({} of {} fail); after: <b class=\"{}\">{}</b> ({} of {} fail). Applied: {}.</p>",
+            if rc.before.pass { "pass" } else { "fail" },
+            if rc.before.pass { "pass" } else { "fail" },
+            rc.before.cases_failed,
+            rc.before.cases_run,
+            if rc.after.pass { "pass" } else { "fail" },
+            if rc.after.pass { "pass" } else { "fail" },
+            rc.after.cases_failed,
+            rc.after.cases_run,
+            esc(&rc.applied.join("; "))
+        );
+        h.push_str("<table><tr><th>rule</th><th>limit</th><th>worst before</th><th>worst after</th><th>margin before</th><th>margin after</th></tr>");
+        let num = |x: Option<f64>| x.map_or("—".into(), |v| format!("{v:.3}"));
+        for row in &rc.rules {
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td>{} {}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                esc(&row.rule),
+                num(row.limit),
+                row.unit,
+                num(row.worst_before),
+                num(row.worst_after),
+                num(row.margin_before),
+                num(row.margin_after)
+            );
+        }
+        h.push_str("</table>");
+    }
+    h.push_str("</section>");
+    h
+}
+
+/// Measured (solid) on simulated (dashed) filtered |G| along the chute.
+pub fn overlay_svg(o: &Overlay) -> String {
+    if o.s_m.len() < 2 {
+        return String::new();
+    }
+    let (w, ht, pad) = (720.0, 220.0, 36.0);
+    let s_max = o.s_m.iter().copied().fold(f64::MIN, f64::max).max(1e-6);
+    let g_max = o
+        .measured_g
+        .iter()
+        .chain(&o.simulated_g)
+        .copied()
+        .fold(1.0f64, f64::max)
+        .ceil();
+    let x = |s: f64| pad + (w - 2.0 * pad) * s / s_max;
+    let y = |g: f64| ht - pad - (ht - 2.0 * pad) * g / g_max;
+    let line = |v: &[f64]| {
+        o.s_m
+            .iter()
+            .zip(v)
+            .map(|(s, g)| format!("{:.1},{:.1}", x(*s), y(*g)))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let mut svg = format!(
+        "<svg viewBox=\"0 0 {w} {ht}\" role=\"img\" aria-label=\"Measured and simulated G along the chute\"><rect x=\"0\" y=\"0\" width=\"{w}\" height=\"{ht}\" fill=\"#fff\"/>"
+    );
+    for k in 0..=(g_max as usize) {
+        let yy = y(k as f64);
+        let _ = write!(
+            svg,
+            "<line x1=\"{pad}\" x2=\"{}\" y1=\"{yy:.1}\" y2=\"{yy:.1}\" stroke=\"#ddd\"/><text x=\"4\" y=\"{:.1}\" font-size=\"11\">{k} g</text>",
+            w - pad,
+            yy + 4.0
+        );
+    }
+    let _ = write!(
+        svg,
+        "<polyline fill=\"none\" stroke=\"#888\" stroke-width=\"1.5\" stroke-dasharray=\"5 3\" points=\"{}\"/><polyline fill=\"none\" stroke=\"#1565c0\" stroke-width=\"1.5\" points=\"{}\"/>",
+        line(&o.simulated_g),
+        line(&o.measured_g)
+    );
+    let _ = write!(
+        svg,
+        "<text x=\"{pad}\" y=\"{}\" font-size=\"11\">0 m</text><text x=\"{}\" y=\"{}\" font-size=\"11\" text-anchor=\"end\">{s_max:.0} m along the chute</text>\
+         <text x=\"{}\" y=\"14\" font-size=\"11\" text-anchor=\"end\"><tspan fill=\"#1565c0\">— measured</tspan>  <tspan fill=\"#888\">- - simulated</tspan></text></svg>",
+        ht - 10.0,
+        w - pad,
+        ht - 10.0,
+        w - pad
+    );
+    svg
+}
+
+/// The printable report of a comparison: the calibrated check's report with
+/// the section, or the section alone as a page.
+pub fn report(r: &ComparisonResult) -> String {
+    let sec = section(r);
+    match &r.calibrated_check {
+        Some(c) => report_with(c, Some(&sec)),
+        None => format!(
+            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>slidecheck: {}: measured against design</title><style>{STYLE}</style></head><body><h1>Commissioning test: {}</h1>{sec}<p class=\"note\">The same result as JSON: <code>slidecheck compare DESIGN --measured RUN.csv</code>.</p></body></html>",
+            esc(&r.design.name),
+            esc(&r.design.name)
+        ),
+    }
+}

@@ -1,0 +1,47 @@
+//! The comparison job (`POST /api/v1/comparisons`): measured runs against a
+//! design, read by the comparison's own parser (the command line's
+//! validation and messages) within the service's caps; one run of it, its
+//! result JSON and its printable report.
+
+use super::Limits;
+use super::kind::{Failure, Finished};
+use crate::input::{FieldError, InputError};
+use crate::measured::{ComparisonRequest, StudyError, html, study};
+use crate::sim::Observer;
+use serde_json::Value;
+
+/// Reads the request; every problem with its path from the body
+/// (`measured[0].csv`, `comparison.filter`, `options.dt_s`), the service's
+/// caps included.
+pub fn parse_request(body: &Value, limits: &Limits) -> Result<ComparisonRequest, InputError> {
+    let req = ComparisonRequest::from_json(body)?;
+    let mut errors: Vec<FieldError> = Vec::new();
+    limits.cap_sim_time(&req.options.sim, &mut errors);
+    if let Err(e) = req.options.sim.validate_for(&req.design.axis) {
+        errors.extend(e.prefixed("options").errors);
+    }
+    if errors.is_empty() {
+        Ok(req)
+    } else {
+        Err(InputError { errors })
+    }
+}
+
+/// Runs a stored request.
+pub fn run(body: &Value, limits: &Limits, obs: &mut dyn Observer) -> Result<Finished, Failure> {
+    let req = parse_request(body, limits).map_err(Failure::Input)?;
+    let result = study::run(&req, obs).map_err(|e| match e {
+        StudyError::Input(e) => Failure::Input(e),
+        StudyError::Interrupted => Failure::Interrupted,
+    })?;
+    Ok(Finished {
+        result_json: serde_json::to_string(&result).map_err(|e| Failure::Output(e.to_string()))?,
+        series_json: None,
+        report_html: Some(html::report(&result)),
+        ride_time_s: result
+            .runs
+            .iter()
+            .map(|r| r.comparison.ride_time.simulated_s)
+            .sum(),
+    })
+}

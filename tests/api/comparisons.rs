@@ -1,0 +1,133 @@
+//! Measured runs through HTTP (`POST /api/v1/comparisons`): a logger file
+//! to a verdict on the measurement and a calibrated population check, the
+//! same answer as `slidecheck compare`, the report with its section, and
+//! bad files refused as problems naming the field and the line.
+
+use crate::harness::{Server, id_of};
+use crate::support::{example_json, example_path, slidecheck};
+use serde_json::{Value, json};
+
+const CMPS: &str = "/api/v1/comparisons";
+const GENERIC: &str = include_str!("../../examples/measured/family-short-generic.csv");
+
+#[test]
+fn a_logger_file_gives_a_verdict_a_calibration_and_a_report() {
+    let s = Server::start(|_| {});
+    let body = json!({"design": example_json("family-short"),
+        "measured": [{"csv": GENERIC, "name": "family-short-generic.csv"}],
+        "comparison": {"calibrate": ["friction"]}});
+    let r = s.post(&format!("{CMPS}?wait=120"), &body);
+    assert_eq!(r.status, 200, "{}", r.text());
+    let doc = r.json();
+    assert_eq!(doc["kind"], "comparison");
+    assert_eq!(doc["status"], "done", "{doc}");
+    let result = &doc["result"];
+    assert_eq!(result["verdict"]["pass"], true);
+    let f = result["calibration"]["parameters"][0]["value"]
+        .as_f64()
+        .unwrap();
+    let off = result["calibration"]["offsets"][0]["value_s"]
+        .as_f64()
+        .unwrap();
+    println!("API: friction {f:.5} (true 0.095), offset {off:.4} s (true 2.5)");
+    assert!((f / 0.095 - 1.0).abs() < 0.05, "{f}");
+    assert!((off - 2.5).abs() < 0.05, "{off}");
+    assert_eq!(result["recheck"]["after"]["cases_run"], 27);
+    // The command line's answer, field for field.
+    let out = slidecheck(&[
+        "compare",
+        &example_path("family-short"),
+        "--measured",
+        "examples/measured/family-short-generic.csv",
+        "--calibrate",
+    ]);
+    let cli: Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in ["verdict", "runs", "calibration", "recheck", "rule_set"] {
+        assert_eq!(result[key], cli[key], "{key} differs");
+    }
+    // The report: the calibrated check's, with the section.
+    let id = id_of(&r);
+    let link = doc["links"]["report"].as_str().unwrap().to_string();
+    assert_eq!(link, format!("{CMPS}/{id}/report"));
+    let rep = s.get(&link);
+    assert_eq!(rep.status, 200);
+    let html = rep.text();
+    assert!(
+        html.contains("<h2>Measured against design</h2>"),
+        "no section"
+    );
+    assert!(html.contains("Acceptance check"), "not the check's report");
+    assert!(html.contains("aria-label=\"Measured and simulated G along the chute\""));
+    // Submitted again: the stored result, not a second run.
+    let again = s.post(CMPS, &body);
+    assert_eq!(again.json()["reused"], true, "{}", again.text());
+}
+
+#[test]
+fn bad_files_are_problems_naming_the_field_and_the_line() {
+    let s = Server::start(|_| {});
+    let design = example_json("family-short");
+    let mut broken: Vec<&str> = GENERIC.lines().collect();
+    broken[40] = "0.195,0.1,abc,1.0,0";
+    let broken = broken.join("\n");
+    for (measured, comparison, field, want) in [
+        (
+            json!([{"csv": broken}]),
+            json!({}),
+            "measured[0].csv",
+            "line 41, column ay_g: \"abc\" is not a number",
+        ),
+        (
+            json!([{"csv": "t_s,ax_g,ay_g,az_g\n0,0,0,1\n0.5,0,0,1\n"}]),
+            json!({}),
+            "measured[0].csv",
+            "sampling rate is 2.0 Hz",
+        ),
+        (json!([]), json!({}), "measured", "give 1 to 10"),
+        (
+            json!([{"csv": GENERIC, "axes": "x=x,y=x,z=z"}]),
+            json!({}),
+            "measured[0].axes",
+            "used twice",
+        ),
+        (
+            json!([{"csv": GENERIC}]),
+            json!({"filter": "bessel"}),
+            "comparison.filter",
+            "unknown filter",
+        ),
+        (
+            json!([{"csv": GENERIC}]),
+            json!({"calibrate": ["stiffness"]}),
+            "comparison.calibrate[0]",
+            "not a parameter",
+        ),
+        (
+            json!([{"csv": GENERIC}]),
+            json!({"align": "gates"}),
+            "measured[0]",
+            "needs timing gates",
+        ),
+    ] {
+        let r = s.post(
+            &format!("{CMPS}?wait=60"),
+            &json!({"design": design, "measured": measured, "comparison": comparison}),
+        );
+        let p = r.json();
+        // Refused at submission, or the job failed on its input.
+        let (status, errors) = if r.status == 422 {
+            (422, p["errors"].clone())
+        } else {
+            assert_eq!(p["status"], "failed", "{}", r.text());
+            (
+                p["error"]["status"].as_u64().unwrap_or(0) as u16,
+                p["error"]["errors"].clone(),
+            )
+        };
+        assert_eq!(status, 422, "{}", r.text());
+        let hit = errors.as_array().unwrap().iter().any(|e| {
+            e["field"] == field && e["message"].as_str().is_some_and(|m| m.contains(want))
+        });
+        assert!(hit, "{field}: {want} not in {errors}");
+    }
+}
