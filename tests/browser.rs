@@ -13,6 +13,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+#[path = "browser/measured.rs"]
+mod measured;
 #[path = "browser/views.rs"]
 mod views;
 

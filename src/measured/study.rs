@@ -4,7 +4,7 @@
 //! calibrated model, and (with `recheck`) the population check rerun.
 
 use super::calibrate::{self, CalibrateError, Calibration};
-use super::compare::{CompareError, Comparison, SignalMisfit, compare};
+use super::compare::{CompareError, Comparison, Overlay, SignalMisfit, compare};
 use super::judge::MeasuredVerdict;
 use super::recheck::{self, Recheck};
 use super::request::ComparisonRequest;
@@ -33,6 +33,8 @@ pub struct Recompared {
     pub correlation: f64,
     pub misfit: Vec<SignalMisfit>,
     pub measured: MeasuredVerdict,
+    /// Both sides along the chute, against the calibrated model.
+    pub overlay: Overlay,
 }
 
 /// One run's part of the result.
@@ -167,6 +169,7 @@ pub fn run(
                 correlation: c.alignment.correlation,
                 misfit: c.misfit,
                 measured: c.measured,
+                overlay: c.overlay,
             }));
         }
         (Some(cal), again)

@@ -65,6 +65,9 @@ export const api = {
   submitCheck: (design, options) => call('POST', '/api/v1/checks', options ? { design, options } : { design }),
   check: (id) => call('GET', `/api/v1/checks/${encodeURIComponent(id)}`),
   checkDesign: (id) => call('GET', `/api/v1/checks/${encodeURIComponent(id)}/design`),
+  // Measured runs against a design (docs/measured.md).
+  submitComparison: (body) => call('POST', '/api/v1/comparisons', body),
+  comparison: (id) => call('GET', `/api/v1/comparisons/${encodeURIComponent(id)}`),
 };
 
 // The geometry preview's samples as columns: s, x, y, z, tube radius, open angle.

@@ -15,6 +15,7 @@ import { designText, isJsonText, readFile } from './input.js';
 import { colourOf, legendHtml, limitsFor, setName } from './rules.js';
 import { gAlongAxis, thinIndices } from './thin.js';
 import { airborneStretches, failureMarkers } from './markers.js';
+import { initMeasured } from './measured.js';
 
 const $ = (id) => document.getElementById(id);
 const bus = createBus();
@@ -603,6 +604,7 @@ async function init() {
   });
   $('run').addEventListener('click', () => run('simulation'));
   $('run-check').addEventListener('click', () => run('check'));
+  initMeasured({ design: () => (designBroken ? null : current.design), options, showErrors });
   window.addEventListener('hashchange', route);
   route();
 }

@@ -1,0 +1,138 @@
+// Measured runs (docs/measured.md): a logger file compared with the design on
+// screen through POST /api/v1/comparisons; the verdict on the measurement,
+// measured G drawn on the simulated along the chute with the misfit below,
+// the misfit table, and with calibration the fitted friction and how the
+// population check changed.
+
+import { api, ApiError } from './api.js';
+
+const NS = 'http://www.w3.org/2000/svg';
+const $ = (id) => document.getElementById(id);
+const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c]));
+const f = (x, d = 3) => (x === null || x === undefined || Number.isNaN(x) ? '—' : Number(x).toFixed(d));
+
+let file = null;
+
+function el(name, attrs, parent) {
+  const e = document.createElementNS(NS, name);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  if (parent) parent.appendChild(e);
+  return e;
+}
+
+// Measured on simulated |G| (upper panel) and their difference with the RMS
+// band (lower panel), against chute length.
+export function drawOverlay(svg, overlay, rms) {
+  svg.innerHTML = '';
+  const s = overlay.s_m || [];
+  const W = 720, H = 300, L = 44, R = 12, T = 12, top = 190, gap = 24, B = 26;
+  svg.setAttribute('viewBox', `0 0 ${W} ${H}`);
+  svg.dataset.points = String(s.length);
+  if (s.length < 2) return;
+  const sMax = Math.max(...s, 1e-6);
+  const gMax = Math.ceil(Math.max(1, ...overlay.measured_g, ...overlay.simulated_g));
+  const diff = overlay.measured_g.map((m, i) => m - overlay.simulated_g[i]);
+  const dMax = Math.max(0.05, ...diff.map(Math.abs), rms || 0) * 1.1;
+  const x = (v) => L + (W - L - R) * v / sMax;
+  const y = (g) => T + (top - T) * (1 - g / gMax);
+  const y2 = (d) => top + gap + (H - B - top - gap) * (0.5 - d / (2 * dMax));
+  for (let k = 0; k <= gMax; k++) {
+    el('line', { x1: L, x2: W - R, y1: y(k), y2: y(k), stroke: '#e3e3e3' }, svg);
+    el('text', { x: 4, y: y(k) + 4, 'font-size': 11 }, svg).textContent = `${k} g`;
+  }
+  const pts = (v, yy) => s.map((si, i) => `${x(si).toFixed(1)},${yy(v[i]).toFixed(1)}`).join(' ');
+  el('polyline', { class: 'simulated-line', fill: 'none', 'stroke-width': 1.6, points: pts(overlay.simulated_g, y) }, svg);
+  el('polyline', { class: 'measured-line', fill: 'none', 'stroke-width': 1.6, points: pts(overlay.measured_g, y) }, svg);
+  // The misfit: the RMS band about zero, the difference along the chute.
+  if (rms) el('rect', { class: 'band', x: L, width: W - L - R, y: y2(rms), height: y2(-rms) - y2(rms) }, svg);
+  el('line', { x1: L, x2: W - R, y1: y2(0), y2: y2(0), stroke: '#999' }, svg);
+  el('polyline', { class: 'diff-line', fill: 'none', 'stroke-width': 1.2, points: pts(diff, y2) }, svg);
+  el('text', { x: 4, y: y2(0) + 4, 'font-size': 11 }, svg).textContent = 'Δ 0';
+  el('text', { x: 4, y: y2(dMax * 0.8) + 4, 'font-size': 11 }, svg).textContent = `+${dMax.toFixed(2)}`;
+  el('text', { x: L, y: H - 8, 'font-size': 11 }, svg).textContent = '0 m';
+  el('text', { x: W - R, y: H - 8, 'font-size': 11, 'text-anchor': 'end' }, svg).textContent = `${sMax.toFixed(0)} m along the chute`;
+  const key = el('text', { x: W - R, y: T + 10, 'font-size': 11, 'text-anchor': 'end' }, svg);
+  key.innerHTML = `<tspan fill="#1565c0">— measured</tspan>  <tspan fill="#777">- - simulated</tspan>  <tspan fill="#c62828">— misfit (RMS ${f(rms)} g)</tspan>`;
+}
+
+function showComparison(id, r) {
+  const run = r.runs[0];
+  const m = run.measured;
+  const box = $('measured-result');
+  box.hidden = false;
+  box.dataset.comparison = id;
+  box.dataset.verdict = m.verdict.pass ? 'pass' : 'fail';
+  const a = run.alignment;
+  const lines = [
+    `<p><span class="badge ${m.verdict.pass ? 'pass' : 'fail'}">${m.verdict.pass ? 'MEASUREMENT PASSES' : 'MEASUREMENT FAILS'}</span> ${esc(r.rule_set.standard)} (${esc(r.rule_set.id)}), judged after the ${esc(m.filter.kind)} filter at ${m.filter.cutoff_hz} Hz; peak G ${f(m.max_g, 2)} g at ${f(m.max_g_at_m, 1)} m. The design's simulated ride: ${run.simulated.pass ? 'pass' : 'fail'}.</p>`,
+    `<p class="muted">${esc(run.name)}: ${esc(run.measurement.layout)} layout, ${run.measurement.rate_hz} Hz, ${run.measurement.rows} rows. Aligned by ${esc(a.method)} (start at ${f(a.offset_s)} s, |G| correlation ${f(a.correlation)}); sensor tilt ${f(run.tilt.angle_deg, 2)}° (${esc(run.tilt.method)}).</p>`,
+  ];
+  for (const w of run.measurement.warnings) lines.push(`<p class="muted">warning: ${esc(w)}</p>`);
+  for (const reason of m.verdict.reasons) lines.push(`<p class="fail">${esc(reason)}</p>`);
+  $('measured-verdict').innerHTML = lines.join('');
+  const rmsOf = (c) => (c.misfit.find((x) => x.signal === 'g') || { rms: 0 }).rms;
+  drawOverlay($('overlay'), run.overlay, rmsOf(run));
+  $('overlay-calibrated-box').hidden = !run.calibrated;
+  if (run.calibrated) drawOverlay($('overlay-calibrated'), run.calibrated.overlay, rmsOf(run.calibrated));
+  $('misfit').querySelector('tbody').innerHTML = run.misfit.map((x) =>
+    `<tr data-signal="${x.signal}"><td>${x.signal}</td><td>${f(x.rms)}</td><td>${f(x.max_diff)} (${f(x.max_diff_at_m, 1)} m)</td><td>${f(x.measured_peak)} (${f(x.measured_peak_at_m, 1)} m)</td><td>${f(x.simulated_peak)} (${f(x.simulated_peak_at_m, 1)} m)</td></tr>`).join('');
+  const cal = r.calibration;
+  const out = [];
+  if (cal) {
+    out.push('<h4>Calibration</h4><div class="table-wrap"><table id="calibration-table"><thead><tr><th scope="col">parameter</th><th scope="col">prior</th><th scope="col">fitted ± 1σ</th></tr></thead><tbody>');
+    for (const p of cal.parameters) {
+      out.push(`<tr data-param="${p.name}"><td>${p.name}</td><td>${f(p.prior, 4)}</td><td>${p.identifiable ? `${f(p.value, 4)} ± ${f(p.sigma, 4)}` : `not identified: ${esc(p.note || '')}`}</td></tr>`);
+    }
+    out.push(`</tbody></table></div><p class="muted">G misfit ${f(cal.rms_before_g, 4)} g before, ${f(cal.rms_after_g, 4)} g after calibration.</p>`);
+  }
+  if (r.recheck) {
+    const rc = r.recheck;
+    out.push(`<p id="recheck">Population check: ${rc.before.pass ? 'pass' : 'fail'} (${rc.before.cases_failed} of ${rc.before.cases_run} fail) before, ${rc.after.pass ? 'pass' : 'fail'} (${rc.after.cases_failed} of ${rc.after.cases_run} fail) with the calibration. ${esc(rc.applied.join('; '))}.</p>`);
+    out.push('<div class="table-wrap"><table id="margins"><thead><tr><th scope="col">rule</th><th scope="col">margin before</th><th scope="col">margin after</th></tr></thead><tbody>');
+    for (const row of rc.rules.filter((x) => x.margin_before !== null)) {
+      out.push(`<tr><td>${esc(row.rule)}</td><td>${f(row.margin_before)} ${esc(row.unit)}</td><td>${f(row.margin_after)} ${esc(row.unit)}</td></tr>`);
+    }
+    out.push('</tbody></table></div>');
+  }
+  out.push(`<p><a href="/api/v1/comparisons/${encodeURIComponent(id)}/report" target="_blank" rel="noopener">Printable report</a></p>`);
+  $('calibration').innerHTML = out.join('');
+}
+
+// `design()` gives the design on screen (or null), `options()` the ride's
+// options, `showErrors(box, err)` shows an error with its fields.
+export function initMeasured({ design, options, showErrors }) {
+  $('measured-file').addEventListener('change', async (e) => {
+    const picked = e.target.files[0];
+    if (!picked) return;
+    file = { name: picked.name, text: await picked.text() };
+    $('measured-info').textContent = `${file.name}: ${file.text.split('\n').length - 1} lines read.`;
+    showErrors($('measured-errors'), null);
+  });
+  $('run-compare').addEventListener('click', async () => {
+    const errBox = $('measured-errors');
+    showErrors(errBox, null);
+    const d = design();
+    if (!d) return showErrors(errBox, new Error('Pick or paste a design first.'));
+    if (!file) return showErrors(errBox, new Error('Choose a logger file (CSV) first.'));
+    const body = { design: d, options: options(), measured: [{ csv: file.text, name: file.name }] };
+    if ($('calibrate').checked) body.comparison = { calibrate: ['friction'] };
+    $('run-compare').disabled = true;
+    try {
+      let job = await api.submitComparison(body);
+      while (job.status === 'queued' || job.status === 'running') {
+        $('measured-info').textContent = `${file.name}: ${job.status} ${Math.round((job.progress || 0) * 100)} %`;
+        await new Promise((r) => setTimeout(r, 250));
+        job = await api.comparison(job.id);
+      }
+      if (job.status !== 'done') {
+        throw job.error ? new ApiError(job.error.status || 422, job.error) : new Error(`The comparison is ${job.status}`);
+      }
+      $('measured-info').textContent = `${file.name}: compared.`;
+      showComparison(job.id, job.result);
+    } catch (e) {
+      showErrors(errBox, e);
+    } finally {
+      $('run-compare').disabled = false;
+    }
+  });
+}
