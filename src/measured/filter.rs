@@ -6,7 +6,7 @@
 //! transform with the cut-off pre-warped, so it is exactly 3 dB down there.
 //! A single pass delays the signal as a real-time logger's display would.
 
-use crate::safety::filter::zero_phase_lowpass;
+use crate::safety::filter::{pass, zero_phase_lowpass};
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -110,17 +110,7 @@ pub fn butterworth4(x: &[f64], fs: f64, fc: f64) -> Vec<f64> {
     }
     let mut y = x.to_vec();
     for c in butterworth4_sections(fc.min(0.45 * fs), fs) {
-        let [b0, b1, b2, a1, a2] = c;
-        let x0 = y[0];
-        let mut z2 = (b2 - a2) * x0;
-        let mut z1 = (b1 - a1) * x0 + z2;
-        for v in y.iter_mut() {
-            let xi = *v;
-            let out = b0 * xi + z1;
-            z1 = b1 * xi - a1 * out + z2;
-            z2 = b2 * xi - a2 * out;
-            *v = out;
-        }
+        pass(&c, &mut y);
     }
     y
 }

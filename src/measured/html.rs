@@ -9,6 +9,20 @@ use super::study::ComparisonResult;
 use crate::check::html::{STYLE, esc, report_with};
 use std::fmt::Write as _;
 
+/// A table row of `cells` (already escaped where text).
+fn row(h: &mut String, cells: &[String]) {
+    h.push_str("<tr>");
+    for c in cells {
+        let _ = write!(h, "<td>{c}</td>");
+    }
+    h.push_str("</tr>");
+}
+
+/// `pass` or `fail`, as a verdict and its CSS class.
+fn word(pass: bool) -> &'static str {
+    if pass { "pass" } else { "fail" }
+}
+
 /// The section's HTML.
 pub fn section(r: &ComparisonResult) -> String {
     let mut h = String::new();
@@ -17,7 +31,7 @@ pub fn section(r: &ComparisonResult) -> String {
     let _ = write!(
         h,
         "<p><span class=\"badge {}\">{}</span> {} of {} measured runs fail {} ({}).</p>",
-        if v.pass { "pass" } else { "fail" },
+        word(v.pass),
         if v.pass {
             "MEASUREMENT PASSES"
         } else {
@@ -64,29 +78,28 @@ pub fn section(r: &ComparisonResult) -> String {
         let _ = write!(
             h,
             "<p>Verdict on the measurement: <b class=\"{}\">{}</b> (peak filtered G {:.2} g at {:.1} m); the design's simulated ride: <b class=\"{}\">{}</b>.</p>",
-            if mv.verdict.pass { "pass" } else { "fail" },
-            if mv.verdict.pass { "pass" } else { "fail" },
+            word(mv.verdict.pass),
+            word(mv.verdict.pass),
             mv.max_g,
             mv.max_g_at_m,
-            if c.simulated.pass { "pass" } else { "fail" },
-            if c.simulated.pass { "pass" } else { "fail" },
+            word(c.simulated.pass),
+            word(c.simulated.pass),
         );
         for line in &mv.verdict.reasons {
             let _ = write!(h, "<p class=\"fail\">{}</p>", esc(line));
         }
         h.push_str("<table><tr><th>signal</th><th>RMS misfit</th><th>largest difference</th><th>at</th><th>measured peak</th><th>simulated peak</th></tr>");
         for m in &c.misfit {
-            let _ = write!(
-                h,
-                "<tr><td>{}</td><td>{:.3}</td><td>{:+.3}</td><td>{:.1} m</td><td>{:.3} at {:.1} m</td><td>{:.3} at {:.1} m</td></tr>",
-                m.signal,
-                m.rms,
-                m.max_diff,
-                m.max_diff_at_m,
-                m.measured_peak,
-                m.measured_peak_at_m,
-                m.simulated_peak,
-                m.simulated_peak_at_m
+            row(
+                &mut h,
+                &[
+                    m.signal.to_string(),
+                    format!("{:.3}", m.rms),
+                    format!("{:+.3}", m.max_diff),
+                    format!("{:.1} m", m.max_diff_at_m),
+                    format!("{:.3} at {:.1} m", m.measured_peak, m.measured_peak_at_m),
+                    format!("{:.3} at {:.1} m", m.simulated_peak, m.simulated_peak_at_m),
+                ],
             );
         }
         h.push_str("</table>");
@@ -109,14 +122,15 @@ pub fn section(r: &ComparisonResult) -> String {
     if let Some(cal) = &r.calibration {
         h.push_str("<h3>Calibration</h3><table><tr><th>parameter</th><th>prior</th><th>fitted</th><th>±1σ</th><th>note</th></tr>");
         for p in &cal.parameters {
-            let _ = write!(
-                h,
-                "<tr><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td><td>{}</td></tr>",
-                p.name,
-                p.prior,
-                p.value,
-                p.sigma.map_or("—".into(), |s| format!("{s:.4}")),
-                esc(p.note.as_deref().unwrap_or(""))
+            row(
+                &mut h,
+                &[
+                    p.name.to_string(),
+                    format!("{:.4}", p.prior),
+                    format!("{:.4}", p.value),
+                    p.sigma.map_or("—".into(), |s| format!("{s:.4}")),
+                    esc(p.note.as_deref().unwrap_or("")),
+                ],
             );
         }
         let _ = write!(
@@ -129,29 +143,29 @@ pub fn section(r: &ComparisonResult) -> String {
         let _ = write!(
             h,
             "<h3>The population check with the calibration</h3><p>Before: <b class=\"{}\">{}</b> ({} of {} fail); after: <b class=\"{}\">{}</b> ({} of {} fail). Applied: {}.</p>",
-            if rc.before.pass { "pass" } else { "fail" },
-            if rc.before.pass { "pass" } else { "fail" },
+            word(rc.before.pass),
+            word(rc.before.pass),
             rc.before.cases_failed,
             rc.before.cases_run,
-            if rc.after.pass { "pass" } else { "fail" },
-            if rc.after.pass { "pass" } else { "fail" },
+            word(rc.after.pass),
+            word(rc.after.pass),
             rc.after.cases_failed,
             rc.after.cases_run,
             esc(&rc.applied.join("; "))
         );
         h.push_str("<table><tr><th>rule</th><th>limit</th><th>worst before</th><th>worst after</th><th>margin before</th><th>margin after</th></tr>");
         let num = |x: Option<f64>| x.map_or("—".into(), |v| format!("{v:.3}"));
-        for row in &rc.rules {
-            let _ = write!(
-                h,
-                "<tr><td>{}</td><td>{} {}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                esc(&row.rule),
-                num(row.limit),
-                row.unit,
-                num(row.worst_before),
-                num(row.worst_after),
-                num(row.margin_before),
-                num(row.margin_after)
+        for r in &rc.rules {
+            row(
+                &mut h,
+                &[
+                    esc(&r.rule),
+                    format!("{} {}", num(r.limit), r.unit),
+                    num(r.worst_before),
+                    num(r.worst_after),
+                    num(r.margin_before),
+                    num(r.margin_after),
+                ],
             );
         }
         h.push_str("</table>");

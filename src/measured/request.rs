@@ -18,7 +18,7 @@ use super::import::{self, Gate, ImportOptions, MeasuredRun, Unit};
 use crate::geometry::Design;
 use crate::input::{FieldError, InputError, Num, Reader};
 use crate::ride::RideOptions;
-use crate::ride::request::content_hash;
+use crate::ride::request::design_of;
 use serde_json::{Map, Value};
 
 /// Most measured runs in one request.
@@ -121,22 +121,7 @@ impl ComparisonRequest {
         };
         r.deny_unknown(obj, "", &["design", "options", "measured", "comparison"]);
         let mut errors: Vec<FieldError> = Vec::new();
-        let design = match obj.get("design") {
-            None | Some(Value::Null) => {
-                errors.push(FieldError {
-                    field: "design".into(),
-                    message: "is required: the design document".into(),
-                });
-                None
-            }
-            Some(d) => match Design::from_json(d) {
-                Ok(x) => Some((x, content_hash(d))),
-                Err(e) => {
-                    errors.extend(e.prefixed("design").errors);
-                    None
-                }
-            },
-        };
+        let design = design_of(obj, &mut errors);
         let options = RideOptions::from_json(obj.get("options"))
             .map_err(|e| errors.extend(e.prefixed("options").errors))
             .ok();

@@ -127,7 +127,21 @@ fn read_envelope(v: &Value) -> Result<Envelope<'_>, InputError> {
     };
     r.deny_unknown(obj, "", &["design", "options"]);
     let mut errors = r.finish(()).err().map(|e| e.errors).unwrap_or_default();
-    let design = match obj.get("design") {
+    let design = design_of(obj, &mut errors);
+    Ok(Envelope {
+        design,
+        options: obj.get("options"),
+        errors,
+    })
+}
+
+/// The `design` member of a request body read and validated, with the
+/// SHA-256 of its JSON; its problems (paths from the body) added to `errors`.
+pub fn design_of(
+    obj: &Map<String, Value>,
+    errors: &mut Vec<FieldError>,
+) -> Option<(Design, String)> {
+    match obj.get("design") {
         None | Some(Value::Null) => {
             errors.push(FieldError {
                 field: "design".into(),
@@ -142,12 +156,7 @@ fn read_envelope(v: &Value) -> Result<Envelope<'_>, InputError> {
                 None
             }
         },
-    };
-    Ok(Envelope {
-        design,
-        options: obj.get("options"),
-        errors,
-    })
+    }
 }
 
 /// SHA-256 (hex) of `v` written as canonical JSON: serde_json's map keeps keys

@@ -26,7 +26,7 @@ fn butterworth2(fc: f64, fs: f64) -> [f64; 5] {
 }
 
 /// One pass in direct form II transposed, starting in the steady state of `x[0]`.
-fn pass(c: &[f64; 5], x: &mut [f64]) {
+pub fn pass(c: &[f64; 5], x: &mut [f64]) {
     let [b0, b1, b2, a1, a2] = *c;
     let Some(&x0) = x.first() else { return };
     let mut z2 = (b2 - a2) * x0;

@@ -35,12 +35,7 @@ async fn a_logger_file_is_compared_and_drawn_on_the_simulation() {
         "t_s,ax_g,ay_g,az_g\n0,0,0,1\n0.01,0,zero,1\n",
     );
     choose_logger_file(c, &bad).await;
-    c.find(Locator::Css("#run-compare"))
-        .await
-        .unwrap()
-        .click()
-        .await
-        .unwrap();
+    compare(c).await;
     let err = wait_js(
         c,
         "document.getElementById('measured-errors').textContent",
@@ -55,12 +50,7 @@ async fn a_logger_file_is_compared_and_drawn_on_the_simulation() {
 
     choose_logger_file(c, "examples/measured/family-short-generic.csv").await;
     js(c, "document.getElementById('calibrate').checked = true;").await;
-    c.find(Locator::Css("#run-compare"))
-        .await
-        .unwrap()
-        .click()
-        .await
-        .unwrap();
+    compare(c).await;
     let id = wait_js(
         c,
         "document.getElementById('measured-result').dataset.comparison",
@@ -163,6 +153,16 @@ async fn a_logger_file_is_compared_and_drawn_on_the_simulation() {
         .await;
         screenshot(c, name).await;
     }
+}
+
+/// Presses "Compare with the measured run".
+async fn compare(c: &Client) {
+    c.find(Locator::Css("#run-compare"))
+        .await
+        .expect("the compare button")
+        .click()
+        .await
+        .expect("clicked");
 }
 
 /// A file under the target directory with `body`, for the file input.

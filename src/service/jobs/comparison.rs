@@ -5,7 +5,7 @@
 
 use super::Limits;
 use super::kind::{Failure, Finished};
-use crate::input::{FieldError, InputError};
+use crate::input::InputError;
 use crate::measured::{ComparisonRequest, StudyError, html, study};
 use crate::sim::Observer;
 use serde_json::Value;
@@ -15,16 +15,8 @@ use serde_json::Value;
 /// caps included.
 pub fn parse_request(body: &Value, limits: &Limits) -> Result<ComparisonRequest, InputError> {
     let req = ComparisonRequest::from_json(body)?;
-    let mut errors: Vec<FieldError> = Vec::new();
-    limits.cap_sim_time(&req.options.sim, &mut errors);
-    if let Err(e) = req.options.sim.validate_for(&req.design.axis) {
-        errors.extend(e.prefixed("options").errors);
-    }
-    if errors.is_empty() {
-        Ok(req)
-    } else {
-        Err(InputError { errors })
-    }
+    super::simulation::ride_within_caps(limits, &req.options.sim, &req.design)?;
+    Ok(req)
 }
 
 /// Runs a stored request.

@@ -13,13 +13,24 @@ use serde_json::Value;
 /// `options.dt_s`), the service's caps included.
 pub fn parse_request(body: &Value, limits: &Limits) -> Result<RideRequest, InputError> {
     let req = RideRequest::from_json(body)?;
+    ride_within_caps(limits, &req.options.sim, &req.design)?;
+    Ok(req)
+}
+
+/// A ride's options within the service's caps and on the design's axis;
+/// paths under `options`.
+pub fn ride_within_caps(
+    limits: &Limits,
+    sim: &crate::sim::SimOptions,
+    design: &crate::geometry::Design,
+) -> Result<(), InputError> {
     let mut errors = Vec::new();
-    limits.cap_sim_time(&req.options.sim, &mut errors);
-    if let Err(e) = req.options.sim.validate_for(&req.design.axis) {
+    limits.cap_sim_time(sim, &mut errors);
+    if let Err(e) = sim.validate_for(&design.axis) {
         errors.extend(e.prefixed("options").errors);
     }
     if errors.is_empty() {
-        Ok(req)
+        Ok(())
     } else {
         Err(InputError { errors })
     }
