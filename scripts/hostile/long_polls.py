@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Long polls that hold connections (issue 14, point 2), against a running
-slidecheck on loopback. Starts a check that keeps running, then opens CONNS
+slidecheck on loopback. Starts a check (ending during the hold by default), then opens CONNS
 connections from ADDRS loopback addresses (127.0.0.10 ...), each waiting on
 `GET /api/v1/checks/{id}?wait=60`, while a normal client on 127.0.0.1 times
 `/healthz` every 0.5 s. Prints how many polls were held and how many answered
@@ -25,11 +25,14 @@ def main():
     p.add_argument("--seconds", type=float, default=20)
     p.add_argument("--pid", type=int)
     p.add_argument("--max-latency", type=float)
+    p.add_argument("--rides", type=int, default=4000,
+                   help="rides of the check waited on; about 6 s at 4,000 on 2 cores, so that it ends during the hold "
+                        "and every poll is answered with its result at once (the worst case)")
     a = p.parse_args()
     here = os.path.dirname(os.path.abspath(__file__))
     design = json.load(open(os.path.join(here, "../../examples/designs/family-short.json")))
     c = http.client.HTTPConnection("127.0.0.1", a.port, timeout=30)
-    c.request("POST", "/api/v1/checks", json.dumps({"design": design, "options": {"sample": {"count": 10000, "seed": int(time.time())}}}),
+    c.request("POST", "/api/v1/checks", json.dumps({"design": design, "options": {"sample": {"count": a.rides, "seed": int(time.time())}}}),
               {"Content-Type": "application/json", "Host": "localhost"})
     job = json.loads(c.getresponse().read())
     path = f"/api/v1/checks/{job['id']}?wait=60"

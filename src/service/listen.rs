@@ -49,17 +49,18 @@ impl tokio::io::AsyncRead for WriteDeadline {
     }
 }
 
-impl tokio::io::AsyncWrite for WriteDeadline {
-    fn poll_write(
-        mut self: Pin<&mut Self>,
+impl WriteDeadline {
+    /// `written` as it came, but a write that stays pending past the
+    /// timeout is an error.
+    fn deadline(
+        &mut self,
         cx: &mut Context<'_>,
-        buf: &[u8],
+        written: Poll<std::io::Result<usize>>,
     ) -> Poll<std::io::Result<usize>> {
-        let this = &mut *self;
-        match Pin::new(&mut this.inner).poll_write(cx, buf) {
+        match written {
             Poll::Pending => {
-                let timeout = this.timeout;
-                let stall = this
+                let timeout = self.timeout;
+                let stall = self
                     .stalled
                     .get_or_insert_with(|| Box::pin(tokio::time::sleep(timeout)));
                 if stall.as_mut().poll(cx).is_ready() {
@@ -71,10 +72,41 @@ impl tokio::io::AsyncWrite for WriteDeadline {
                 Poll::Pending
             }
             done => {
-                this.stalled = None;
+                self.stalled = None;
                 done
             }
         }
+    }
+}
+
+impl tokio::io::AsyncWrite for WriteDeadline {
+    fn poll_write(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        buf: &[u8],
+    ) -> Poll<std::io::Result<usize>> {
+        let this = &mut *self;
+        let written = Pin::new(&mut this.inner).poll_write(cx, buf);
+        this.deadline(cx, written)
+    }
+
+    /// Vectored, as the socket is: hyper then queues a body's chunks as they
+    /// are instead of copying them into a buffer of its own per connection,
+    /// which it keeps at its largest (about 400 KiB) while the connection
+    /// lives: 400 idle keep-alive connections that had each received a
+    /// large answer held 200 MiB so.
+    fn poll_write_vectored(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        bufs: &[std::io::IoSlice<'_>],
+    ) -> Poll<std::io::Result<usize>> {
+        let this = &mut *self;
+        let written = Pin::new(&mut this.inner).poll_write_vectored(cx, bufs);
+        this.deadline(cx, written)
+    }
+
+    fn is_write_vectored(&self) -> bool {
+        self.inner.is_write_vectored()
     }
 
     fn poll_flush(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<std::io::Result<()>> {

@@ -19,8 +19,10 @@ pub fn router() -> Router<AppState> {
 
 /// The self-contained report (inline CSS and SVG, no scripts), as stored
 /// when the check finished.
+/// Read in a build turn and sent within the answers' budget, as a series.
 async fn report(State(st): State<AppState>, Segment(id): Segment) -> Result<Response, Problem> {
     let s = st.clone();
+    let turn = st.answers.build_turn().await?;
     let html = blocking(move || {
         load_done(&s, JobKind::Check, &id, "the report")?;
         s.jobs
@@ -28,5 +30,7 @@ async fn report(State(st): State<AppState>, Segment(id): Segment) -> Result<Resp
             .ok_or_else(|| Problem::internal(&format!("check {id} is done but has no report")))
     })
     .await?;
-    Ok(Html(html).into_response())
+    let body = st.answers.body(html.into_bytes()).await?;
+    drop(turn);
+    Ok(Html(body).into_response())
 }

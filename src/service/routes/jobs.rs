@@ -11,7 +11,7 @@ use crate::service::clients::Peer;
 use crate::service::extract::{DesignPayload, JsonOrCsvBody, Params, Query, Segment};
 use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
-use crate::service::store::JobStatus;
+use crate::service::store::{JobRow, JobStatus};
 use axum::extract::State;
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
@@ -44,6 +44,48 @@ fn job_response(status: StatusCode, doc: &JobDoc) -> Response {
         res.headers_mut().insert(header::LOCATION, v);
     }
     res
+}
+
+/// A job's document with its result, as [`job_response`] answers it. A done
+/// job's result may be megabytes (a check of 10,000 rides): it is read and
+/// written in a build turn and sent within the answers' budget, as a series
+/// is, so that a thousand long polls woken by its end do not each hold a
+/// copy at once (they took the service to 4.7 GB before).
+async fn job_answer(
+    st: &AppState,
+    status: StatusCode,
+    job: JobRow,
+    reused: Option<bool>,
+) -> Result<Response, Problem> {
+    let s = st.clone();
+    if job.status != JobStatus::Done {
+        let mut doc = blocking(move || jobdoc::build(&s, job, true)).await?;
+        doc.reused = reused;
+        return Ok(job_response(status, &doc));
+    }
+    let turn = st.answers.build_turn().await?;
+    let (bytes, location) = blocking(move || {
+        let mut doc = jobdoc::build(&s, job, true)?;
+        doc.reused = reused;
+        let bytes = serde_json::to_vec(&doc).map_err(|e| Problem::internal(&e))?;
+        Ok((bytes, doc.links.self_))
+    })
+    .await?;
+    let body = st.answers.body(bytes).await?;
+    drop(turn);
+    let mut res = (
+        status,
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/json"),
+        )],
+        body,
+    )
+        .into_response();
+    if let Ok(v) = HeaderValue::from_str(&location) {
+        res.headers_mut().insert(header::LOCATION, v);
+    }
+    Ok(res)
 }
 
 /// Query parameters a submission with a `text/csv` body takes beside the
@@ -124,10 +166,7 @@ async fn submit(
     } else {
         StatusCode::ACCEPTED
     };
-    let s = st.clone();
-    let mut doc = blocking(move || jobdoc::build(&s, job, true)).await?;
-    doc.reused = Some(reused);
-    Ok(job_response(status, &doc))
+    job_answer(&st, status, job, Some(reused)).await
 }
 
 async fn read(
@@ -145,9 +184,7 @@ async fn read(
             blocking(move || load(&s, kind, &id)).await?
         }
     };
-    let s = st.clone();
-    let doc = blocking(move || jobdoc::build(&s, job, true)).await?;
-    Ok(job_response(StatusCode::OK, &doc))
+    job_answer(&st, StatusCode::OK, job, None).await
 }
 
 async fn cancel(
