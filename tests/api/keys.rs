@@ -148,7 +148,10 @@ fn without_a_live_key_the_api_is_closed_but_the_page_needs_are_open() {
         ("GET", format!("{SIMS}/0123456789abcdef01234567")),
         ("DELETE", format!("{CHECKS}/0123456789abcdef01234567")),
     ];
-    let forged = format!("{}0", &bob[..bob.len() - 1]);
+    // The last hex digit changed (to 1 when it is 0: "0" alone would leave
+    // one key in 16 unchanged).
+    let last = if bob.ends_with('0') { '1' } else { '0' };
+    let forged = format!("{}{last}", &bob[..bob.len() - 1]);
     for (method, path) in &protected {
         for k in [None, Some("s3cret"), Some(forged.as_str())] {
             let r = call(&s, method, path, k, Some(&design));
