@@ -12,20 +12,27 @@ def rss_mib(pid):
         return None
 
 
+def request(port, method, path, body=None, source="127.0.0.1", timeout=60):
+    """One request from `source` to 127.0.0.1:`port`: (status, body bytes, seconds)."""
+    t0 = time.time()
+    c = http.client.HTTPConnection("127.0.0.1", port, timeout=timeout, source_address=(source, 0))
+    headers = {"Host": "localhost"}
+    if body is not None:
+        headers["Content-Type"] = "application/json"
+        body = json.dumps(body)
+    c.request(method, path, body, headers)
+    r = c.getresponse()
+    data = r.read()
+    c.close()
+    return r.status, data, time.time() - t0
+
+
 def timed(port, method, path, body=None, source="127.0.0.1", timeout=60):
-    """One request from `source` to 127.0.0.1:`port`: (status, seconds); status 0 on failure."""
+    """[`request`] as (status, seconds); status 0 on failure."""
     t0 = time.time()
     try:
-        c = http.client.HTTPConnection("127.0.0.1", port, timeout=timeout, source_address=(source, 0))
-        headers = {"Host": "localhost"}
-        if body is not None:
-            headers["Content-Type"] = "application/json"
-            body = json.dumps(body)
-        c.request(method, path, body, headers)
-        r = c.getresponse()
-        r.read()
-        c.close()
-        return r.status, time.time() - t0
+        status, _, dt = request(port, method, path, body, source, timeout)
+        return status, dt
     except Exception:
         return 0, time.time() - t0
 

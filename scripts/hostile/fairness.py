@@ -13,20 +13,13 @@ cancels A's checks.
 Bounded: B's waits are cut at 120 s, and A's checks are cancelled at the end.
 Loopback only: the target is 127.0.0.1 and cannot be changed.
 """
-import argparse, json, os, time, http.client
+import argparse, json, os, time
+from common import request
 
 
 def call(port, source, method, path, body=None, timeout=130):
-    c = http.client.HTTPConnection("127.0.0.1", port, timeout=timeout, source_address=(source, 0))
-    headers = {"Host": "localhost"}
-    if body is not None:
-        headers["Content-Type"] = "application/json"
-        body = json.dumps(body)
-    c.request(method, path, body, headers)
-    r = c.getresponse()
-    doc = json.loads(r.read() or b"null")
-    c.close()
-    return r.status, doc
+    status, data, _ = request(port, method, path, body, source, timeout)
+    return status, json.loads(data or b"null")
 
 
 def main():
