@@ -23,18 +23,23 @@ async fn report(State(st): State<AppState>, Segment(id): Segment) -> Result<Resp
     stored_report(st, JobKind::Check, id).await
 }
 
-/// A done job's stored report (a check's, or a comparison's).
+/// A done job's stored report (a check's, or a comparison's), read in a
+/// build turn and sent within the answers' budget, as a series.
 pub(super) async fn stored_report(
     st: AppState,
     kind: JobKind,
     id: String,
 ) -> Result<Response, Problem> {
+    let s = st.clone();
+    let turn = st.answers.build_turn().await?;
     let html = blocking(move || {
-        load_done(&st, kind, &id, "the report")?;
-        st.jobs.document(&id, Store::report)?.ok_or_else(|| {
+        load_done(&s, kind, &id, "the report")?;
+        s.jobs.document(&id, Store::report)?.ok_or_else(|| {
             Problem::internal(&format!("{} {id} is done but has no report", kind.as_str()))
         })
     })
     .await?;
-    Ok(Html(html).into_response())
+    let body = st.answers.body(html.into_bytes()).await?;
+    drop(turn);
+    Ok(Html(body).into_response())
 }
