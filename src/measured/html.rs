@@ -104,6 +104,21 @@ pub fn section(r: &ComparisonResult) -> String {
         }
         h.push_str("</table>");
         h.push_str(&overlay_svg(&c.overlay));
+        if let Some(k) = &run.calibrated {
+            let g = k
+                .misfit
+                .iter()
+                .find(|m| m.signal == "g")
+                .map_or(f64::NAN, |m| m.rms);
+            let _ = write!(
+                h,
+                "<p>Against the calibrated model: |G| RMS misfit {g:.3} g, correlation {:.3}, verdict on the measurement <b class=\"{}\">{}</b>.</p>",
+                k.correlation,
+                word(k.measured.verdict.pass),
+                word(k.measured.verdict.pass)
+            );
+            h.push_str(&overlay_svg(&k.overlay));
+        }
         if let Some(t) = c.ride_time.measured_s {
             let _ = write!(
                 h,

@@ -57,7 +57,13 @@ fn a_logger_file_gives_a_verdict_a_calibration_and_a_report() {
         "no section"
     );
     assert!(html.contains("Acceptance check"), "not the check's report");
-    assert!(html.contains("aria-label=\"Measured and simulated G along the chute\""));
+    // Measured on simulated, against the design and the calibrated model.
+    assert_eq!(
+        html.matches("aria-label=\"Measured and simulated G along the chute\"")
+            .count(),
+        2
+    );
+    assert!(html.contains("Against the calibrated model"));
     // Submitted again: the stored result, not a second run.
     let again = s.post(CMPS, &body);
     assert_eq!(again.json()["reused"], true, "{}", again.text());
