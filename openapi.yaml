@@ -1174,7 +1174,7 @@ components:
               measured: {type: object, required: [verdict, danger_zones, filter, not_judged, max_g, max_g_at_m, exit_speed_mps]}
               simulated: {type: object, required: [pass, standard, rule_set, rule_set_version, reasons, warnings]}
               overlay: {type: object, required: [s_m, t_s, simulated_g, measured_g]}
-              calibrated: {type: object, required: [offset_s, correlation, misfit, measured, overlay]}
+              calibrated: {type: object, required: [offset_s, correlation, misfit, measured, overlay, tilt]}
         calibration:
           type: object
           required: [solver, parameters, offsets, rms_before_g, rms_after_g, residuals, evaluations, rides, correlation]

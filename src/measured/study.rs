@@ -35,6 +35,8 @@ pub struct Recompared {
     pub measured: MeasuredVerdict,
     /// Both sides along the chute, against the calibrated model.
     pub overlay: Overlay,
+    /// The mount's tilt found again (a fitted tilt depends on the model).
+    pub tilt: super::Tilt,
 }
 
 /// One run's part of the result.
@@ -170,6 +172,7 @@ pub fn run(
                 misfit: c.misfit,
                 measured: c.measured,
                 overlay: c.overlay,
+                tilt: c.tilt,
             }));
         }
         (Some(cal), again)

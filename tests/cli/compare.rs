@@ -268,3 +268,74 @@ fn the_practice_filter_is_reported_with_the_verdict() {
     let at = |v: &Value| v["runs"][0]["measured"]["max_g_at_m"].as_f64().unwrap();
     assert!(at(&v) >= at(&z) - 0.05, "{} vs {}", at(&v), at(&z));
 }
+
+#[test]
+fn two_runs_calibrate_together_and_the_other_methods_place_them() {
+    // The generic and the gates samples: one friction, an offset for each.
+    let o = slidecheck(&[
+        "compare",
+        DESIGN,
+        "--measured",
+        &sample("generic"),
+        "--measured",
+        &sample("gates"),
+        "--calibrate",
+        "--no-recheck",
+        "--summary",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let cal = &v["calibration"];
+    let f = cal["parameters"][0]["value"].as_f64().unwrap();
+    let offs: Vec<f64> = cal["offsets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["value_s"].as_f64().unwrap())
+        .collect();
+    println!("two runs: friction {f:.5} (true 0.095), offsets {offs:?} (true 2.5, 2.5)");
+    assert!((f / 0.095 - 1.0).abs() < 0.05, "{f}");
+    assert!(offs.iter().all(|t| (t - 2.5).abs() < 0.05), "{offs:?}");
+    assert!(v.get("recheck").is_none());
+    assert_eq!(v["runs"].as_array().unwrap().len(), 2);
+    // A trigger with the end: the travel time stretches the ride to fit.
+    let (code, v, err) = compare(
+        &sample("gates"),
+        &[
+            "--align",
+            "trigger",
+            "--start-t",
+            "2.5",
+            "--end-t",
+            "12.255",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let a = &v["runs"][0]["alignment"];
+    assert_eq!(a["method"], "trigger");
+    let stretch = a["stretch"].as_f64().unwrap();
+    assert!(
+        (stretch - 9.755 / v["runs"][0]["ride_time"]["simulated_s"].as_f64().unwrap()).abs() < 1e-3,
+        "{a}"
+    );
+    assert_eq!(v["runs"][0]["ride_time"]["measured_s"], 9.755);
+    // The tilt by fitting the G vectors over the ride, without the rest:
+    // against the design's friction the model's misfit leaks into the
+    // rotation; against the calibrated model it comes out near the 4°.
+    let (code, v, err) = compare(
+        &sample("generic"),
+        &["--tilt", "fit", "--calibrate", "--no-recheck"],
+    );
+    assert_eq!(code, 0, "{err}");
+    let before = &v["runs"][0]["tilt"];
+    let after = &v["runs"][0]["calibrated"]["tilt"];
+    println!(
+        "tilt by fit: {} deg against the design, {} deg calibrated (true 4)",
+        before["angle_deg"], after["angle_deg"]
+    );
+    assert_eq!(after["method"], "fit");
+    assert!(
+        (after["angle_deg"].as_f64().unwrap() - 4.0).abs() < 1.0,
+        "{after}"
+    );
+}
