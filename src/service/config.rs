@@ -1,5 +1,6 @@
 //! Service settings: each with its unit and default (README.md, "Limits").
 
+use super::store::StoreLocation;
 use std::path::PathBuf;
 
 /// Environment variable holding the bearer token for the write endpoints.
@@ -160,6 +161,11 @@ impl Default for Config {
 }
 
 impl Config {
+    /// Where the job store is.
+    pub fn store_location(&self) -> StoreLocation {
+        StoreLocation::Dir(self.data_dir.clone())
+    }
+
     /// Takes the token and the CORS origins from the environment.
     #[must_use]
     pub fn with_env(mut self) -> Config {

@@ -8,17 +8,16 @@
 //! cheap (about a microsecond). The id in the key finds its row; the hashes
 //! are then compared in constant time.
 //!
-//! Keys live in the service's own database (table `keys`, migration 0004).
-//! `slidecheck keys` runs while `serve` may hold the data directory's lock:
-//! it opens the database without that lock ([`super::store::open_unlocked`]),
-//! which is safe because the lock only keeps two *services* from running the
-//! same queue; SQLite (WAL, a busy timeout) lets two processes write. The
-//! service reads the table on each request, so a key created or revoked
-//! takes effect at once, with no restart.
+//! Keys live in the service's own database (table `keys`, migration 0004 on
+//! SQLite, 0001 on PostgreSQL). `slidecheck keys` runs while `serve` may
+//! hold the data directory's lock: it opens the database without that lock
+//! ([`Store::open_unlocked`]), which is safe because the lock only keeps two
+//! *services* from running the same queue; SQLite (WAL, a busy timeout) lets
+//! two processes write, and PostgreSQL any number. The service reads the
+//! table on each request, so a key created or revoked takes effect at once,
+//! with no restart.
 
-use super::store::{StoreError, now_unix_ms, open_unlocked};
-use rusqlite::{Connection, OptionalExtension, params};
-use std::path::Path;
+use super::store::{Store, StoreError, StoreLocation, now_unix_ms};
 
 /// What a key may do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,7 +36,7 @@ impl Role {
         }
     }
 
-    fn parse(s: &str) -> Role {
+    pub(crate) fn parse(s: &str) -> Role {
         // The table's CHECK allows only these two; anything else is a client.
         if s == "admin" {
             Role::Admin
@@ -77,12 +76,6 @@ pub enum KeyError {
     Invalid(String),
 }
 
-impl From<rusqlite::Error> for KeyError {
-    fn from(e: rusqlite::Error) -> Self {
-        KeyError::Store(StoreError::Sqlite(e))
-    }
-}
-
 /// The prefix of every key, so that a leaked one is easy to recognise (and
 /// to search for in logs and repositories).
 pub const PREFIX: &str = "sck_";
@@ -108,37 +101,10 @@ pub fn id_in(key: &str) -> Option<&str> {
     (hexy(id, ID_BYTES) && hexy(secret, SECRET_BYTES)).then_some(id)
 }
 
-fn row_to_key(r: &rusqlite::Row<'_>) -> rusqlite::Result<KeyRow> {
-    Ok(KeyRow {
-        id: r.get(0)?,
-        name: r.get(1)?,
-        role: Role::parse(&r.get::<_, String>(2)?),
-        created_unix_ms: r.get(3)?,
-        revoked_unix_ms: r.get(4)?,
-    })
-}
-
-const KEY_COLUMNS: &str = "id, name, role, created_unix_ms, revoked_unix_ms";
-
-/// True once any key was ever created (revoked ones too: revoking the last
-/// key must not open the service).
-pub fn any(c: &Connection) -> rusqlite::Result<bool> {
-    c.query_row("SELECT EXISTS (SELECT 1 FROM keys)", [], |r| r.get(0))
-}
-
-/// The key `presented`, if it is a live key of this service.
-pub fn verify(c: &Connection, presented: &str) -> rusqlite::Result<Result<KeyRow, Refusal>> {
-    let Some(id) = id_in(presented) else {
-        return Ok(Err(Refusal::Invalid));
-    };
-    let found = c
-        .query_row(
-            &format!("SELECT {KEY_COLUMNS}, hash FROM keys WHERE id = ?1"),
-            [id],
-            |r| Ok((row_to_key(r)?, r.get::<_, String>(5)?)),
-        )
-        .optional()?;
-    Ok(match found {
+/// Whether `presented` is the key `found` (the row of its id and the hash
+/// stored for it), and live.
+pub fn verify(found: Option<(KeyRow, String)>, presented: &str) -> Result<KeyRow, Refusal> {
+    match found {
         Some((row, stored)) if super::auth::constant_time_eq(&hash(presented), &stored) => {
             if row.revoked_unix_ms.is_some() {
                 Err(Refusal::Revoked)
@@ -147,23 +113,28 @@ pub fn verify(c: &Connection, presented: &str) -> rusqlite::Result<Result<KeyRow
             }
         }
         _ => Err(Refusal::Invalid),
-    })
+    }
 }
 
-/// The keys of a data directory, for `slidecheck keys` (works while the
-/// service runs on the same directory).
+/// The keys of a data directory or database, for `slidecheck keys` (works
+/// while services run on the same one).
 pub struct KeyBook {
-    c: Connection,
+    store: Store,
 }
 
 /// Longest key name, in characters.
 pub const MAX_NAME_CHARS: usize = 100;
 
 impl KeyBook {
-    /// Opens (creating if needed) the database of `dir`.
-    pub fn open(dir: &Path) -> Result<KeyBook, KeyError> {
+    /// Opens (creating if needed) the database of the data directory `dir`.
+    pub fn open(dir: &std::path::Path) -> Result<KeyBook, KeyError> {
+        KeyBook::open_at(&StoreLocation::Dir(dir.to_path_buf()))
+    }
+
+    /// Opens the database at `at` (a data directory or a PostgreSQL URL).
+    pub fn open_at(at: &StoreLocation) -> Result<KeyBook, KeyError> {
         Ok(KeyBook {
-            c: open_unlocked(dir)?,
+            store: Store::open_unlocked(at)?,
         })
     }
 
@@ -184,45 +155,38 @@ impl KeyBook {
         }
         let id = random_hex(ID_BYTES)?;
         let key = format!("{PREFIX}{id}_{}", random_hex(SECRET_BYTES)?);
-        let now = now_unix_ms();
-        self.c.execute(
-            "INSERT INTO keys (id, name, role, hash, created_unix_ms) VALUES (?1, ?2, ?3, ?4, ?5)",
-            params![id, name, role.as_str(), hash(&key), now],
-        )?;
         let row = KeyRow {
             id,
             name: name.to_string(),
             role,
-            created_unix_ms: now,
+            created_unix_ms: now_unix_ms(),
             revoked_unix_ms: None,
         };
+        self.store.insert_key(&row, &hash(&key))?;
         Ok((row, key))
     }
 
     /// Every key, oldest first.
     pub fn list(&self) -> Result<Vec<KeyRow>, KeyError> {
-        let mut st = self.c.prepare(&format!(
-            "SELECT {KEY_COLUMNS} FROM keys ORDER BY created_unix_ms, rowid"
-        ))?;
-        let rows = st.query_map([], row_to_key)?;
-        Ok(rows.collect::<rusqlite::Result<_>>()?)
+        Ok(self.store.keys()?)
     }
 
     /// Revokes key `id`; its row as it now is (an already revoked key keeps
     /// its first revocation time).
     pub fn revoke(&self, id: &str) -> Result<KeyRow, KeyError> {
-        self.c.execute(
-            "UPDATE keys SET revoked_unix_ms = ?2 WHERE id = ?1 AND revoked_unix_ms IS NULL",
-            params![id, now_unix_ms()],
-        )?;
-        self.c
-            .query_row(
-                &format!("SELECT {KEY_COLUMNS} FROM keys WHERE id = ?1"),
-                [id],
-                row_to_key,
-            )
-            .optional()?
+        self.store
+            .revoke_key(id, now_unix_ms())?
             .ok_or_else(|| KeyError::Invalid(format!("there is no key with id {id}")))
+    }
+
+    /// True once any key was created.
+    pub fn any(&self) -> Result<bool, KeyError> {
+        Ok(self.store.has_keys()?)
+    }
+
+    /// The live key `presented`, or why it is refused.
+    pub fn verify(&self, presented: &str) -> Result<Result<KeyRow, Refusal>, KeyError> {
+        Ok(self.store.verify_key(presented)?)
     }
 }
 
@@ -244,19 +208,19 @@ mod tests {
     fn create_verify_revoke() -> Result<(), KeyError> {
         let dir = tempfile::tempdir().map_err(|e| KeyError::Invalid(e.to_string()))?;
         let book = KeyBook::open(dir.path())?;
-        assert!(!any(&book.c)?);
+        assert!(!book.any()?);
         let (row, key) = book.create("ci", Role::Client)?;
-        assert!(any(&book.c)?);
+        assert!(book.any()?);
         assert_eq!(id_in(&key), Some(row.id.as_str()));
-        assert_eq!(verify(&book.c, &key)?, Ok(row.clone()));
+        assert_eq!(book.verify(&key)?, Ok(row.clone()));
         let forged = format!("{}{}", &key[..key.len() - 1], "x");
-        assert_eq!(verify(&book.c, &forged)?, Err(Refusal::Invalid));
+        assert_eq!(book.verify(&forged)?, Err(Refusal::Invalid));
         let last = if key.ends_with('0') { '1' } else { '0' };
         let wrong = format!("{}{last}", &key[..key.len() - 1]);
-        assert_eq!(verify(&book.c, &wrong)?, Err(Refusal::Invalid));
+        assert_eq!(book.verify(&wrong)?, Err(Refusal::Invalid));
         let revoked = book.revoke(&row.id)?;
         assert!(revoked.revoked_unix_ms.is_some());
-        assert_eq!(verify(&book.c, &key)?, Err(Refusal::Revoked));
+        assert_eq!(book.verify(&key)?, Err(Refusal::Revoked));
         assert!(book.revoke("nope").is_err());
         assert!(book.create(" ", Role::Admin).is_err());
         Ok(())

@@ -134,12 +134,15 @@ fn warn_if_open(
 /// Opens storage, re-queues unfinished jobs, starts the workers and listens.
 pub async fn start(config: Config) -> Result<Running, ServeError> {
     config.validate().map_err(ServeError::Config)?;
-    let dir = config.data_dir.clone();
-    let store = tokio::task::spawn_blocking(move || Store::open(&dir))
-        .await
-        .map_err(|e| ServeError::Runtime(std::io::Error::other(e)))??;
     let metrics = Arc::new(Metrics::default());
-    let jobs = Arc::new(Jobs::start(store, &config, metrics.clone())?);
+    // Opening the store and recovering its jobs are blocking calls.
+    let (c, m) = (config.clone(), metrics.clone());
+    let jobs = tokio::task::spawn_blocking(move || {
+        let store = Store::open(&c.store_location())?;
+        Ok::<_, ServeError>(Arc::new(Jobs::start(store, &c, m)?))
+    })
+    .await
+    .map_err(|e| ServeError::Runtime(std::io::Error::other(e)))??;
     let listener = tokio::net::TcpListener::bind(&config.addr)
         .await
         .map_err(|source| ServeError::Bind {

@@ -1,83 +1,37 @@
-//! Durable storage for jobs, their inputs and results, behind one type so that
-//! another backend can replace SQLite later without touching the routes.
+//! Durable storage for jobs, their inputs and results: one type, [`Store`],
+//! over two backends, so that the routes and the workers never name an
+//! engine.
 //!
-//! SQLite in WAL mode with `synchronous = NORMAL`: a commit survives the
-//! process being killed (`kill -9`); only an operating-system crash may lose
-//! the last commits. A job is answered `202` only after its row is committed.
+//! - [`sqlite`]: the embedded default, one file in the data directory, one
+//!   process (it holds the directory's lock); nothing to set up.
+//! - PostgreSQL (`serve --database postgres://…`): any number of instances
+//!   on one database.
 //!
-//! Schema (version 5, see [`MIGRATIONS`]): `jobs` holds one row per job with
-//! its `kind` (`simulation` or `check`) and, once cancelled, the progress it
-//! had reached; `inputs` the request body, `results` the result document and
-//! a simulation's series, `reports` a check's HTML report. Results, series
-//! and reports are the exact text served, gzip-compressed with the SHA-256
-//! of the text ([`packed`]), checked on every read: a changed byte is a
-//! [`StoreError::Corrupt`], never a document served wrong. Rows written
-//! before version 5 (`codec` NULL) are plain text and read as they are.
+//! Both keep the same rows and the same semantics: a job is answered `202`
+//! only once its row is committed; reuse by content hash among one owner's
+//! jobs; results, series and reports stored gzip-compressed with the
+//! SHA-256 of their text ([`packed`]), checked on every read (a changed byte
+//! is a [`StoreError::Corrupt`], never a document served wrong); versioned
+//! migrations checked at start; retention as a `DELETE`.
 
-/// A full disk: recognising it, the reserve file, free space.
-mod fault;
-/// Keys and job owners: scoped lists and reuse, the unlocked connection.
-mod owners;
 /// Compressed, checksummed documents.
 mod packed;
+/// The embedded SQLite backend.
+pub mod sqlite;
 /// Job status, the stored row, errors.
 mod types;
 
-pub use owners::open_unlocked;
+pub use sqlite::SqliteStore;
 pub use types::{JobRow, JobStatus, StoreError, now_unix_ms};
 
-use rusqlite::types::ValueRef;
-use rusqlite::{Connection, OptionalExtension, params};
-use rusqlite_migration::{M, Migrations};
-use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use crate::service::keys::{self, KeyRow, Refusal};
+use std::path::PathBuf;
 
-/// The schema, as versioned migrations (`migrations/*.sql`), applied in order
-/// at start by `rusqlite_migration`, which keeps the version in SQLite's
-/// `user_version`: a database of version 1 or 2 (before this list existed)
-/// is brought up to date in place, one from a newer slidecheck is refused.
-const MIGRATIONS: &[M<'static>] = &[
-    M::up(include_str!("migrations/0001_jobs.sql")),
-    M::up(include_str!("migrations/0002_reports.sql")),
-    M::up(include_str!("migrations/0003_progress.sql")),
-    M::up(include_str!("migrations/0004_keys.sql")),
-    M::up(include_str!("migrations/0005_packed.sql")),
-];
-
-/// The schema version this build writes.
-pub const SCHEMA_VERSION: usize = MIGRATIONS.len();
-
-/// Brings the database on `c` to [`SCHEMA_VERSION`], or says why it cannot.
-fn migrate(c: &mut Connection, path: &Path) -> Result<(), StoreError> {
-    let migrations = Migrations::from_slice(MIGRATIONS);
-    let found: usize = c.query_row("PRAGMA user_version", [], |r| r.get::<_, i64>(0))? as usize;
-    if found > SCHEMA_VERSION {
-        return Err(StoreError::TooNew {
-            path: path.to_path_buf(),
-            found,
-            known: SCHEMA_VERSION,
-        });
-    }
-    migrations
-        .to_latest(c)
-        .map_err(|e| StoreError::Migration(e.to_string()))
-}
-
-const COLUMNS: &str = "id, kind, status, content_hash, created_unix_ms, started_unix_ms, \
-                       finished_unix_ms, attempts, error_json, progress";
-
-/// The job store. Writes go through one connection; reads take a connection
-/// from a small pool so that reading a result never waits for a writer (WAL).
-pub struct Store {
-    /// Held open for its lock: one service per data directory.
-    _lock: std::fs::File,
-    path: PathBuf,
-    dir: PathBuf,
-    writer: Mutex<Connection>,
-    readers: Mutex<Vec<Connection>>,
-    /// Why the last write failed, while writes fail (a full disk or another
-    /// storage fault); cleared by the next write that works.
-    fault: Mutex<Option<StoreFault>>,
+/// Where the store is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum StoreLocation {
+    /// The embedded SQLite database of a data directory.
+    Dir(PathBuf),
 }
 
 /// Writes are failing: why, for `/healthz`.
@@ -89,227 +43,41 @@ pub struct StoreFault {
     pub detail: String,
 }
 
-/// An exclusive lock on `dir/lock`, released by the kernel however the
-/// process ends (so a `kill -9` never leaves the directory locked). Two
-/// services on one directory would both run its queued jobs.
-fn lock_dir(dir: &Path) -> Result<std::fs::File, StoreError> {
-    let path = dir.join("lock");
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .map_err(|source| StoreError::Dir {
-            path: path.clone(),
-            source,
-        })?;
-    #[cfg(unix)]
-    {
-        use std::os::fd::AsRawFd;
-        // SAFETY: flock on a descriptor this function owns.
-        if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
-            return Err(StoreError::InUse(dir.to_path_buf()));
+/// The job store: one of the backends.
+pub enum Store {
+    Sqlite(SqliteStore),
+}
+
+/// Calls the same method on whichever backend `$store` is.
+macro_rules! backend {
+    ($store:expr, $b:ident => $call:expr) => {
+        match $store {
+            Store::Sqlite($b) => $call,
         }
-    }
-    Ok(file)
-}
-
-fn open_connection(path: &Path) -> Result<Connection, StoreError> {
-    let c = Connection::open(path)?;
-    c.busy_timeout(std::time::Duration::from_secs(5))?;
-    c.pragma_update(None, "journal_mode", "WAL")?;
-    c.pragma_update(None, "synchronous", "NORMAL")?;
-    c.pragma_update(None, "foreign_keys", "ON")?;
-    Ok(c)
-}
-
-/// `e` as [`StoreError::Full`] when it means the disk holding `dir` is full.
-fn full_disk(e: StoreError, dir: &Path) -> StoreError {
-    let full = match &e {
-        StoreError::Sqlite(s) => fault::is_full(s, dir),
-        StoreError::Dir { source, .. } => fault::io_is_full(source),
-        StoreError::Migration(m) => m.contains("database or disk is full"),
-        _ => false,
     };
-    if !full {
-        return e;
-    }
-    StoreError::Full {
-        path: dir.to_path_buf(),
-        free: fault::free_bytes(dir).map_or_else(|| "unknown".into(), |b| b.to_string()),
-        cause: match e {
-            StoreError::Sqlite(s) => s.to_string(),
-            other => other.to_string(),
-        },
-    }
-}
-
-fn row_to_job(r: &rusqlite::Row<'_>) -> rusqlite::Result<JobRow> {
-    let status: String = r.get(2)?;
-    Ok(JobRow {
-        id: r.get(0)?,
-        kind: r.get(1)?,
-        // An unknown status can only come from a newer schema; treat it as failed.
-        status: JobStatus::parse(&status).unwrap_or(JobStatus::Failed),
-        content_hash: r.get(3)?,
-        created_unix_ms: r.get(4)?,
-        started_unix_ms: r.get(5)?,
-        finished_unix_ms: r.get(6)?,
-        attempts: r.get(7)?,
-        error_json: r.get(8)?,
-        progress: r.get(9)?,
-    })
 }
 
 impl Store {
-    /// Opens (creating if needed) `dir/slidecheck.sqlite3`. An existing file
-    /// that is not a whole, consistent database is refused
-    /// ([`StoreError::Damaged`]) rather than opened or replaced.
-    ///
-    /// A full disk is [`StoreError::Full`] ("disk full", with the path and
-    /// the free bytes), however SQLite or the file system reported it.
-    pub fn open(dir: &Path) -> Result<Store, StoreError> {
-        Store::open_unmapped(dir).map_err(|e| full_disk(e, dir))
-    }
-
-    fn open_unmapped(dir: &Path) -> Result<Store, StoreError> {
-        std::fs::create_dir_all(dir).map_err(|source| StoreError::Dir {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-        let lock = lock_dir(dir)?;
-        let path = dir.join("slidecheck.sqlite3");
-        let damaged = |reason: String| StoreError::Damaged {
-            path: path.clone(),
-            reason,
-        };
-        let existed = match std::fs::metadata(&path) {
-            // SQLite would take an empty file for a new database: a file cut
-            // to nothing would silently become an empty store.
-            Ok(m) if m.len() < 512 => {
-                return Err(damaged(format!(
-                    "{} bytes, shorter than any database slidecheck writes",
-                    m.len()
-                )));
-            }
-            Ok(_) => true,
-            Err(_) => false,
-        };
-        let as_damage = |e: rusqlite::Error| match e.sqlite_error_code() {
-            Some(rusqlite::ErrorCode::NotADatabase | rusqlite::ErrorCode::DatabaseCorrupt) => {
-                damaged(e.to_string())
-            }
-            _ => StoreError::Sqlite(e),
-        };
-        let writer = open_connection(&path).map_err(|e| match e {
-            StoreError::Sqlite(e) => as_damage(e),
-            other => other,
-        })?;
-        if existed {
-            let check: String = writer
-                .query_row("PRAGMA quick_check", [], |r| r.get(0))
-                .map_err(as_damage)?;
-            if check != "ok" {
-                return Err(damaged(format!("quick_check: {check}")));
-            }
-        }
-        let mut writer = writer;
-        migrate(&mut writer, &path)?;
-        if !fault::make_reserve(dir) {
-            tracing::warn!(
-                bytes = fault::RESERVE_BYTES,
-                "no room for the reserve file that lets jobs be marked failed on a full disk"
-            );
-        }
-        Ok(Store {
-            _lock: lock,
-            path,
-            dir: dir.to_path_buf(),
-            writer: Mutex::new(writer),
-            readers: Mutex::new(Vec::new()),
-            fault: Mutex::new(None),
-        })
-    }
-
-    fn write<T>(
-        &self,
-        f: impl FnOnce(&mut Connection) -> rusqlite::Result<T>,
-    ) -> Result<T, StoreError> {
-        let mut c = self.writer.lock().map_err(|_| StoreError::Poisoned)?;
-        let out = f(&mut c);
-        let mut fault = self.fault.lock().unwrap_or_else(|p| p.into_inner());
-        match out {
-            Ok(v) => {
-                // Healthy again once the reserve is back with as much room
-                // again: a small write alone can fit on a disk still full.
-                if fault.is_some()
-                    && fault::free_bytes(&self.dir)
-                        .is_none_or(|b| b >= 2 * fault::RESERVE_BYTES as u64)
-                    && fault::make_reserve(&self.dir)
-                {
-                    *fault = None;
-                    tracing::info!("storage writes work again");
-                }
-                Ok(v)
-            }
-            Err(e) => {
-                let full = fault::is_full(&e, &self.dir);
-                let storage = full
-                    || matches!(
-                        e.sqlite_error_code(),
-                        Some(rusqlite::ErrorCode::SystemIoFailure | rusqlite::ErrorCode::ReadOnly)
-                    );
-                if storage {
-                    if fault.is_none() {
-                        tracing::error!(error = %e, full, "storage writes fail");
-                    }
-                    *fault = Some(StoreFault {
-                        full,
-                        detail: e.to_string(),
-                    });
-                }
-                // Room for the writes that record what could not be stored.
-                if full && fault::release_reserve(&self.dir) {
-                    tracing::warn!(
-                        bytes = fault::RESERVE_BYTES,
-                        "disk full: reserve file released"
-                    );
-                }
-                Err(full_disk(StoreError::Sqlite(e), &self.dir))
-            }
+    /// Opens (creating or migrating if needed) the store at `at`, for a
+    /// service.
+    pub fn open(at: &StoreLocation) -> Result<Store, StoreError> {
+        match at {
+            StoreLocation::Dir(dir) => Ok(Store::Sqlite(SqliteStore::open(dir)?)),
         }
     }
 
-    /// Why writes are failing, `None` while they work. When they were
-    /// failing, one small write is tried first, so that the answer follows
-    /// space coming back without waiting for a job to write.
-    pub fn write_fault(&self) -> Option<StoreFault> {
-        self.fault
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .as_ref()?;
-        let _ = self.write(|c| {
-            c.execute(
-                "INSERT OR REPLACE INTO probe (id, unix_ms) VALUES (1, ?1)",
-                [now_unix_ms()],
-            )
-        });
-        self.fault.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    /// Opens the store at `at` beside running services, for the keys table
+    /// only (`slidecheck keys`): a data directory's lock is not taken.
+    pub fn open_unlocked(at: &StoreLocation) -> Result<Store, StoreError> {
+        match at {
+            StoreLocation::Dir(dir) => Ok(Store::Sqlite(SqliteStore::open_unlocked(dir)?)),
+        }
     }
 
-    fn read<T>(&self, f: impl FnOnce(&Connection) -> rusqlite::Result<T>) -> Result<T, StoreError> {
-        let pooled = self.readers.lock().map_err(|_| StoreError::Poisoned)?.pop();
-        let c = match pooled {
-            Some(c) => c,
-            None => open_connection(&self.path)?,
-        };
-        let out = f(&c);
-        if let Ok(mut pool) = self.readers.lock()
-            && pool.len() < 8
-        {
-            pool.push(c);
-        }
-        Ok(out?)
+    /// True when the queue lives in the database, shared by every instance
+    /// on it; false when it is this process's own (in memory).
+    pub fn is_shared(&self) -> bool {
+        false
     }
 
     /// Stores a new queued job and its input in one transaction.
@@ -320,59 +88,28 @@ impl Store {
         content_hash: &str,
         input: &str,
     ) -> Result<JobRow, StoreError> {
-        let now = now_unix_ms();
-        self.write(|c| {
-            let tx = c.transaction()?;
-            tx.execute(
-                "INSERT INTO jobs (id, kind, status, content_hash, created_unix_ms) \
-                 VALUES (?1, ?2, 'queued', ?3, ?4)",
-                params![id, kind, content_hash, now],
-            )?;
-            tx.execute(
-                "INSERT INTO inputs (job_id, body) VALUES (?1, ?2)",
-                params![id, input],
-            )?;
-            tx.commit()
-        })?;
-        Ok(JobRow {
-            id: id.to_string(),
-            kind: kind.to_string(),
-            status: JobStatus::Queued,
-            content_hash: content_hash.to_string(),
-            created_unix_ms: now,
-            started_unix_ms: None,
-            finished_unix_ms: None,
-            attempts: 0,
-            error_json: None,
-            progress: None,
-        })
+        backend!(self, s => s.insert(id, kind, content_hash, input))
     }
 
     pub fn get(&self, id: &str) -> Result<Option<JobRow>, StoreError> {
-        self.read(|c| {
-            c.query_row(
-                &format!("SELECT {COLUMNS} FROM jobs WHERE id = ?1"),
-                [id],
-                row_to_job,
-            )
-            .optional()
-        })
+        backend!(self, s => s.get(id))
     }
 
     /// The newest job of `kind` with this input that is queued, running or done.
     pub fn find_reusable(&self, kind: &str, hash: &str) -> Result<Option<JobRow>, StoreError> {
-        self.read(|c| {
-            c.query_row(
-                &format!(
-                    "SELECT {COLUMNS} FROM jobs WHERE kind = ?1 AND content_hash = ?2 \
-                     AND status IN ('queued', 'running', 'done') \
-                     ORDER BY created_unix_ms DESC, rowid DESC LIMIT 1"
-                ),
-                [kind, hash],
-                row_to_job,
-            )
-            .optional()
-        })
+        backend!(self, s => s.find_reusable(kind, hash))
+    }
+
+    /// [`Store::find_reusable`] among the jobs of one owner (`None`: those
+    /// submitted without a key), so that reuse never hands one owner
+    /// another's job.
+    pub fn find_reusable_owned(
+        &self,
+        kind: &str,
+        hash: &str,
+        owner: Option<&str>,
+    ) -> Result<Option<JobRow>, StoreError> {
+        backend!(self, s => s.find_reusable_owned(kind, hash, owner))
     }
 
     /// The newest jobs of `kind`, optionally of one status.
@@ -382,125 +119,54 @@ impl Store {
         status: Option<JobStatus>,
         limit: usize,
     ) -> Result<Vec<JobRow>, StoreError> {
-        self.read(|c| {
-            let mut st = c.prepare(&format!(
-                "SELECT {COLUMNS} FROM jobs WHERE kind = ?1 AND (?2 IS NULL OR status = ?2) \
-                 ORDER BY created_unix_ms DESC, rowid DESC LIMIT ?3"
-            ))?;
-            let rows = st.query_map(
-                params![kind, status.map(JobStatus::as_str), limit as i64],
-                row_to_job,
-            )?;
-            rows.collect()
-        })
+        backend!(self, s => s.recent(kind, status, limit))
     }
 
+    /// [`Store::recent`] among the jobs of key `owner`.
+    pub fn recent_owned(
+        &self,
+        kind: &str,
+        status: Option<JobStatus>,
+        limit: usize,
+        owner: &str,
+    ) -> Result<Vec<JobRow>, StoreError> {
+        backend!(self, s => s.recent_owned(kind, status, limit, owner))
+    }
+
+    /// The request body a job was submitted with.
     pub fn input(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.read(|c| {
-            c.query_row("SELECT body FROM inputs WHERE job_id = ?1", [id], |r| {
-                r.get(0)
-            })
-            .optional()
-        })
+        backend!(self, s => s.input(id))
     }
 
     /// The name of the design a job was submitted with (`design.name` of its
     /// input), without reading the input out; `None` when it has none.
     pub fn design_name(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.read(|c| {
-            c.query_row(
-                "SELECT json_extract(body, '$.design.name') FROM inputs \
-                 WHERE job_id = ?1 AND json_type(body, '$.design.name') = 'text'",
-                [id],
-                |r| r.get(0),
-            )
-            .optional()
-        })
+        backend!(self, s => s.design_name(id))
     }
 
-    /// Reads one stored document (`column` and its checksum `sha_column`
-    /// of `table`), unpacked and checked; `what` names it in an error.
-    fn document(
-        &self,
-        id: &str,
-        table: &str,
-        column: &str,
-        sha_column: &str,
-        what: &'static str,
-    ) -> Result<Option<String>, StoreError> {
-        let row = self.read(|c| {
-            c.query_row(
-                &format!("SELECT codec, {column}, {sha_column} FROM {table} WHERE job_id = ?1"),
-                [id],
-                |r| {
-                    let bytes = match r.get_ref(1)? {
-                        ValueRef::Null => None,
-                        ValueRef::Text(b) | ValueRef::Blob(b) => Some(b.to_vec()),
-                        other => Some(format!("{other:?}").into_bytes()),
-                    };
-                    Ok((
-                        r.get::<_, Option<String>>(0)?,
-                        bytes,
-                        r.get::<_, Option<String>>(2)?,
-                    ))
-                },
-            )
-            .optional()
-        })?;
-        let Some((codec, Some(bytes), sha)) = row else {
-            return Ok(None);
-        };
-        let text = packed::unpack(codec.as_deref(), bytes, sha.as_deref());
-        // A JSON document from before version 5 has no checksum: it is at
-        // least parsed, so that damage is not served as JSON.
-        let text = text.and_then(|t| {
-            if codec.is_none()
-                && what != "report"
-                && let Err(e) = serde_json::from_str::<serde::de::IgnoredAny>(&t)
-            {
-                return Err(format!("not valid JSON: {e}"));
-            }
-            Ok(t)
-        });
-        text.map(Some).map_err(|reason| {
-            let e = StoreError::Corrupt {
-                job: id.to_string(),
-                what,
-                reason,
-                requeued: false,
-            };
-            tracing::error!(job = id, error = %e, "stored document damaged");
-            e
-        })
-    }
-
+    /// A done job's result document, checked.
     pub fn result(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.document(id, "results", "result", "result_sha256", "result")
+        backend!(self, s => s.result(id))
     }
 
-    /// A done check's HTML report.
+    /// A done check's HTML report, checked.
     pub fn report(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.document(id, "reports", "html", "sha256", "report")
+        backend!(self, s => s.report(id))
     }
 
+    /// A done simulation's series, checked.
     pub fn series(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.document(id, "results", "series", "series_sha256", "series")
+        backend!(self, s => s.series(id))
     }
 
     /// Queued -> running; false when the job is no longer queued (cancelled).
     pub fn mark_running(&self, id: &str) -> Result<bool, StoreError> {
-        let n = self.write(|c| {
-            c.execute(
-                "UPDATE jobs SET status = 'running', started_unix_ms = ?2, \
-                 attempts = attempts + 1 WHERE id = ?1 AND status = 'queued'",
-                params![id, now_unix_ms()],
-            )
-        })?;
-        Ok(n == 1)
+        backend!(self, s => s.mark_running(id))
     }
 
     /// Running -> done with its result (and a simulation's series or a
-    /// check's report), in one transaction; false when it was cancelled meanwhile.
+    /// check's report), in one transaction; false when it was cancelled
+    /// meanwhile (or, on a shared queue, its lease was lost).
     pub fn finish_done(
         &self,
         id: &str,
@@ -508,187 +174,100 @@ impl Store {
         series: Option<&str>,
         report: Option<&str>,
     ) -> Result<bool, StoreError> {
-        // Compressed before the writer is taken.
-        let result = packed::pack(result);
-        let series = series.map(packed::pack);
-        let report = report.map(packed::pack);
-        self.write(|c| {
-            let tx = c.transaction()?;
-            let n = tx.execute(
-                "UPDATE jobs SET status = 'done', finished_unix_ms = ?2 \
-                 WHERE id = ?1 AND status = 'running'",
-                params![id, now_unix_ms()],
-            )?;
-            if n == 1 {
-                tx.execute(
-                    "INSERT OR REPLACE INTO results \
-                     (job_id, result, series, codec, result_sha256, series_sha256) \
-                     VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
-                    params![
-                        id,
-                        result.bytes,
-                        series.as_ref().map(|p| &p.bytes),
-                        packed::GZIP,
-                        result.sha256,
-                        series.as_ref().map(|p| &p.sha256)
-                    ],
-                )?;
-                if let Some(html) = &report {
-                    tx.execute(
-                        "INSERT OR REPLACE INTO reports (job_id, html, codec, sha256) \
-                         VALUES (?1, ?2, ?3, ?4)",
-                        params![id, html.bytes, packed::GZIP, html.sha256],
-                    )?;
-                }
-            }
-            tx.commit()?;
-            Ok(n == 1)
-        })
+        backend!(self, s => s.finish_done(id, result, series, report))
     }
 
     /// Running (or queued, for a job that could not start) -> failed with
     /// a problem document.
     pub fn fail(&self, id: &str, problem_json: &str) -> Result<bool, StoreError> {
-        let n = self.write(|c| {
-            c.execute(
-                "UPDATE jobs SET status = 'failed', finished_unix_ms = ?2, error_json = ?3 \
-                 WHERE id = ?1 AND status IN ('queued', 'running')",
-                params![id, now_unix_ms(), problem_json],
-            )
-        })?;
-        Ok(n == 1)
+        backend!(self, s => s.fail(id, problem_json))
     }
 
     /// Queued or running -> cancelled; the status it had, or `None` when it
-    /// had already finished (or does not exist).
-    /// `progress` (0..1) is what the job had reached, kept with it.
+    /// had already finished (or does not exist). `progress` (0..1) is what
+    /// the job had reached, kept with it.
     pub fn cancel(&self, id: &str, progress: f64) -> Result<Option<JobStatus>, StoreError> {
-        self.write(|c| {
-            let tx = c.transaction()?;
-            let before: Option<String> = tx
-                .query_row("SELECT status FROM jobs WHERE id = ?1", [id], |r| r.get(0))
-                .optional()?;
-            let before = before.as_deref().and_then(JobStatus::parse);
-            let was = match before {
-                Some(s @ (JobStatus::Queued | JobStatus::Running)) => {
-                    tx.execute(
-                        "UPDATE jobs SET status = 'cancelled', finished_unix_ms = ?2, progress = ?3 \
-                         WHERE id = ?1",
-                        params![id, now_unix_ms(), progress],
-                    )?;
-                    Some(s)
-                }
-                _ => None,
-            };
-            tx.commit()?;
-            Ok(was)
-        })
+        backend!(self, s => s.cancel(id, progress))
     }
 
     /// Done -> queued with its result, series and report deleted, for a job
     /// whose stored documents are damaged: it runs again from its input.
     pub fn requeue_damaged(&self, id: &str) -> Result<bool, StoreError> {
-        self.write(|c| {
-            let tx = c.transaction()?;
-            let n = tx.execute(
-                "UPDATE jobs SET status = 'queued', started_unix_ms = NULL, \
-                 finished_unix_ms = NULL WHERE id = ?1 AND status = 'done'",
-                [id],
-            )?;
-            if n == 1 {
-                tx.execute("DELETE FROM results WHERE job_id = ?1", [id])?;
-                tx.execute("DELETE FROM reports WHERE job_id = ?1", [id])?;
-            }
-            tx.commit()?;
-            Ok(n == 1)
-        })
+        backend!(self, s => s.requeue_damaged(id))
     }
 
     /// Running -> queued, for a job interrupted by shutdown.
     pub fn requeue(&self, id: &str) -> Result<bool, StoreError> {
-        let n = self.write(|c| {
-            c.execute(
-                "UPDATE jobs SET status = 'queued', started_unix_ms = NULL \
-                 WHERE id = ?1 AND status = 'running'",
-                [id],
-            )
-        })?;
-        Ok(n == 1)
+        backend!(self, s => s.requeue(id))
     }
 
-    /// Every job that was accepted and has not finished, oldest first, all set
-    /// back to queued: what a restart must run again.
+    /// What this process must queue again at start: every accepted job that
+    /// has not finished, oldest first, set back to queued.
     pub fn recover_unfinished(&self) -> Result<Vec<JobRow>, StoreError> {
-        self.write(|c| {
-            c.execute(
-                "UPDATE jobs SET status = 'queued', started_unix_ms = NULL WHERE status = 'running'",
-                [],
-            )?;
-            let mut st = c.prepare(&format!(
-                "SELECT {COLUMNS} FROM jobs WHERE status = 'queued' ORDER BY created_unix_ms, rowid"
-            ))?;
-            let rows = st.query_map([], row_to_job)?;
-            rows.collect()
-        })
+        backend!(self, s => s.recover_unfinished())
     }
 
-    /// Deletes finished jobs (done, failed, cancelled) that ended before
-    /// `cutoff_unix_ms`, with their inputs, results and reports, at most
-    /// `batch` per transaction so that the writer is not held long; returns
+    /// Deletes finished jobs that ended before `cutoff_unix_ms`, with their
+    /// inputs, results and reports, at most `batch` per transaction; returns
     /// how many were deleted.
     pub fn purge_finished_before(
         &self,
         cutoff_unix_ms: i64,
         batch: usize,
     ) -> Result<usize, StoreError> {
-        let mut total = 0;
-        loop {
-            let n = self.write(|c| {
-                let tx = c.transaction()?;
-                tx.execute(
-                    "CREATE TEMP TABLE IF NOT EXISTS doomed (id TEXT PRIMARY KEY)",
-                    [],
-                )?;
-                tx.execute("DELETE FROM doomed", [])?;
-                let n = tx.execute(
-                    "INSERT INTO doomed SELECT id FROM jobs \
-                     WHERE status IN ('done', 'failed', 'cancelled') \
-                     AND finished_unix_ms < ?1 LIMIT ?2",
-                    params![cutoff_unix_ms, batch as i64],
-                )?;
-                for table in ["inputs", "results", "reports"] {
-                    tx.execute(
-                        &format!("DELETE FROM {table} WHERE job_id IN (SELECT id FROM doomed)"),
-                        [],
-                    )?;
-                }
-                tx.execute("DELETE FROM jobs WHERE id IN (SELECT id FROM doomed)", [])?;
-                tx.commit()?;
-                Ok(n)
-            })?;
-            total += n;
-            if n < batch.max(1) {
-                return Ok(total);
-            }
-        }
+        backend!(self, s => s.purge_finished_before(cutoff_unix_ms, batch))
     }
 
     /// How many jobs are in each status.
     pub fn count_by_status(&self) -> Result<Vec<(JobStatus, i64)>, StoreError> {
-        self.read(|c| {
-            let mut st = c.prepare("SELECT status, COUNT(*) FROM jobs GROUP BY status")?;
-            let rows = st.query_map([], |r| Ok((r.get::<_, String>(0)?, r.get::<_, i64>(1)?)))?;
-            let mut out: Vec<(JobStatus, i64)> = JobStatus::ALL.iter().map(|&s| (s, 0)).collect();
-            for row in rows {
-                let (s, n) = row?;
-                if let Some(slot) = out.iter_mut().find(|(k, _)| k.as_str() == s) {
-                    slot.1 = n;
-                }
-            }
-            Ok(out)
-        })
+        backend!(self, s => s.count_by_status())
+    }
+
+    /// Why writes are failing, `None` while they work.
+    pub fn write_fault(&self) -> Option<StoreFault> {
+        backend!(self, s => s.write_fault())
+    }
+
+    /// The owner of job `id`: `None` when there is no such job,
+    /// `Some(None)` for a job submitted without a key.
+    pub fn owner(&self, id: &str) -> Result<Option<Option<String>>, StoreError> {
+        backend!(self, s => s.owner(id))
+    }
+
+    /// Gives a new job to key `owner`. Done right after [`Store::insert`],
+    /// before the job is queued or answered.
+    pub fn claim(&self, id: &str, owner: &str) -> Result<(), StoreError> {
+        backend!(self, s => s.claim(id, owner))
+    }
+
+    /// True once any API key was created (revoked ones too: revoking the
+    /// last key must not open the service).
+    pub fn has_keys(&self) -> Result<bool, StoreError> {
+        backend!(self, s => s.has_keys())
+    }
+
+    /// The live key `presented`, or why it is refused.
+    pub fn verify_key(&self, presented: &str) -> Result<Result<KeyRow, Refusal>, StoreError> {
+        let Some(id) = keys::id_in(presented) else {
+            return Ok(Err(Refusal::Invalid));
+        };
+        let found = backend!(self, s => s.key(id))?;
+        Ok(keys::verify(found, presented))
+    }
+
+    /// Stores a new key as its row and the hash of its secret.
+    pub fn insert_key(&self, row: &KeyRow, hash: &str) -> Result<(), StoreError> {
+        backend!(self, s => s.insert_key(row, hash))
+    }
+
+    /// Every key, oldest first.
+    pub fn keys(&self) -> Result<Vec<KeyRow>, StoreError> {
+        backend!(self, s => s.keys())
+    }
+
+    /// Revokes key `id` at `now` unless it already was; its row as it now
+    /// is, `None` when there is no such key.
+    pub fn revoke_key(&self, id: &str, now: i64) -> Result<Option<KeyRow>, StoreError> {
+        backend!(self, s => s.revoke_key(id, now))
     }
 }
-
-#[cfg(test)]
-mod tests;

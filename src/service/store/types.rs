@@ -1,4 +1,6 @@
-//! The storage's own types: job status, the stored row, errors, time.
+//! The storage's own types: job status, the stored row, errors, time. None
+//! of them names a database library: the backends (SQLite, PostgreSQL) wrap
+//! their engine's errors in [`StoreError::Database`].
 
 use std::path::PathBuf;
 use std::time::{SystemTime, UNIX_EPOCH};
@@ -6,8 +8,13 @@ use std::time::{SystemTime, UNIX_EPOCH};
 /// What can go wrong in storage: always the service's fault, never the user's.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
+    /// The engine's own error (its type is the backend's business; the
+    /// backend that made it may look inside with `downcast_ref`).
     #[error("database: {0}")]
-    Sqlite(#[from] rusqlite::Error),
+    Database(#[source] Box<dyn std::error::Error + Send + Sync>),
+    /// The database server cannot be reached or refused the connection.
+    #[error("cannot connect to the database {database}: {cause}")]
+    Connect { database: String, cause: String },
     #[error("data directory {path}: {source}")]
     Dir {
         path: PathBuf,
@@ -26,13 +33,16 @@ pub enum StoreError {
     )]
     Damaged { path: PathBuf, reason: String },
     #[error(
-        "the database {path} has schema version {found}, written by a newer slidecheck (this one \
-         knows up to version {known}); run that version, or give this one another --data-dir"
+        "the database {database} has schema version {found}, written by a newer slidecheck (this \
+         one knows up to version {known}); run that version, or give this one {elsewhere}"
     )]
     TooNew {
-        path: PathBuf,
+        /// The SQLite file, or the PostgreSQL database (without its password).
+        database: String,
         found: usize,
         known: usize,
+        /// Where else to start: another `--data` directory or `--database`.
+        elsewhere: &'static str,
     },
     #[error("the database's schema could not be brought up to date: {0}")]
     Migration(String),

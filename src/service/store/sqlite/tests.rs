@@ -8,7 +8,7 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
         path: PathBuf::new(),
         source,
     })?;
-    let s = Store::open(dir.path())?;
+    let s = SqliteStore::open(dir.path())?;
     s.insert("a", "simulation", "h1", "{}")?;
     s.insert("b", "simulation", "h2", "{}")?;
     assert!(s.mark_running("a")?);
@@ -25,7 +25,7 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
     assert!(s.mark_running("b")?);
     drop(s);
     // A new process finds b unfinished and a still done.
-    let s = Store::open(dir.path())?;
+    let s = SqliteStore::open(dir.path())?;
     let again = s.recover_unfinished()?;
     assert_eq!(again.len(), 1);
     assert_eq!(again[0].id, "b");
@@ -43,7 +43,7 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
     assert!(counts.contains(&(JobStatus::Cancelled, 1)));
     drop(s);
     // The progress reached is kept across a restart.
-    let s = Store::open(dir.path())?;
+    let s = SqliteStore::open(dir.path())?;
     assert_eq!(s.get("b")?.and_then(|j| j.progress), Some(0.25));
     Ok(())
 }
@@ -75,8 +75,10 @@ fn older_schemas_are_migrated_and_newer_ones_refused() -> Result<(), StoreError>
         source,
     })?;
     let file = dir.path().join("slidecheck.sqlite3");
-    Connection::open(&file)?.execute_batch(SCHEMA_V2)?;
-    let s = Store::open(dir.path())?;
+    Connection::open(&file)
+        .and_then(|c| c.execute_batch(SCHEMA_V2))
+        .map_err(db)?;
+    let s = SqliteStore::open(dir.path())?;
     // Its job is kept, and it can be cancelled-with-progress like a new one.
     assert_eq!(s.result("old")?.as_deref(), Some("{\"r\":1}"));
     s.insert("new", "check", "h2", "{}")?;
@@ -86,8 +88,10 @@ fn older_schemas_are_migrated_and_newer_ones_refused() -> Result<(), StoreError>
     assert_eq!(version, SCHEMA_VERSION as i64);
     drop(s);
     // A newer slidecheck's database is refused, naming both versions.
-    Connection::open(&file)?.execute_batch("PRAGMA user_version = 9;")?;
-    match Store::open(dir.path()) {
+    Connection::open(&file)
+        .and_then(|c| c.execute_batch("PRAGMA user_version = 9;"))
+        .map_err(db)?;
+    match SqliteStore::open(dir.path()) {
         Err(e @ StoreError::TooNew { .. }) => {
             let msg = e.to_string();
             assert!(
@@ -113,11 +117,14 @@ fn one_store_per_directory() -> Result<(), StoreError> {
         path: PathBuf::new(),
         source,
     })?;
-    let first = Store::open(dir.path())?;
-    assert!(matches!(Store::open(dir.path()), Err(StoreError::InUse(_))));
+    let first = SqliteStore::open(dir.path())?;
+    assert!(matches!(
+        SqliteStore::open(dir.path()),
+        Err(StoreError::InUse(_))
+    ));
     drop(first);
     assert!(
-        Store::open(dir.path()).is_ok(),
+        SqliteStore::open(dir.path()).is_ok(),
         "the lock goes with the store"
     );
     Ok(())
