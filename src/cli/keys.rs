@@ -1,10 +1,12 @@
 //! `slidecheck keys create | list | revoke`: the service's API keys
 //! (docs/security.md). Works while `serve` runs on the same `--data`
-//! directory; a change takes effect at the service's next request.
+//! directory or `--database`; a change takes effect at the service's next
+//! request.
 
 use super::Invalid;
 use clap::{Args, Subcommand};
 use slidecheck::service::keys::{KeyBook, KeyRow, Role};
+use slidecheck::service::store::StoreLocation;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -21,6 +23,16 @@ pub struct KeysArgs {
         value_name = "DIR"
     )]
     data: PathBuf,
+    /// The services' PostgreSQL database (as `serve --database`), instead
+    /// of --data.
+    #[arg(
+        long,
+        global = true,
+        env = "DATABASE_URL",
+        value_name = "URL",
+        hide_env_values = true
+    )]
+    database: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -64,7 +76,8 @@ fn line(k: &KeyRow) -> String {
 
 pub fn keys(a: &KeysArgs) -> Result<ExitCode, Invalid> {
     let fail = |e: slidecheck::service::keys::KeyError| Invalid(e.to_string());
-    let book = KeyBook::open(&a.data).map_err(fail)?;
+    let at = StoreLocation::new(a.database.as_deref(), &a.data);
+    let book = KeyBook::open_at(&at).map_err(fail)?;
     match &a.command {
         KeysCommand::Create { name, admin } => {
             let role = if *admin { Role::Admin } else { Role::Client };

@@ -31,7 +31,7 @@ pub struct ServeArgs {
         value_name = "HOST:PORT"
     )]
     addr: String,
-    /// Directory of the embedded database.
+    /// Directory of the embedded database (not used with --database).
     #[arg(
         long,
         env = "SLIDECHECK_DATA",
@@ -39,6 +39,16 @@ pub struct ServeArgs {
         value_name = "DIR"
     )]
     data: PathBuf,
+    /// A PostgreSQL database shared by several instances
+    /// (`postgres://USER:PASSWORD@HOST:PORT/DB`); unset = the embedded
+    /// SQLite store in --data (docs/scaling.md).
+    #[arg(long, env = "DATABASE_URL", value_name = "URL", hide_env_values = true)]
+    database: Option<String>,
+    /// With --database: how long a lease on a running job holds without the
+    /// instance's heartbeat (s); an instance silent for longer is taken for
+    /// dead and its jobs run on another.
+    #[arg(long, env = "SLIDECHECK_LEASE_TIME", value_name = "S", default_value_t = slidecheck::service::config::DEFAULT_LEASE_S)]
+    lease_time: f64,
     /// The review page's files [default: ./static, else the static folder
     /// beside the binary or of the source tree it was built from].
     #[arg(long, env = "SLIDECHECK_STATIC_DIR", value_name = "DIR")]
@@ -155,6 +165,8 @@ pub fn serve(a: ServeArgs) -> Result<ExitCode, Invalid> {
     let config = Config {
         addr: a.addr,
         data_dir: a.data,
+        database: a.database,
+        lease_s: a.lease_time,
         static_dir: static_dir(a.static_dir),
         workers: a.workers.unwrap_or(d.workers),
         queue_capacity: a.queue_capacity,

@@ -62,6 +62,11 @@ pub const DEFAULT_MAX_PARALLEL_BODIES: usize = 4;
 /// ended, so that storage stops growing (about 100 KB per simulation, 30 KB
 /// per default check, compressed); 0 keeps every job.
 pub const DEFAULT_RETENTION_DAYS: f64 = 30.0;
+/// Environment variable with the PostgreSQL URL, as `serve --database`.
+pub const DATABASE_ENV: &str = "DATABASE_URL";
+/// Default lease on a running job (s), on a shared database: renewed every
+/// quarter of it, so an instance is taken for dead after 10 s of silence.
+pub const DEFAULT_LEASE_S: f64 = 10.0;
 /// How long running jobs may take to finish at shutdown (s) before they are
 /// stopped and put back in the queue.
 pub const DEFAULT_SHUTDOWN_GRACE_S: f64 = 20.0;
@@ -71,8 +76,15 @@ pub const DEFAULT_SHUTDOWN_GRACE_S: f64 = 20.0;
 pub struct Config {
     /// `HOST:PORT` to listen on; port 0 picks a free one.
     pub addr: String,
-    /// Directory of the embedded database.
+    /// Directory of the embedded database (unused with `database`).
     pub data_dir: PathBuf,
+    /// A PostgreSQL database shared by several instances (`postgres://…`);
+    /// `None` = the embedded SQLite store in `data_dir`.
+    pub database: Option<String>,
+    /// How long a lease on a running job holds without a heartbeat (s), on
+    /// a shared database: an instance silent for longer is taken for dead
+    /// and its jobs run elsewhere.
+    pub lease_s: f64,
     /// Directory of the review page, served at `/` when it has an `index.html`.
     pub static_dir: PathBuf,
     /// Worker threads running jobs (default: the number of cores).
@@ -131,6 +143,8 @@ impl Default for Config {
         Config {
             addr: "127.0.0.1:8080".into(),
             data_dir: PathBuf::from("slidecheck-data"),
+            database: None,
+            lease_s: DEFAULT_LEASE_S,
             static_dir: PathBuf::from("static"),
             workers: std::thread::available_parallelism().map_or(2, |n| n.get()),
             queue_capacity: DEFAULT_QUEUE_CAPACITY,
@@ -161,9 +175,10 @@ impl Default for Config {
 }
 
 impl Config {
-    /// Where the job store is.
+    /// Where the job store is: the database when one is given, else the
+    /// data directory's SQLite file.
     pub fn store_location(&self) -> StoreLocation {
-        StoreLocation::Dir(self.data_dir.clone())
+        StoreLocation::new(self.database.as_deref(), &self.data_dir)
     }
 
     /// Takes the token and the CORS origins from the environment.
@@ -188,6 +203,7 @@ impl Config {
             ("body_read_timeout_s", self.body_read_timeout_s),
             ("send_timeout_s", self.send_timeout_s),
             ("max_sim_time_s", self.max_sim_time_s),
+            ("lease_s", self.lease_s),
         ];
         for (name, x) in positive {
             if !(x.is_finite() && x > 0.0) {

@@ -105,11 +105,11 @@ fn fit_open_files(wanted: usize) -> usize {
 /// no token and no keys lets anyone on the network submit and read all jobs.
 fn warn_if_open(
     config: &Config,
-    jobs: &Jobs,
+    has_keys: bool,
     addr: SocketAddr,
     hosts: Option<&super::hosts::AllowedHosts>,
 ) {
-    let keys = config.require_keys || jobs.store().has_keys().unwrap_or(false);
+    let keys = config.require_keys || has_keys;
     if !addr.ip().is_loopback() && !keys {
         if config.api_token.is_none() {
             tracing::warn!(
@@ -137,9 +137,11 @@ pub async fn start(config: Config) -> Result<Running, ServeError> {
     let metrics = Arc::new(Metrics::default());
     // Opening the store and recovering its jobs are blocking calls.
     let (c, m) = (config.clone(), metrics.clone());
-    let jobs = tokio::task::spawn_blocking(move || {
-        let store = Store::open(&c.store_location())?;
-        Ok::<_, ServeError>(Arc::new(Jobs::start(store, &c, m)?))
+    let (jobs, has_keys) = tokio::task::spawn_blocking(move || {
+        let lease = Duration::from_secs_f64(c.lease_s);
+        let store = Store::open(&c.store_location(), lease)?;
+        let has_keys = store.has_keys().unwrap_or(false);
+        Ok::<_, ServeError>((Arc::new(Jobs::start(store, &c, m)?), has_keys))
     })
     .await
     .map_err(|e| ServeError::Runtime(std::io::Error::other(e)))??;
@@ -162,7 +164,7 @@ pub async fn start(config: Config) -> Result<Running, ServeError> {
     let max_connections = fit_open_files(config.max_connections);
     let config_answer_mib = config.max_answer_memory_mib;
     let hosts = super::hosts::AllowedHosts::resolve(&config.allowed_hosts, addr).map(Arc::new);
-    warn_if_open(&config, &jobs, addr, hosts.as_deref());
+    warn_if_open(&config, has_keys, addr, hosts.as_deref());
     let state = AppState {
         keys_mode: Arc::new(super::auth::KeysMode::new(config.require_keys)),
         hosts,

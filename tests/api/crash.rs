@@ -1,7 +1,9 @@
 //! Crashes: `kill -9` of the real binary while jobs of both kinds are queued
 //! and running, again and again; and database files left damaged or mid-write.
 
-use crate::harness::{Binary, check_sample, id_of, serve_refused, slow_request, strings};
+use crate::harness::{
+    Binary, check_sample, id_of, serve_refused, slow_request, sqlite_only, strings,
+};
 use crate::http;
 use crate::support::example_json;
 use serde_json::{Value, json};
@@ -182,6 +184,12 @@ fn assert_refused(dir: &Path, what: &str) {
 
 #[test]
 fn damaged_database_files_are_refused_with_a_clear_message_and_exit_3() {
+    if sqlite_only(
+        "damages the SQLite file; PostgreSQL's own storage is its server's \
+         (damaged documents: stored.rs; an unreachable database: instances.rs)",
+    ) {
+        return;
+    }
     // Garbage where the database was.
     let dir = used_dir();
     let mut garbage = Vec::with_capacity(64 * 1024);
@@ -228,6 +236,9 @@ fn damaged_database_files_are_refused_with_a_clear_message_and_exit_3() {
 
 #[test]
 fn a_wal_torn_mid_write_is_recovered_losing_at_most_the_last_transaction() {
+    if sqlite_only("tears SQLite's write-ahead log file") {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let bin = Binary::start(dir.path(), &["--workers", "1"]);
     let a = post(

@@ -4,7 +4,7 @@
 //! `degraded` (storage `full`) while writes fail and recovers when space
 //! returns; a full disk at start says "disk full".
 
-use crate::harness::{Server, poll_until, serve_refused};
+use crate::harness::{Server, poll_until, serve_refused, sqlite_only};
 use crate::support::example_json;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -53,6 +53,9 @@ fn request(n: u32) -> serde_json::Value {
 
 #[test]
 fn on_a_full_disk_every_accepted_job_ends_and_healthz_says_degraded_until_space_returns() {
+    if sqlite_only("fills the disk under the SQLite data directory") {
+        return;
+    }
     let root = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let data = root.path().join("data");
     std::fs::create_dir(&data).unwrap_or_else(|e| panic!("{e}"));
@@ -144,6 +147,9 @@ fn on_a_full_disk_every_accepted_job_ends_and_healthz_says_degraded_until_space_
 
 #[test]
 fn a_full_disk_at_start_says_disk_full() {
+    if sqlite_only("fills the disk under the SQLite data directory") {
+        return;
+    }
     let root = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let data = root.path().join("data");
     std::fs::create_dir(&data).unwrap_or_else(|e| panic!("{e}"));

@@ -1,5 +1,12 @@
 //! Servers for the tests: in-process on port 0 with their own data directory,
 //! or the real binary (for `kill -9`).
+//!
+//! The store: SQLite in the data directory, or, when `SLIDECHECK_TEST_POSTGRES`
+//! holds an admin URL (`bash .ci/postgres cargo test --test api`), a fresh
+//! PostgreSQL database per data directory, made there at the first start and
+//! named in the directory (`postgres-url`) so that a restart finds it. The
+//! whole suite runs against each; the few tests that only mean something on
+//! SQLite's files say so ([`sqlite_only`]).
 
 use crate::http::{self, Response};
 use crate::support::{command, example_json};
@@ -9,6 +16,7 @@ use std::io::{BufRead, BufReader};
 use std::net::SocketAddr;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
 /// The slowest simulation the limits allow, near enough (dt 10 µs: 1.45 M
@@ -28,15 +36,71 @@ pub struct Server {
     rt: tokio::runtime::Runtime,
 }
 
-/// The test configuration: a fresh data directory, no static page.
+/// The environment variable with the PostgreSQL admin URL.
+pub const POSTGRES_ENV: &str = "SLIDECHECK_TEST_POSTGRES";
+
+/// The admin URL of the PostgreSQL server the suite runs against, if any.
+pub fn postgres_admin() -> Option<String> {
+    std::env::var(POSTGRES_ENV).ok().filter(|u| !u.is_empty())
+}
+
+/// A lease short enough that a killed instance's jobs move on quickly (s).
+pub const TEST_LEASE_S: f64 = 2.0;
+
+/// The PostgreSQL database of data directory `dir`: made the first time
+/// (`t_<pid>_<n>`); `None` when the suite runs on SQLite.
+pub fn database_for(dir: &Path) -> Option<String> {
+    static N: AtomicU32 = AtomicU32::new(0);
+    let admin = postgres_admin()?;
+    let file = dir.join("postgres-url");
+    if let Ok(url) = std::fs::read_to_string(&file) {
+        return Some(url);
+    }
+    let name = format!(
+        "t_{}_{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    );
+    let url = slidecheck::service::store::pg::create_database(&admin, &name)
+        .unwrap_or_else(|e| panic!("create database {name}: {e}"));
+    std::fs::create_dir_all(dir).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(&file, &url).unwrap_or_else(|e| panic!("{e}"));
+    Some(url)
+}
+
+/// True, after saying why, when the suite runs on PostgreSQL and the test
+/// is about SQLite's own files: the caller returns.
+pub fn sqlite_only(why: &str) -> bool {
+    let pg = postgres_admin().is_some();
+    if pg {
+        eprintln!("SQLite only, skipped on PostgreSQL: {why}");
+    }
+    pg
+}
+
+/// The test configuration: a fresh data directory (and its database on
+/// PostgreSQL), no static page.
 pub fn config(dir: &Path) -> Config {
+    let database = database_for(dir);
     Config {
         addr: "127.0.0.1:0".into(),
         data_dir: dir.to_path_buf(),
         static_dir: dir.join("no-static"),
         workers: 2,
+        lease_s: if database.is_some() {
+            TEST_LEASE_S
+        } else {
+            Config::default().lease_s
+        },
+        database,
         ..Config::default()
     }
+}
+
+/// The keys of the store of data directory `dir`, as `slidecheck keys` opens them.
+pub fn key_book(dir: &Path) -> slidecheck::service::keys::KeyBook {
+    slidecheck::service::keys::KeyBook::open_at(&config(dir).store_location())
+        .unwrap_or_else(|e| panic!("key book: {e}"))
 }
 
 impl Server {
@@ -100,6 +164,14 @@ impl Drop for Server {
         if let Some(r) = self.running.take() {
             self.rt.block_on(r.shutdown());
         }
+        // The database goes with the data directory naming it.
+        if let (Some(admin), Ok(url)) = (
+            postgres_admin(),
+            std::fs::read_to_string(self.dir.path().join("postgres-url")),
+        ) && let Some(name) = url.rsplit('/').next()
+        {
+            let _ = slidecheck::service::store::pg::drop_database(&admin, name);
+        }
     }
 }
 
@@ -161,11 +233,17 @@ pub fn poll_job(
     }
 }
 
-/// `slidecheck serve` on port 0 with the data directory `dir`, logging
-/// warnings only.
+/// `slidecheck serve` on port 0 with the data directory `dir` (and its
+/// database on PostgreSQL), logging warnings only.
 fn serve(dir: &Path) -> Command {
     let mut c = command(&["serve", "--addr", "127.0.0.1:0", "--data"]);
     c.arg(dir).env("RUST_LOG", "warn");
+    if let Some(url) = database_for(dir) {
+        c.arg("--database")
+            .arg(url)
+            .arg("--lease-time")
+            .arg(TEST_LEASE_S.to_string());
+    }
     c
 }
 

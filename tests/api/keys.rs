@@ -2,18 +2,18 @@
 //! admin, each seeing what it may; revoked and missing keys refused; keys
 //! stored hashed; the legacy token in keys mode (docs/security.md).
 
-use crate::harness::{Server, check_sample, id_of, slow_check, strings};
+use crate::harness::{Server, check_sample, database_for, id_of, key_book, slow_check, strings};
 use crate::http::Response;
 use crate::support::example_json;
 use serde_json::{Value, json};
-use slidecheck::service::keys::{KeyBook, Role};
+use slidecheck::service::keys::Role;
 
 const SIMS: &str = "/api/v1/simulations";
 const CHECKS: &str = "/api/v1/checks";
 
 /// A key for `s`, created as `slidecheck keys create` does, while it runs.
 fn key(s: &Server, name: &str, role: Role) -> (String, String) {
-    let book = KeyBook::open(s.dir.path()).unwrap_or_else(|e| panic!("key book: {e}"));
+    let book = key_book(s.dir.path());
     let (row, key) = book
         .create(name, role)
         .unwrap_or_else(|e| panic!("create: {e}"));
@@ -173,8 +173,8 @@ fn without_a_live_key_the_api_is_closed_but_the_page_needs_are_open() {
         200
     );
     // Revoked: refused from the next request on, saying so.
-    KeyBook::open(s.dir.path())
-        .and_then(|b| b.revoke(&bob_id))
+    key_book(s.dir.path())
+        .revoke(&bob_id)
         .unwrap_or_else(|e| panic!("revoke: {e}"));
     let r = call(&s, "GET", SIMS, Some(&bob), None);
     assert_eq!(r.status, 401);
@@ -196,13 +196,22 @@ fn keys_are_stored_hashed() {
         .collect();
     assert_eq!(call(&s, "GET", SIMS, Some(&made[0]), None).status, 200);
     let dir = s.stop();
-    let mut bytes = Vec::new();
-    for f in ["slidecheck.sqlite3", "slidecheck.sqlite3-wal"] {
-        if let Ok(b) = std::fs::read(dir.path().join(f)) {
-            bytes.extend(b);
+    let text = match database_for(dir.path()) {
+        // PostgreSQL: every column of every row of the keys table.
+        Some(url) => postgres::Client::connect(&url, postgres::NoTls)
+            .and_then(|mut c| c.query_one("SELECT string_agg(k::TEXT, ' ') FROM keys k", &[]))
+            .map(|r| r.get::<_, String>(0))
+            .unwrap_or_else(|e| panic!("read keys: {e}")),
+        None => {
+            let mut bytes = Vec::new();
+            for f in ["slidecheck.sqlite3", "slidecheck.sqlite3-wal"] {
+                if let Ok(b) = std::fs::read(dir.path().join(f)) {
+                    bytes.extend(b);
+                }
+            }
+            String::from_utf8_lossy(&bytes).into_owned()
         }
-    }
-    let text = String::from_utf8_lossy(&bytes);
+    };
     for k in &made {
         let secret = k.rsplit('_').next().unwrap_or(k);
         assert!(!text.contains(secret), "a secret is in the database");

@@ -24,6 +24,8 @@ mod harness;
 mod hostile;
 /// The small HTTP client.
 mod http;
+/// Several instances on one PostgreSQL database; SIGKILL mid-run.
+mod instances;
 /// Submit, poll, wait, result, series, dedup, cancel, list.
 mod jobs;
 /// API keys: owners, admins, revoked and missing keys, hashes at rest.

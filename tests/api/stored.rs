@@ -3,34 +3,85 @@
 //! missing or invalid JSON, and the job runs again from its input. Also the
 //! bytes stored per job, compressed.
 
-use crate::harness::{Server, id_of, poll_job};
+use crate::harness::{Server, database_for, id_of, poll_job, sqlite_only};
 use crate::support::example_json;
 use rusqlite::Connection;
 use serde_json::{Value, json};
+use std::cell::RefCell;
 use std::path::Path;
 use std::time::Duration;
 
-fn db(dir: &Path) -> Connection {
-    Connection::open(dir.join("slidecheck.sqlite3")).unwrap_or_else(|e| panic!("open: {e}"))
+/// The rows of a test server's store: its SQLite file, or its PostgreSQL
+/// database.
+enum Db {
+    Sqlite(Connection),
+    Pg(RefCell<postgres::Client>),
 }
 
-/// Flips one bit in the middle of `column` of `table` for `id`, as a bad
-/// disk sector or a stray write would.
-fn flip_a_byte(c: &Connection, table: &str, column: &str, id: &str) {
-    let mut bytes: Vec<u8> = c
-        .query_row(
-            &format!("SELECT {column} FROM {table} WHERE job_id = ?1"),
-            [id],
-            |r| r.get(0),
-        )
-        .unwrap_or_else(|e| panic!("read {table}.{column}: {e}"));
-    let i = bytes.len() / 2;
-    bytes[i] ^= 0x04;
-    c.execute(
-        &format!("UPDATE {table} SET {column} = ?2 WHERE job_id = ?1"),
-        rusqlite::params![id, bytes],
-    )
-    .unwrap_or_else(|e| panic!("write {table}.{column}: {e}"));
+fn db(dir: &Path) -> Db {
+    match database_for(dir) {
+        Some(url) => Db::Pg(RefCell::new(
+            postgres::Client::connect(&url, postgres::NoTls)
+                .unwrap_or_else(|e| panic!("connect: {e}")),
+        )),
+        None => Db::Sqlite(
+            Connection::open(dir.join("slidecheck.sqlite3"))
+                .unwrap_or_else(|e| panic!("open: {e}")),
+        ),
+    }
+}
+
+impl Db {
+    /// The one number `sql` (with `$1` for `id`) selects.
+    fn number(&self, sql: &str, id: &str) -> i64 {
+        match self {
+            Db::Sqlite(c) => c.query_row(&sql.replace("$1", "?1"), [id], |r| r.get(0)),
+            Db::Pg(c) => {
+                let n = c
+                    .borrow_mut()
+                    .query_one(sql, &[&id])
+                    .map(|r| r.get::<_, i32>(0));
+                return n.map_or_else(|e| panic!("{sql}: {e}"), i64::from);
+            }
+        }
+        .unwrap_or_else(|e| panic!("{sql}: {e}"))
+    }
+
+    /// Flips one bit in the middle of `column` of `table` for `id`, as a
+    /// bad disk sector or a stray write would.
+    fn flip_a_byte(&self, table: &str, column: &str, id: &str) {
+        match self {
+            Db::Sqlite(c) => {
+                let mut bytes: Vec<u8> = c
+                    .query_row(
+                        &format!("SELECT {column} FROM {table} WHERE job_id = ?1"),
+                        [id],
+                        |r| r.get(0),
+                    )
+                    .unwrap_or_else(|e| panic!("read {table}.{column}: {e}"));
+                let i = bytes.len() / 2;
+                bytes[i] ^= 0x04;
+                c.execute(
+                    &format!("UPDATE {table} SET {column} = ?2 WHERE job_id = ?1"),
+                    rusqlite::params![id, bytes],
+                )
+                .map(|_| ())
+            }
+            Db::Pg(c) => {
+                let n = c.borrow_mut().execute(
+                    &format!(
+                        "UPDATE {table} SET {column} = set_byte({column}, \
+                         length({column}) / 2, get_byte({column}, length({column}) / 2) # 4) \
+                         WHERE job_id = $1"
+                    ),
+                    &[&id],
+                );
+                assert_eq!(n.unwrap_or_else(|e| panic!("{e}")), 1);
+                return;
+            }
+        }
+        .unwrap_or_else(|e| panic!("write {table}.{column}: {e}"));
+    }
 }
 
 /// The answer to a damaged read: a 500 problem naming the job and what is
@@ -79,17 +130,13 @@ fn a_changed_byte_in_a_stored_document_is_a_clear_500_and_the_job_runs_again() {
 
     // Stored compressed: what the two jobs take against their text.
     let c = db(s.dir.path());
-    let stored = |sql: &str, id: &str| -> i64 {
-        c.query_row(sql, [id], |r| r.get(0))
-            .unwrap_or_else(|e| panic!("{sql}: {e}"))
-    };
-    let sim_bytes = stored(
-        "SELECT length(result) + length(series) FROM results WHERE job_id = ?1",
+    let sim_bytes = c.number(
+        "SELECT length(result) + length(series) FROM results WHERE job_id = $1",
         &sim_id,
     );
-    let check_bytes = stored(
-        "SELECT length(result) + (SELECT length(html) FROM reports WHERE job_id = ?1) \
-         FROM results WHERE job_id = ?1",
+    let check_bytes = c.number(
+        "SELECT length(result) + (SELECT length(html) FROM reports WHERE job_id = $1) \
+         FROM results WHERE job_id = $1",
         &check_id,
     );
     let sim_text = sim_result.to_string().len() + series.len();
@@ -105,19 +152,19 @@ fn a_changed_byte_in_a_stored_document_is_a_clear_500_and_the_job_runs_again() {
         "{check_bytes} of {check_text}"
     );
 
-    flip_a_byte(&c, "results", "result", &sim_id);
+    c.flip_a_byte("results", "result", &sim_id);
     damaged_then_recomputed(&s, &sim_path, &sim_path, "result", None);
     assert_eq!(result(&sim_path), sim_result);
-    flip_a_byte(&c, "results", "series", &sim_id);
+    c.flip_a_byte("results", "series", &sim_id);
     damaged_then_recomputed(&s, &sim_path, &series_path, "series", Some(&series));
-    flip_a_byte(&c, "reports", "html", &check_id);
+    c.flip_a_byte("reports", "html", &check_id);
     // The report carries the time it was made: the same length, the same
     // verdict, not the same bytes.
     damaged_then_recomputed(&s, &check_path, &report_path, "report", None);
     let again = s.get(&report_path).body;
     assert_eq!(again.len(), report.len());
     assert!(String::from_utf8_lossy(&again).contains("badge pass"));
-    flip_a_byte(&c, "results", "result", &check_id);
+    c.flip_a_byte("results", "result", &check_id);
     damaged_then_recomputed(&s, &check_path, &check_path, "result", None);
     // The check's result carries the time it ran, which may have moved on a
     // second (a flake CI met): the rest is the same.
@@ -133,6 +180,12 @@ fn a_changed_byte_in_a_stored_document_is_a_clear_500_and_the_job_runs_again() {
 
     // A row from before compression (codec NULL) still reads as it is; one
     // that is not JSON any more is damage like the rest.
+    let Db::Sqlite(c) = c else {
+        assert!(sqlite_only(
+            "rows from before compression exist in SQLite only"
+        ));
+        return;
+    };
     let plain = sim_result.to_string();
     c.execute(
         "UPDATE results SET result = ?2, codec = NULL, result_sha256 = NULL, \

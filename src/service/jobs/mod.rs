@@ -9,6 +9,8 @@
 pub mod check;
 /// The job kinds, their content hash and what a run leaves.
 pub mod kind;
+/// The job service on the queue shared by instances (PostgreSQL).
+mod shared;
 /// The simulation job: request, run.
 pub mod simulation;
 /// The worker threads and their observer.
@@ -20,7 +22,7 @@ use super::config::Config;
 use super::metrics::{Gauges, Metrics};
 use super::problem::Problem;
 use super::queue::{Full, JobQueue, Lane};
-use super::store::{JobRow, JobStatus, Store, StoreError};
+use super::store::{self, JobRow, JobStatus, Store, StoreError};
 use crate::input::FieldError;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -88,6 +90,8 @@ pub struct Shared {
     /// full disk): id -> (problem JSON, end time). Answered from here, and
     /// written by the flusher thread once storage takes writes again.
     unstored: Mutex<HashMap<String, (String, i64)>>,
+    /// The shared queue's wake-ups, check slots and caps (PostgreSQL).
+    turns: shared::Turns,
 }
 
 /// Ends remembered for slow listeners; beyond it they are told they lagged.
@@ -166,6 +170,10 @@ impl Jobs {
         let check_slots = config.workers.saturating_sub(1).max(1);
         let share = ((config.queue_capacity as f64 * config.queue_share).ceil() as usize).max(1);
         let queue = Arc::new(JobQueue::new(config.queue_capacity, share, check_slots));
+        let caps = store::pg::Caps {
+            capacity: config.queue_capacity,
+            share,
+        };
         if !unfinished.is_empty() {
             tracing::info!(jobs = unfinished.len(), "re-queueing unfinished jobs");
         }
@@ -190,6 +198,7 @@ impl Jobs {
             busy: AtomicUsize::new(0),
             finished: broadcast::channel(ENDED_BACKLOG).0,
             unstored: Mutex::new(HashMap::new()),
+            turns: shared::Turns::new(check_slots, caps),
         });
         let workers = config.workers.max(1);
         let mut threads = (0..workers)
@@ -208,6 +217,9 @@ impl Jobs {
                 .spawn(move || worker::flush_unstored(&sh))
                 .map_err(StartError::Threads)?,
         );
+        if shared.store.shared().is_some() {
+            threads.extend(shared::start_threads(&shared).map_err(StartError::Threads)?);
+        }
         Ok(Jobs {
             shared,
             threads: Mutex::new(threads),
@@ -244,6 +256,9 @@ impl Jobs {
         if store.write_fault().is_some_and(|f| f.full) {
             return Err(Problem::storage_full());
         }
+        if let Some(pg) = store.shared() {
+            return shared::submit(self, pg, kind, &hash, body, client, owner);
+        }
         if let Some(job) = store.find_reusable_owned(kind.as_str(), &hash, owner)?
             // A `running` row no worker holds is not returned: its end was
             // never stored (it runs again after a restart).
@@ -254,11 +269,7 @@ impl Jobs {
         }
         let queue = &self.shared.queue;
         let slot = queue.try_reserve(client).map_err(|full| {
-            // The queue drains at the pool's pace: its length times the mean
-            // job time over the workers, within 1..60 s.
-            let mean_s = self.shared.metrics.mean_job_s(kind.as_str()).unwrap_or(1.0);
-            let drain_s = queue.len() as f64 * mean_s / self.workers as f64;
-            let retry = drain_s.ceil().clamp(1.0, 60.0) as u64;
+            let retry = self.retry_after_s(kind, queue.len());
             match full {
                 Full::Queue => Problem::queue_full(queue.capacity(), retry),
                 Full::Share(share) => Problem::queue_share_full(share, retry),
@@ -271,6 +282,15 @@ impl Jobs {
         }
         slot.push(id, lane_of(kind.as_str()));
         Ok(Submitted { job, reused: false })
+    }
+
+    /// When to submit again (s) with `queued` jobs waiting: the queue
+    /// drains at the pool's pace, its length times the mean job time over
+    /// the workers, within 1..60 s.
+    fn retry_after_s(&self, kind: JobKind, queued: usize) -> u64 {
+        let mean_s = self.shared.metrics.mean_job_s(kind.as_str()).unwrap_or(1.0);
+        let drain_s = queued as f64 * mean_s / self.workers as f64;
+        drain_s.ceil().clamp(1.0, 60.0) as u64
     }
 
     /// A done job's stored document, read by `read` (`Store::result`,
@@ -290,8 +310,11 @@ impl Jobs {
                 let requeued = sh.store.requeue_damaged(&job)?;
                 if requeued {
                     tracing::warn!(job = %job, what, "damaged job queued to run again");
-                    sh.queue
-                        .push_recovered(job.clone(), lane_for(&sh.store, &job));
+                    // A shared queue is the database's: claimed from there.
+                    if sh.store.shared().is_none() {
+                        sh.queue
+                            .push_recovered(job.clone(), lane_for(&sh.store, &job));
+                    }
                 }
                 Err(StoreError::Corrupt {
                     job,
@@ -407,9 +430,17 @@ impl Jobs {
     /// The gauges for `/metrics` and `/healthz`.
     pub fn gauges(&self) -> Result<Gauges, StoreError> {
         let counts = self.shared.store.count_by_status()?;
+        // A shared queue's depth is its queued jobs, across instances.
+        let queue_depth = match self.shared.store.shared() {
+            Some(_) => counts
+                .iter()
+                .find(|(s, _)| *s == JobStatus::Queued)
+                .map_or(0, |(_, n)| *n as usize),
+            None => self.shared.queue.len(),
+        };
         Ok(Gauges {
             jobs_by_status: counts.into_iter().map(|(s, n)| (s.as_str(), n)).collect(),
-            queue_depth: self.shared.queue.len(),
+            queue_depth,
             queue_capacity: self.shared.queue.capacity(),
             workers: self.workers,
             workers_busy: self.shared.busy.load(Ordering::Relaxed),
@@ -423,6 +454,7 @@ impl Jobs {
     pub fn shutdown(&self, grace: Duration) {
         let sh = &self.shared;
         sh.queue.close();
+        sh.turns.wake();
         let deadline = Instant::now() + grace;
         while sh.busy.load(Ordering::Relaxed) > 0 && Instant::now() < deadline {
             std::thread::sleep(Duration::from_millis(10));

@@ -5,7 +5,7 @@
 use super::Shared;
 use super::kind::{Failure, JobKind};
 use crate::service::problem::Problem;
-use crate::service::store::{JobStatus, StoreError, now_unix_ms};
+use crate::service::store::{JobRow, JobStatus, StoreError, now_unix_ms};
 use crate::sim::Observer;
 use axum::http::StatusCode;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -178,6 +178,9 @@ pub fn flush_unstored(sh: &Shared) {
 /// One worker thread's life: until the queue closes.
 pub fn work(shared: Arc<Shared>) {
     lower_priority();
+    if let Some(pg) = shared.store.shared() {
+        return super::shared::work(&shared, pg);
+    }
     // The lease holds a check's slot until its job has run.
     while let Some((id, _lease)) = shared.queue.pop() {
         run_one(&shared, &id);
@@ -218,12 +221,25 @@ fn run_one(sh: &Shared, id: &str) {
             return;
         }
     };
+    run_row(sh, id, &row, &ctl, started);
+}
+
+/// A job claimed from the shared queue, already running under this
+/// instance's lease.
+pub fn run_claimed(sh: &Shared, row: JobRow) {
+    let ctl = Arc::new(JobCtl::default());
+    sh.lock_running().insert(row.id.clone(), ctl.clone());
+    run_row(sh, &row.id, &row, &ctl, Instant::now());
+}
+
+/// Runs job `id`, marked running as `row`, and stores what came out.
+fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &JobCtl, started: Instant) {
     sh.busy.fetch_add(1, Ordering::Relaxed);
     tracing::info!(job = id, kind = %row.kind, attempt = row.attempts, "job started");
     let kind = JobKind::parse(&row.kind);
     let wall_cap_s = kind.map_or(sh.limits.job_wall_time_s, |k| k.wall_time_s(&sh.limits));
     let mut obs = JobObserver {
-        ctl: &ctl,
+        ctl,
         deadline: started + Duration::from_secs_f64(wall_cap_s),
     };
     let outcome = match (kind, sh.store.input(id)) {

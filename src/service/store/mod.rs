@@ -16,23 +16,44 @@
 
 /// Compressed, checksummed documents.
 mod packed;
+/// The PostgreSQL backend, its queue shared by the instances.
+pub mod pg;
 /// The embedded SQLite backend.
 pub mod sqlite;
 /// Job status, the stored row, errors.
 mod types;
 
+pub use pg::PgStore;
 pub use sqlite::SqliteStore;
 pub use types::{JobRow, JobStatus, StoreError, now_unix_ms};
 
 use crate::service::keys::{self, KeyRow, Refusal};
 use std::path::PathBuf;
+use std::time::Duration;
 
 /// Where the store is.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum StoreLocation {
     /// The embedded SQLite database of a data directory.
     Dir(PathBuf),
+    /// A PostgreSQL database: a `postgres://` URL (or `key=value` settings).
+    Postgres(String),
 }
+
+impl StoreLocation {
+    /// The database of `url` when given (`serve --database`), else the
+    /// data directory `dir`'s.
+    pub fn new(url: Option<&str>, dir: &std::path::Path) -> StoreLocation {
+        match url.map(str::trim).filter(|u| !u.is_empty()) {
+            Some(u) => StoreLocation::Postgres(u.to_string()),
+            None => StoreLocation::Dir(dir.to_path_buf()),
+        }
+    }
+}
+
+/// How long a lease on a running job holds without a heartbeat, unless set
+/// (`serve --lease-time`).
+pub const DEFAULT_LEASE: Duration = Duration::from_secs(10);
 
 /// Writes are failing: why, for `/healthz`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -44,8 +65,11 @@ pub struct StoreFault {
 }
 
 /// The job store: one of the backends.
+// One store per service, held once: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 pub enum Store {
     Sqlite(SqliteStore),
+    Postgres(PgStore),
 }
 
 /// Calls the same method on whichever backend `$store` is.
@@ -53,16 +77,22 @@ macro_rules! backend {
     ($store:expr, $b:ident => $call:expr) => {
         match $store {
             Store::Sqlite($b) => $call,
+            Store::Postgres($b) => $call,
         }
     };
 }
 
 impl Store {
     /// Opens (creating or migrating if needed) the store at `at`, for a
-    /// service.
-    pub fn open(at: &StoreLocation) -> Result<Store, StoreError> {
+    /// service; on PostgreSQL its leases on running jobs hold for `lease`
+    /// without a heartbeat.
+    pub fn open(at: &StoreLocation, lease: Duration) -> Result<Store, StoreError> {
         match at {
             StoreLocation::Dir(dir) => Ok(Store::Sqlite(SqliteStore::open(dir)?)),
+            StoreLocation::Postgres(url) => {
+                let pg = PgStore::open(url, lease.as_millis() as i64)?;
+                Ok(Store::Postgres(pg))
+            }
         }
     }
 
@@ -71,13 +101,18 @@ impl Store {
     pub fn open_unlocked(at: &StoreLocation) -> Result<Store, StoreError> {
         match at {
             StoreLocation::Dir(dir) => Ok(Store::Sqlite(SqliteStore::open_unlocked(dir)?)),
+            StoreLocation::Postgres(_) => Store::open(at, DEFAULT_LEASE),
         }
     }
 
-    /// True when the queue lives in the database, shared by every instance
-    /// on it; false when it is this process's own (in memory).
-    pub fn is_shared(&self) -> bool {
-        false
+    /// The PostgreSQL store, whose queue lives in the database, shared by
+    /// every instance on it; `None` for SQLite, whose queue is this
+    /// process's own (in memory).
+    pub fn shared(&self) -> Option<&PgStore> {
+        match self {
+            Store::Postgres(p) => Some(p),
+            Store::Sqlite(_) => None,
+        }
     }
 
     /// Stores a new queued job and its input in one transaction.

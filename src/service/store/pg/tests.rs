@@ -1,0 +1,245 @@
+//! The PostgreSQL store against a real server: `SLIDECHECK_TEST_POSTGRES`
+//! names an admin URL (`.ci/postgres` starts a throwaway one); each test
+//! makes a database of its own there. Without it the tests say so and pass.
+
+use super::*;
+use crate::service::store::{DEFAULT_LEASE, Store, StoreLocation};
+use std::time::Duration;
+
+const ENV: &str = "SLIDECHECK_TEST_POSTGRES";
+
+/// A fresh database's URL, or `None` (with the reason printed) when no
+/// server is given.
+fn fresh() -> Option<String> {
+    let Ok(admin) = std::env::var(ENV) else {
+        eprintln!("skipped: {ENV} is not set (bash .ci/postgres cargo test runs these)");
+        return None;
+    };
+    let mut b = [0u8; 6];
+    getrandom::fill(&mut b).ok()?;
+    let name = format!(
+        "u_{}",
+        b.iter().map(|x| format!("{x:02x}")).collect::<String>()
+    );
+    Some(create_database(&admin, &name).unwrap_or_else(|e| panic!("create {name}: {e}")))
+}
+
+fn job<'a>(id: &'a str, kind: &'a str, hash: &'a str, client: &'a str) -> NewJob<'a> {
+    NewJob {
+        id,
+        kind,
+        content_hash: hash,
+        input: "{\"design\":{\"name\":\"n\"}}",
+        design_name: Some("n"),
+        owner: None,
+        client,
+    }
+}
+
+fn new(s: &PgStore, j: &NewJob<'_>, caps: Option<Caps>) -> Result<JobRow, StoreError> {
+    match s.enqueue(j, caps)? {
+        Enqueued::New(row) => Ok(row),
+        other => panic!("{} not stored: {other:?}", j.id),
+    }
+}
+
+#[test]
+fn life_cycle_keys_and_reuse() -> Result<(), StoreError> {
+    let Some(url) = fresh() else { return Ok(()) };
+    let s = Store::open(&StoreLocation::Postgres(url.clone()), DEFAULT_LEASE)?;
+    let pg = s.shared().unwrap_or_else(|| unreachable!());
+    new(pg, &job("a", "simulation", "h1", "x"), None)?;
+    new(pg, &job("c", "check", "h3", "x"), None)?;
+    // The same input again: the live job, never a second row.
+    assert!(matches!(
+        pg.enqueue(&job("a2", "simulation", "h1", "y"), None)?,
+        Enqueued::Existing(j) if j.id == "a"
+    ));
+    assert_eq!(s.design_name("a")?.as_deref(), Some("n"));
+    let a = pg.claim_next(false)?.map(|j| j.id);
+    assert_eq!(
+        a.as_deref(),
+        Some("a"),
+        "a ride first when checks may not run"
+    );
+    assert_eq!(pg.claim_next(false)?, None, "only a check is left");
+    assert!(s.finish_done("a", "{\"r\":1}", Some("[]"), None)?);
+    assert!(!s.finish_done("a", "{\"r\":2}", None, None)?, "ended once");
+    assert_eq!(s.result("a")?.as_deref(), Some("{\"r\":1}"));
+    assert_eq!(s.series("a")?.as_deref(), Some("[]"));
+    let c = pg.claim_next(true)?;
+    assert_eq!(c.map(|j| (j.id, j.attempts)), Some(("c".into(), 1)));
+    assert!(s.finish_done("c", "{}", None, Some("<html></html>"))?);
+    assert_eq!(s.report("c")?.as_deref(), Some("<html></html>"));
+    assert_eq!(s.cancel("a", 0.5)?, None, "a finished job is not cancelled");
+    new(pg, &job("b", "simulation", "h2", "x"), None)?;
+    assert_eq!(s.cancel("b", 0.25)?, Some(JobStatus::Queued));
+    assert_eq!(s.get("b")?.and_then(|j| j.progress), Some(0.25));
+    assert_eq!(pg.claim_next(true)?, None, "a cancelled job is not claimed");
+    let counts = s.count_by_status()?;
+    assert!(counts.contains(&(JobStatus::Done, 2)), "{counts:?}");
+    assert!(counts.contains(&(JobStatus::Cancelled, 1)), "{counts:?}");
+    // A damaged document is found, and the job runs again from its input.
+    pg.with(|c| {
+        c.execute(
+            "UPDATE results SET result = set_byte(result, 20, get_byte(result, 20) # 1) \
+             WHERE job_id = 'a'",
+            &[],
+        )
+    })?;
+    assert!(matches!(
+        s.result("a"),
+        Err(StoreError::Corrupt { what: "result", .. })
+    ));
+    assert!(s.requeue_damaged("a")?);
+    assert_eq!(s.result("a")?, None);
+    // Keys.
+    assert!(!s.has_keys()?);
+    let row = KeyRow {
+        id: "k1".into(),
+        name: "ci".into(),
+        role: Role::Admin,
+        created_unix_ms: 5,
+        revoked_unix_ms: None,
+    };
+    s.insert_key(&row, "hash")?;
+    assert!(s.has_keys()?);
+    assert_eq!(pg.key("k1")?, Some((row.clone(), "hash".into())));
+    assert_eq!(
+        s.revoke_key("k1", 9)?.and_then(|k| k.revoked_unix_ms),
+        Some(9)
+    );
+    assert_eq!(
+        s.revoke_key("k1", 10)?.and_then(|k| k.revoked_unix_ms),
+        Some(9)
+    );
+    assert_eq!(s.keys()?.len(), 1);
+    // Retention as a DELETE, with the rows of the jobs it deletes.
+    let gone = s.purge_finished_before(i64::MAX, 1)?;
+    assert_eq!(gone, 2, "c done and b cancelled");
+    assert_eq!(s.get("c")?, None);
+    assert_eq!(s.report("c")?, None);
+    assert_eq!(s.input("c")?, None);
+    Ok(())
+}
+
+#[test]
+fn a_job_taken_over_from_a_silent_instance_ends_once() -> Result<(), StoreError> {
+    let Some(url) = fresh() else { return Ok(()) };
+    let first = PgStore::open(&url, 300)?;
+    let second = PgStore::open(&url, 300)?;
+    new(&first, &job("j", "simulation", "h", "x"), None)?;
+    assert_eq!(first.claim_next(true)?.map(|j| j.id).as_deref(), Some("j"));
+    assert_eq!(
+        second.take_over_expired()?,
+        Vec::<String>::new(),
+        "lease holds"
+    );
+    assert_eq!(first.renew_leases()?, ["j"]);
+    // The first instance goes silent past its lease: the second takes over.
+    std::thread::sleep(Duration::from_millis(400));
+    assert_eq!(second.take_over_expired()?, ["j"]);
+    let again = second.claim_next(true)?;
+    assert_eq!(again.map(|j| (j.id, j.attempts)), Some(("j".into(), 2)));
+    // The first comes back: its end is refused, its lease is gone.
+    assert_eq!(first.renew_leases()?, Vec::<String>::new());
+    assert!(!first.finish_done("j", "{\"by\":1}", None, None)?);
+    assert!(!first.fail("j", "{}")?);
+    assert!(!first.requeue("j")?);
+    assert!(second.finish_done("j", "{\"by\":2}", None, None)?);
+    assert_eq!(first.result("j")?.as_deref(), Some("{\"by\":2}"));
+    Ok(())
+}
+
+#[test]
+fn the_queue_is_fair_between_clients_and_capped() -> Result<(), StoreError> {
+    let Some(url) = fresh() else { return Ok(()) };
+    let s = PgStore::open(&url, 10_000)?;
+    let caps = Caps {
+        capacity: 4,
+        share: 3,
+    };
+    for (id, client) in [("a1", "a"), ("a2", "a"), ("a3", "a"), ("b1", "b")] {
+        new(&s, &job(id, "simulation", id, client), Some(caps))?;
+    }
+    assert!(matches!(
+        s.enqueue(&job("c1", "simulation", "c1", "c"), Some(caps))?,
+        Enqueued::QueueFull
+    ));
+    let order: Vec<String> = std::iter::from_fn(|| s.claim_next(true).ok().flatten())
+        .map(|j| j.id)
+        .collect();
+    assert_eq!(order, ["a1", "b1", "a2", "a3"]);
+    new(&s, &job("a4", "simulation", "a4", "a"), Some(caps))?;
+    new(&s, &job("a5", "simulation", "a5", "a"), Some(caps))?;
+    new(&s, &job("a6", "simulation", "a6", "a"), Some(caps))?;
+    assert!(matches!(
+        s.enqueue(&job("a7", "simulation", "a7", "a"), Some(caps))?,
+        Enqueued::ShareFull
+    ));
+    Ok(())
+}
+
+#[test]
+fn a_newer_schema_is_refused_and_ends_are_heard() -> Result<(), StoreError> {
+    let Some(url) = fresh() else { return Ok(()) };
+    let s = PgStore::open(&url, 10_000)?;
+    let mut l = s.listen()?;
+    new(&s, &job("n", "simulation", "h", "x"), None)?;
+    assert_eq!(s.cancel("n", 0.0)?, Some(JobStatus::Queued));
+    let mut heard = Vec::new();
+    for _ in 0..20 {
+        heard.extend(l.next(Duration::from_millis(100))?);
+        if heard.len() >= 2 {
+            break;
+        }
+    }
+    assert_eq!(
+        heard,
+        [
+            queue::Notice::Queued,
+            queue::Notice::Ended {
+                status: "cancelled".into(),
+                id: "n".into()
+            }
+        ]
+    );
+    // Opening again changes nothing; a version from a newer build is refused.
+    drop(PgStore::open(&url, 10_000)?);
+    s.with(|c| {
+        c.execute(
+            "INSERT INTO schema_version (version, applied_unix_ms) VALUES (9, 0)",
+            &[],
+        )
+    })?;
+    match PgStore::open(&url, 10_000) {
+        Err(e @ StoreError::TooNew { .. }) => {
+            let msg = e.to_string();
+            assert!(
+                msg.contains("schema version 9")
+                    && msg.contains(&format!("up to version {SCHEMA_VERSION}"))
+                    && msg.contains("--database")
+                    && !msg.contains("password"),
+                "{msg}"
+            );
+        }
+        Err(e) => panic!("refused for the wrong reason: {e}"),
+        Ok(_) => panic!("a newer schema was opened"),
+    }
+    Ok(())
+}
+
+#[test]
+fn urls_get_another_database_name() {
+    assert_eq!(
+        with_dbname("postgres://u:p@h:5/postgres", "t_1"),
+        "postgres://u:p@h:5/t_1"
+    );
+    assert_eq!(
+        with_dbname("postgres://u@h/x?sslmode=disable", "t_2"),
+        "postgres://u@h/t_2?sslmode=disable"
+    );
+    assert_eq!(with_dbname("postgres://h", "t"), "postgres://h/t");
+    let cfg: postgres::Config = "postgres://u:secret@h:7/d".parse().unwrap_or_default();
+    assert_eq!(describe(&cfg), "u@h:7/d");
+}
