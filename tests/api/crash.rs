@@ -102,7 +102,19 @@ fn kill_9_again_and_again_while_jobs_run_and_wait_then_each_completes_exactly_on
     eprintln!(
         "crash test: 3 kills, {killed_running} running and {killed_queued} queued jobs killed"
     );
-    assert!(killed_running >= 3 && killed_queued >= 3);
+    // On PostgreSQL a killed instance's jobs read `running` until their
+    // lease runs out (2 s here), and the restarted instance, whose slots
+    // they do not take, starts the queued ones meanwhile: fewer are seen
+    // queued at the next kill.
+    let queued_at_least = if crate::harness::postgres_admin().is_some() {
+        1
+    } else {
+        3
+    };
+    assert!(
+        killed_running >= 3 && killed_queued >= queued_at_least,
+        "{killed_running} running, {killed_queued} queued"
+    );
 
     let mut attempts = Vec::new();
     for p in &accepted {

@@ -269,3 +269,50 @@ fn an_unreachable_database_is_refused_at_start_with_a_clear_message() {
     );
     assert!(!err.contains("s3cret"), "{err}");
 }
+
+#[test]
+fn compose_yaml_starts_postgres_and_two_instances_on_it() {
+    // No Docker engine here: the file is parsed and its shape checked.
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/compose.yaml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut doc: serde_yaml_ng::Value =
+        serde_yaml_ng::from_str(&text).unwrap_or_else(|e| panic!("compose.yaml: {e}"));
+    doc.apply_merge()
+        .unwrap_or_else(|e| panic!("merge keys: {e}"));
+    let services = &doc["services"];
+    let image = services["postgres"]["image"].as_str().unwrap_or_default();
+    assert!(image.starts_with("postgres:15"), "{image}");
+    let db = |s: &str| {
+        services[s]["environment"]["DATABASE_URL"]
+            .as_str()
+            .map(String::from)
+    };
+    let url = db("slidecheck-a").unwrap_or_else(|| panic!("no DATABASE_URL"));
+    assert_eq!(
+        db("slidecheck-b").as_deref(),
+        Some(url.as_str()),
+        "one database"
+    );
+    assert!(
+        url.starts_with("postgres://") && url.contains("@postgres:5432/"),
+        "{url}"
+    );
+    for s in ["slidecheck-a", "slidecheck-b"] {
+        assert_eq!(
+            services[s]["build"].as_str(),
+            Some("."),
+            "{s} built from the Dockerfile"
+        );
+        assert_eq!(services[s]["command"][0].as_str(), Some("serve"), "{s}");
+        assert_eq!(
+            services[s]["depends_on"]["postgres"]["condition"].as_str(),
+            Some("service_healthy"),
+            "{s}"
+        );
+    }
+    let ports: Vec<&str> = ["slidecheck-a", "slidecheck-b"]
+        .iter()
+        .filter_map(|s| services[*s]["ports"][0].as_str())
+        .collect();
+    assert_eq!(ports, ["8081:8080", "8082:8080"]);
+}

@@ -11,11 +11,11 @@
 use super::worker::{self, Stop};
 use super::{JobKind, Jobs, Shared, Submitted};
 use crate::service::problem::Problem;
+use crate::service::queue::Lane;
 use crate::service::store::pg::queue::Notice;
 use crate::service::store::pg::{Caps, Enqueued, NewJob, PgStore};
 use serde_json::Value;
 use std::collections::HashSet;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
 
@@ -27,22 +27,18 @@ const LISTEN_TICK: Duration = Duration::from_millis(200);
 /// Pause after the database could not be reached.
 const RETRY_PAUSE: Duration = Duration::from_secs(1);
 
-/// What this instance's workers share: wake-ups, its check slots, the caps.
+/// What this instance's job threads share: wake-ups and the caps.
 pub struct Turns {
     generation: Mutex<u64>,
     changed: Condvar,
-    checks_running: AtomicUsize,
-    check_slots: usize,
     caps: Caps,
 }
 
 impl Turns {
-    pub fn new(check_slots: usize, caps: Caps) -> Turns {
+    pub fn new(caps: Caps) -> Turns {
         Turns {
             generation: Mutex::new(0),
             changed: Condvar::new(),
-            checks_running: AtomicUsize::new(0),
-            check_slots: check_slots.max(1),
             caps,
         }
     }
@@ -63,20 +59,6 @@ impl Turns {
         if *g == seen {
             let _ = self.changed.wait_timeout(g, wait);
         }
-    }
-
-    /// Takes one of the slots checks may run in; false when all are taken.
-    fn take_check_slot(&self) -> bool {
-        self.checks_running
-            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| {
-                (n < self.check_slots).then_some(n + 1)
-            })
-            .is_ok()
-    }
-
-    fn release_check_slot(&self) {
-        self.checks_running.fetch_sub(1, Ordering::AcqRel);
-        self.wake();
     }
 }
 
@@ -121,23 +103,19 @@ pub fn submit(
     }
 }
 
-/// One worker thread's life on the shared queue: claim, run, until the
-/// service stops.
-pub fn work(sh: &Shared, pg: &PgStore) {
+/// One job thread's life on the shared queue: claim jobs of its `lane`,
+/// run them, until the service stops.
+pub fn work(sh: &Shared, pg: &PgStore, lane: Lane) {
     let turns = &sh.turns;
+    let checks = lane == Lane::Check;
     while !sh.queue.is_closed() {
         let seen = turns.seen();
-        let may_check = turns.take_check_slot();
-        let claimed = pg.claim_next(may_check);
-        let is_check = matches!(&claimed, Ok(Some(j)) if j.kind == JobKind::Check.as_str());
-        if may_check && !is_check {
-            turns.release_check_slot();
-        }
-        match claimed {
-            Ok(Some(job)) => {
-                worker::run_claimed(sh, job);
-                if is_check {
-                    turns.release_check_slot();
+        match pg.claim_next(checks, turns.caps.client_checks) {
+            Ok(Some((job, client))) => {
+                worker::run_claimed(sh, job, &client);
+                // A client's check slot is free again.
+                if checks {
+                    turns.wake();
                 }
             }
             Ok(None) => turns.wait(seen, IDLE_POLL),

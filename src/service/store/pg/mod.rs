@@ -92,13 +92,15 @@ pub struct NewJob<'a> {
     pub client: &'a str,
 }
 
-/// The queue's bounds at submission.
+/// The queue's bounds.
 #[derive(Debug, Clone, Copy)]
 pub struct Caps {
-    /// Jobs that may be queued in all.
+    /// Jobs that may be queued in all (at submission).
     pub capacity: usize,
-    /// Jobs one client may have queued.
+    /// Jobs one client may have queued (at submission).
     pub share: usize,
+    /// Checks of one client an instance runs at once (at claim).
+    pub client_checks: usize,
 }
 
 /// What [`PgStore::enqueue`] did.

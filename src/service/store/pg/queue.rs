@@ -21,6 +21,9 @@ use std::time::Duration;
 
 /// Key of the advisory lock submissions take in turn (the queue's caps).
 pub const SUBMIT_LOCK: i64 = 0x5C1D_EC4E_0002;
+/// First key of the advisory lock an instance's check claims take in turn
+/// (the second is the instance's).
+const CHECK_CLAIM_LOCK: i32 = 0x5C1D_0003;
 
 /// A notice from another instance (or this one), as the listener hears it.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -37,18 +40,34 @@ impl PgStore {
         Duration::from_millis(self.lease_ms as u64)
     }
 
-    /// Takes the next job for this instance, running under its lease, or
-    /// `None` when nothing is queued. `checks`: whether it may be a check
-    /// (false keeps a worker free for single rides).
-    pub fn claim_next(&self, checks: bool) -> Result<Option<JobRow>, StoreError> {
+    /// Takes the next job for this instance, running under its lease, with
+    /// the client it is fair to; `None` when nothing is queued. `checks`:
+    /// a check (for a check thread) or a single ride; a client's checks only
+    /// while this instance runs fewer than `client_checks` of them.
+    pub fn claim_next(
+        &self,
+        checks: bool,
+        client_checks: usize,
+    ) -> Result<Option<(JobRow, String)>, StoreError> {
         self.with(|c| {
             let mut tx = c.transaction()?;
+            if checks {
+                // This instance's check claims take turns, so that two of
+                // them cannot both count a client below its cap.
+                tx.execute(
+                    "SELECT pg_advisory_xact_lock($1, hashtext($2))",
+                    &[&CHECK_CLAIM_LOCK, &self.instance],
+                )?;
+            }
             let row = tx.query_opt(
                 &format!(
                     "WITH next AS (
                          SELECT j.id FROM jobs j
                          LEFT JOIN queue_clients q ON q.client = j.client
-                         WHERE j.status = 'queued' AND ($2 OR j.kind <> 'check')
+                         WHERE j.status = 'queued' AND (j.kind = 'check') = $2
+                         AND (NOT $2 OR (SELECT COUNT(*) FROM jobs r
+                              WHERE r.status = 'running' AND r.kind = 'check'
+                              AND r.client = j.client AND r.lease_owner = $1) < $4)
                          ORDER BY COALESCE(q.served, 0), j.seq
                          LIMIT 1
                          FOR UPDATE OF j SKIP LOCKED
@@ -64,7 +83,12 @@ impl PgStore {
                         .collect::<Vec<_>>()
                         .join(", ")
                 ),
-                &[&self.instance, &checks, &self.lease_ms],
+                &[
+                    &self.instance,
+                    &checks,
+                    &self.lease_ms,
+                    &(client_checks as i64),
+                ],
             )?;
             let Some(row) = row else {
                 return Ok(None);
@@ -76,7 +100,7 @@ impl PgStore {
                 &[&client],
             )?;
             tx.commit()?;
-            Ok(Some(row_to_job(&row)?))
+            Ok(Some((row_to_job(&row)?, client)))
         })
     }
 

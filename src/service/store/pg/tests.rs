@@ -56,26 +56,30 @@ fn life_cycle_keys_and_reuse() -> Result<(), StoreError> {
         Enqueued::Existing(j) if j.id == "a"
     ));
     assert_eq!(s.design_name("a")?.as_deref(), Some("n"));
-    let a = pg.claim_next(false)?.map(|j| j.id);
+    let a = pg.claim_next(false, 1)?.map(|(j, client)| (j.id, client));
     assert_eq!(
-        a.as_deref(),
-        Some("a"),
-        "a ride first when checks may not run"
+        a,
+        Some(("a".into(), "x".into())),
+        "a ride for a ride thread"
     );
-    assert_eq!(pg.claim_next(false)?, None, "only a check is left");
+    assert_eq!(pg.claim_next(false, 1)?, None, "only a check is left");
     assert!(s.finish_done("a", "{\"r\":1}", Some("[]"), None)?);
     assert!(!s.finish_done("a", "{\"r\":2}", None, None)?, "ended once");
     assert_eq!(s.result("a")?.as_deref(), Some("{\"r\":1}"));
     assert_eq!(s.series("a")?.as_deref(), Some("[]"));
-    let c = pg.claim_next(true)?;
-    assert_eq!(c.map(|j| (j.id, j.attempts)), Some(("c".into(), 1)));
+    let c = pg.claim_next(true, 1)?;
+    assert_eq!(c.map(|(j, _)| (j.id, j.attempts)), Some(("c".into(), 1)));
     assert!(s.finish_done("c", "{}", None, Some("<html></html>"))?);
     assert_eq!(s.report("c")?.as_deref(), Some("<html></html>"));
     assert_eq!(s.cancel("a", 0.5)?, None, "a finished job is not cancelled");
     new(pg, &job("b", "simulation", "h2", "x"), None)?;
     assert_eq!(s.cancel("b", 0.25)?, Some(JobStatus::Queued));
     assert_eq!(s.get("b")?.and_then(|j| j.progress), Some(0.25));
-    assert_eq!(pg.claim_next(true)?, None, "a cancelled job is not claimed");
+    assert_eq!(
+        pg.claim_next(false, 1)?,
+        None,
+        "a cancelled job is not claimed"
+    );
     let counts = s.count_by_status()?;
     assert!(counts.contains(&(JobStatus::Done, 2)), "{counts:?}");
     assert!(counts.contains(&(JobStatus::Cancelled, 1)), "{counts:?}");
@@ -129,7 +133,10 @@ fn a_job_taken_over_from_a_silent_instance_ends_once() -> Result<(), StoreError>
     let first = PgStore::open(&url, 300)?;
     let second = PgStore::open(&url, 300)?;
     new(&first, &job("j", "simulation", "h", "x"), None)?;
-    assert_eq!(first.claim_next(true)?.map(|j| j.id).as_deref(), Some("j"));
+    assert_eq!(
+        first.claim_next(false, 1)?.map(|(j, _)| j.id).as_deref(),
+        Some("j")
+    );
     assert_eq!(
         second.take_over_expired()?,
         Vec::<String>::new(),
@@ -139,8 +146,11 @@ fn a_job_taken_over_from_a_silent_instance_ends_once() -> Result<(), StoreError>
     // The first instance goes silent past its lease: the second takes over.
     std::thread::sleep(Duration::from_millis(400));
     assert_eq!(second.take_over_expired()?, ["j"]);
-    let again = second.claim_next(true)?;
-    assert_eq!(again.map(|j| (j.id, j.attempts)), Some(("j".into(), 2)));
+    let again = second.claim_next(false, 1)?;
+    assert_eq!(
+        again.map(|(j, _)| (j.id, j.attempts)),
+        Some(("j".into(), 2))
+    );
     // The first comes back: its end is refused, its lease is gone.
     assert_eq!(first.renew_leases()?, Vec::<String>::new());
     assert!(!first.finish_done("j", "{\"by\":1}", None, None)?);
@@ -158,6 +168,7 @@ fn the_queue_is_fair_between_clients_and_capped() -> Result<(), StoreError> {
     let caps = Caps {
         capacity: 4,
         share: 3,
+        client_checks: 1,
     };
     for (id, client) in [("a1", "a"), ("a2", "a"), ("a3", "a"), ("b1", "b")] {
         new(&s, &job(id, "simulation", id, client), Some(caps))?;
@@ -166,10 +177,27 @@ fn the_queue_is_fair_between_clients_and_capped() -> Result<(), StoreError> {
         s.enqueue(&job("c1", "simulation", "c1", "c"), Some(caps))?,
         Enqueued::QueueFull
     ));
-    let order: Vec<String> = std::iter::from_fn(|| s.claim_next(true).ok().flatten())
-        .map(|j| j.id)
+    let order: Vec<String> = std::iter::from_fn(|| s.claim_next(false, 1).ok().flatten())
+        .map(|(j, _)| j.id)
         .collect();
     assert_eq!(order, ["a1", "b1", "a2", "a3"]);
+    // A client's checks: one at a time on this instance, the other's meanwhile.
+    for (id, client) in [("ca1", "a"), ("ca2", "a"), ("cb1", "b")] {
+        new(&s, &job(id, "check", id, client), None)?;
+    }
+    let checks: Vec<String> = std::iter::from_fn(|| s.claim_next(true, 1).ok().flatten())
+        .map(|(j, _)| j.id)
+        .collect();
+    assert_eq!(
+        checks,
+        ["cb1", "ca1"],
+        "b was served longest ago; ca2 waits for ca1"
+    );
+    assert!(s.finish_done("ca1", "{}", None, None)?);
+    assert_eq!(
+        s.claim_next(true, 1)?.map(|(j, _)| j.id).as_deref(),
+        Some("ca2")
+    );
     new(&s, &job("a4", "simulation", "a4", "a"), Some(caps))?;
     new(&s, &job("a5", "simulation", "a5", "a"), Some(caps))?;
     new(&s, &job("a6", "simulation", "a6", "a"), Some(caps))?;
