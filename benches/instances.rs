@@ -34,6 +34,8 @@ use support::example_json;
 
 /// Client threads posting at once: enough to keep every worker busy.
 const CLIENTS: usize = 8;
+/// Rounds through the setups.
+const ROUNDS: usize = 2;
 static FAMILY: LazyLock<Value> = LazyLock::new(|| example_json("family-tube"));
 
 fn request(n: usize, dt_s: Option<f64>) -> Value {
@@ -75,7 +77,7 @@ fn throughput(addrs: &[SocketAddr], jobs: usize, first: usize, dt_s: Option<f64>
 }
 
 /// Servers of one setup: `instances` on one fresh database (PostgreSQL),
-/// or one SQLite instance (`instances` 0).
+/// or one SQLite instance (`instances` 0), each with `workers` workers.
 fn setup(instances: usize, workers: usize) -> Vec<Server> {
     let tune = move |c: &mut slidecheck::service::Config| {
         c.workers = workers;
@@ -117,28 +119,42 @@ fn main() {
         "instances benchmark: {cores} cores, {cores} workers per instance, {CLIENTS} clients, \
          {jobs} family-tube jobs per setup"
     );
+    // The setups: (name, instances, workers per instance). The last is a
+    // control: one instance with as many workers as the two have together.
+    let setups = [
+        ("SQLite, 1 instance", 0, cores),
+        ("PostgreSQL, 1 instance", 1, cores),
+        ("PostgreSQL, 2 instances", 2, cores),
+        ("PostgreSQL, 1 instance with 2x workers", 1, 2 * cores),
+    ];
     for (label, dt_s) in [
         ("default step", None),
         ("dt 0.0002 s (about 10x longer)", Some(0.0002)),
     ] {
-        let mut rates = Vec::new();
-        for (name, instances) in [
-            ("SQLite, 1 instance", 0),
-            ("PostgreSQL, 1 instance", 1),
-            ("PostgreSQL, 2 instances", 2),
-        ] {
-            let servers = setup(instances, cores);
-            let addrs: Vec<SocketAddr> = servers.iter().map(|s| s.addr).collect();
-            // Warm up: connections, page cache, code.
-            throughput(&addrs, 8, 10_000_000, dt_s);
-            let rate = throughput(&addrs, jobs, 0, dt_s);
-            println!("{label}: {name}: {rate:.1} jobs/s");
-            rates.push(rate);
+        // Two rounds through the setups, the better of each kept, so that a
+        // burst of other load on the machine weighs less.
+        let mut best = [0.0f64; 4];
+        for round in 0..ROUNDS {
+            for (i, &(name, instances, workers)) in setups.iter().enumerate() {
+                let servers = setup(instances, workers);
+                let addrs: Vec<SocketAddr> = servers.iter().map(|s| s.addr).collect();
+                // Warm up: connections, page cache, code.
+                let first = (round * setups.len() + i) * 1_000_000;
+                throughput(&addrs, 8, first + 900_000, dt_s);
+                let rate = throughput(&addrs, jobs, first, dt_s);
+                println!("{label}: round {round}: {name}: {rate:.1} jobs/s");
+                best[i] = best[i].max(rate);
+            }
+        }
+        for (i, (name, ..)) in setups.iter().enumerate() {
+            println!("{label}: best: {name}: {:.1} jobs/s", best[i]);
         }
         println!(
-            "{label}: two PostgreSQL instances / one = {:.2}; PostgreSQL / SQLite (one instance) = {:.2}",
-            rates[2] / rates[1],
-            rates[1] / rates[0]
+            "{label}: two PostgreSQL instances / one = {:.2}; one with 2x workers / one = {:.2}; \
+             PostgreSQL / SQLite (one instance) = {:.2}",
+            best[2] / best[1],
+            best[3] / best[1],
+            best[1] / best[0]
         );
     }
 }

@@ -316,3 +316,40 @@ fn compose_yaml_starts_postgres_and_two_instances_on_it() {
         .collect();
     assert_eq!(ports, ["8081:8080", "8082:8080"]);
 }
+
+#[test]
+fn keys_made_on_the_command_line_reach_every_instance() {
+    if !on_postgres() {
+        return;
+    }
+    let a = Server::start(|_| {});
+    let b = Server::start_in(beside(a.dir.path()), |_| {});
+    let url = database_for(a.dir.path()).unwrap_or_else(|| panic!("no database"));
+    let keys = |args: &[&str]| {
+        let out =
+            crate::support::command(&[&["keys"], args, &["--database", url.as_str()]].concat())
+                .output()
+                .unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).trim().to_string()
+    };
+    let key = keys(&["create", "--name", "pipeline"]);
+    assert!(key.starts_with("sck_"), "{key}");
+    assert!(keys(&["list"]).contains("pipeline"));
+    // Keys mode on both at once; the key works on either.
+    for s in [&a, &b] {
+        assert_eq!(s.get("/api/v1/simulations").status, 401);
+        let auth = format!("Bearer {key}");
+        let r = s.send(
+            "GET",
+            "/api/v1/simulations",
+            &[("authorization", auth.as_str())],
+            None,
+        );
+        assert_eq!(r.status, 200, "{}", r.text());
+    }
+}

@@ -467,7 +467,7 @@ impl Jobs {
     pub fn shutdown(&self, grace: Duration) {
         let sh = &self.shared;
         sh.queue.close();
-        sh.turns.wake();
+        sh.turns.wake(None);
         let deadline = Instant::now() + grace;
         while sh.busy.load(Ordering::Relaxed) > 0 && Instant::now() < deadline {
             std::thread::sleep(Duration::from_millis(10));

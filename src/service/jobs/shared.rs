@@ -27,38 +27,50 @@ const LISTEN_TICK: Duration = Duration::from_millis(200);
 /// Pause after the database could not be reached.
 const RETRY_PAUSE: Duration = Duration::from_secs(1);
 
-/// What this instance's job threads share: wake-ups and the caps.
+/// What this instance's job threads share: wake-ups per lane and the caps.
 pub struct Turns {
-    generation: Mutex<u64>,
+    /// Wake-ups so far of the ride lane and of the check lane.
+    generation: Mutex<[u64; 2]>,
     changed: Condvar,
     caps: Caps,
+}
+
+fn slot(lane: Lane) -> usize {
+    usize::from(lane == Lane::Check)
 }
 
 impl Turns {
     pub fn new(caps: Caps) -> Turns {
         Turns {
-            generation: Mutex::new(0),
+            generation: Mutex::new([0; 2]),
             changed: Condvar::new(),
             caps,
         }
     }
 
-    fn seen(&self) -> u64 {
-        *self.generation.lock().unwrap_or_else(|p| p.into_inner())
+    fn seen(&self, lane: Lane) -> u64 {
+        self.generation.lock().unwrap_or_else(|p| p.into_inner())[slot(lane)]
     }
 
-    /// Wakes the idle workers: something may be queued.
-    pub fn wake(&self) {
-        *self.generation.lock().unwrap_or_else(|p| p.into_inner()) += 1;
+    /// Wakes the idle job threads of `lane` (`None`: of both): something
+    /// may be queued for them. Only those claim, so that a submission does
+    /// not send every idle thread to the database.
+    pub fn wake(&self, lane: Option<Lane>) {
+        let mut g = self.generation.lock().unwrap_or_else(|p| p.into_inner());
+        for l in [Lane::Ride, Lane::Check] {
+            if lane.is_none_or(|x| x == l) {
+                g[slot(l)] += 1;
+            }
+        }
         self.changed.notify_all();
     }
 
-    /// Waits for a wake-up after `seen`, at most `wait`.
-    fn wait(&self, seen: u64, wait: Duration) {
+    /// Waits for a wake-up of `lane` after `seen`, at most `wait`.
+    fn wait(&self, lane: Lane, seen: u64, wait: Duration) {
         let g = self.generation.lock().unwrap_or_else(|p| p.into_inner());
-        if *g == seen {
-            let _ = self.changed.wait_timeout(g, wait);
-        }
+        let _ = self
+            .changed
+            .wait_timeout_while(g, wait, |g| g[slot(lane)] == seen);
     }
 }
 
@@ -109,19 +121,19 @@ pub fn work(sh: &Shared, pg: &PgStore, lane: Lane) {
     let turns = &sh.turns;
     let checks = lane == Lane::Check;
     while !sh.queue.is_closed() {
-        let seen = turns.seen();
+        let seen = turns.seen(lane);
         match pg.claim_next(checks, turns.caps.client_checks) {
             Ok(Some((job, client))) => {
                 worker::run_claimed(sh, job, &client);
                 // A client's check slot is free again.
                 if checks {
-                    turns.wake();
+                    turns.wake(Some(Lane::Check));
                 }
             }
-            Ok(None) => turns.wait(seen, IDLE_POLL),
+            Ok(None) => turns.wait(lane, seen, IDLE_POLL),
             Err(e) => {
                 tracing::error!(error = %e, "cannot claim a job");
-                turns.wait(seen, RETRY_PAUSE);
+                turns.wait(lane, seen, RETRY_PAUSE);
             }
         }
     }
@@ -158,7 +170,7 @@ pub fn heartbeat(sh: &Shared, pg: &PgStore) {
             Err(e) => tracing::warn!(error = %e, "cannot renew the leases of running jobs"),
         }
         match pg.take_over_expired() {
-            Ok(ids) if !ids.is_empty() => sh.turns.wake(),
+            Ok(ids) if !ids.is_empty() => sh.turns.wake(None),
             Ok(_) => {}
             Err(e) => tracing::warn!(error = %e, "cannot look for jobs whose lease ran out"),
         }
@@ -175,7 +187,7 @@ pub fn listen(sh: &Shared, pg: &PgStore) {
                 Ok(l) => {
                     listener = Some(l);
                     // Whatever came while no one listened.
-                    sh.turns.wake();
+                    sh.turns.wake(None);
                 }
                 Err(e) => {
                     tracing::warn!(error = %e, "cannot listen to the queue's notices");
@@ -188,7 +200,9 @@ pub fn listen(sh: &Shared, pg: &PgStore) {
             Ok(notices) => {
                 for n in notices {
                     match n {
-                        Notice::Queued => sh.turns.wake(),
+                        Notice::Queued { kind } => {
+                            sh.turns.wake(kind.as_deref().map(super::lane_of));
+                        }
                         Notice::Ended { status, id } => {
                             if status == "cancelled"
                                 && let Some(ctl) = sh.lock_running().get(&id)

@@ -36,7 +36,8 @@ const MIGRATION_LOCK: i64 = 0x5C1D_EC4E_0001;
 
 /// Channel of the job ends (payload `STATUS ID`).
 pub const ENDS_CHANNEL: &str = "slidecheck_ends";
-/// Channel of jobs queued (payload empty): idle workers look.
+/// Channel of jobs queued (payload the job's kind, empty for several of
+/// any kind): idle job threads of that lane look.
 pub const QUEUED_CHANNEL: &str = "slidecheck_queued";
 
 const COLUMNS: &str = "id, kind, status, content_hash, created_unix_ms, started_unix_ms, \
@@ -386,7 +387,7 @@ impl PgStore {
                 "INSERT INTO inputs (job_id, body, design_name) VALUES ($1, $2, $3)",
                 &[&job.id, &job.input, &job.design_name],
             )?;
-            tx.execute("SELECT pg_notify($1, '')", &[&QUEUED_CHANNEL])?;
+            tx.execute("SELECT pg_notify($1, $2)", &[&QUEUED_CHANNEL, &job.kind])?;
             tx.commit()?;
             Ok(Enqueued::New(row_to_job(&row)?))
         })

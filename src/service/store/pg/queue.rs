@@ -30,8 +30,9 @@ const CHECK_CLAIM_LOCK: i32 = 0x5C1D_0003;
 pub enum Notice {
     /// Job `id` ended with `status`.
     Ended { status: String, id: String },
-    /// A job was queued: idle workers look.
-    Queued,
+    /// A job of `kind` was queued (`None`: jobs of any kind): idle job
+    /// threads of its lane look.
+    Queued { kind: Option<String> },
 }
 
 impl PgStore {
@@ -197,7 +198,10 @@ impl Listener {
 
 fn notice(n: &postgres::Notification) -> Notice {
     if n.channel() == QUEUED_CHANNEL {
-        return Notice::Queued;
+        let kind = Some(n.payload()).filter(|k| !k.is_empty());
+        return Notice::Queued {
+            kind: kind.map(String::from),
+        };
     }
     let (status, id) = n.payload().split_once(' ').unwrap_or(("", n.payload()));
     Notice::Ended {

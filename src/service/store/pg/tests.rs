@@ -225,7 +225,9 @@ fn a_newer_schema_is_refused_and_ends_are_heard() -> Result<(), StoreError> {
     assert_eq!(
         heard,
         [
-            queue::Notice::Queued,
+            queue::Notice::Queued {
+                kind: Some("simulation".into())
+            },
             queue::Notice::Ended {
                 status: "cancelled".into(),
                 id: "n".into()
