@@ -64,6 +64,37 @@ pub struct StoreFault {
     pub detail: String,
 }
 
+/// A stored document of a done job.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Doc {
+    Result,
+    Series,
+    Report,
+}
+
+impl Doc {
+    /// Its table, column, checksum column, and its name in errors.
+    fn place(self) -> (&'static str, &'static str, &'static str, &'static str) {
+        match self {
+            Doc::Result => ("results", "result", "result_sha256", "result"),
+            Doc::Series => ("results", "series", "series_sha256", "series"),
+            Doc::Report => ("reports", "html", "sha256", "report"),
+        }
+    }
+}
+
+/// The error for document `doc` of job `id` found damaged (`reason`), logged.
+fn damaged(id: &str, doc: Doc, reason: String) -> StoreError {
+    let e = StoreError::Corrupt {
+        job: id.to_string(),
+        what: doc.place().3,
+        reason,
+        requeued: false,
+    };
+    tracing::error!(job = id, error = %e, "stored document damaged");
+    e
+}
+
 /// The job store: one of the backends.
 // One store per service, held once: the variants' sizes do not matter.
 #[allow(clippy::large_enum_variant)]
@@ -154,7 +185,10 @@ impl Store {
         status: Option<JobStatus>,
         limit: usize,
     ) -> Result<Vec<JobRow>, StoreError> {
-        backend!(self, s => s.recent(kind, status, limit))
+        match self {
+            Store::Sqlite(s) => s.recent(kind, status, limit),
+            Store::Postgres(p) => p.recent(kind, status, limit, None),
+        }
     }
 
     /// [`Store::recent`] among the jobs of key `owner`.
@@ -165,7 +199,10 @@ impl Store {
         limit: usize,
         owner: &str,
     ) -> Result<Vec<JobRow>, StoreError> {
-        backend!(self, s => s.recent_owned(kind, status, limit, owner))
+        match self {
+            Store::Sqlite(s) => s.recent_owned(kind, status, limit, owner),
+            Store::Postgres(p) => p.recent(kind, status, limit, Some(owner)),
+        }
     }
 
     /// The request body a job was submitted with.
@@ -181,17 +218,17 @@ impl Store {
 
     /// A done job's result document, checked.
     pub fn result(&self, id: &str) -> Result<Option<String>, StoreError> {
-        backend!(self, s => s.result(id))
+        backend!(self, s => s.document(id, Doc::Result))
     }
 
     /// A done check's HTML report, checked.
     pub fn report(&self, id: &str) -> Result<Option<String>, StoreError> {
-        backend!(self, s => s.report(id))
+        backend!(self, s => s.document(id, Doc::Report))
     }
 
     /// A done simulation's series, checked.
     pub fn series(&self, id: &str) -> Result<Option<String>, StoreError> {
-        backend!(self, s => s.series(id))
+        backend!(self, s => s.document(id, Doc::Series))
     }
 
     /// Queued -> running; false when the job is no longer queued (cancelled).

@@ -18,7 +18,7 @@ mod pool;
 pub mod queue;
 
 use super::packed;
-use super::{JobRow, JobStatus, StoreError, StoreFault};
+use super::{Doc, JobRow, JobStatus, StoreError, StoreFault};
 use crate::service::keys::{KeyRow, Role};
 use pool::Pool;
 use postgres::error::SqlState;
@@ -433,38 +433,21 @@ impl PgStore {
         self.with(|c| find_reusable(c, kind, hash, owner))
     }
 
+    /// The newest jobs of `kind`, optionally of one status and of one
+    /// owner.
     pub fn recent(
         &self,
         kind: &str,
         status: Option<JobStatus>,
         limit: usize,
+        owner: Option<&str>,
     ) -> Result<Vec<JobRow>, StoreError> {
         let status = status.map(JobStatus::as_str);
         self.with(|c| {
             rows_to_jobs(&c.query(
                 &format!(
                     "SELECT {COLUMNS} FROM jobs WHERE kind = $1 \
-                     AND ($2::TEXT IS NULL OR status = $2) \
-                     ORDER BY created_unix_ms DESC, seq DESC LIMIT $3"
-                ),
-                &[&kind, &status, &(limit as i64)],
-            )?)
-        })
-    }
-
-    pub fn recent_owned(
-        &self,
-        kind: &str,
-        status: Option<JobStatus>,
-        limit: usize,
-        owner: &str,
-    ) -> Result<Vec<JobRow>, StoreError> {
-        let status = status.map(JobStatus::as_str);
-        self.with(|c| {
-            rows_to_jobs(&c.query(
-                &format!(
-                    "SELECT {COLUMNS} FROM jobs WHERE kind = $1 \
-                     AND ($2::TEXT IS NULL OR status = $2) AND owner = $4 \
+                     AND ($2::TEXT IS NULL OR status = $2) AND ($4::TEXT IS NULL OR owner = $4) \
                      ORDER BY created_unix_ms DESC, seq DESC LIMIT $3"
                 ),
                 &[&kind, &status, &(limit as i64), &owner],
@@ -490,16 +473,9 @@ impl PgStore {
         })
     }
 
-    /// Reads one stored document (`column` and its checksum `sha_column`
-    /// of `table`), unpacked and checked; `what` names it in an error.
-    fn document(
-        &self,
-        id: &str,
-        table: &str,
-        column: &str,
-        sha_column: &str,
-        what: &'static str,
-    ) -> Result<Option<String>, StoreError> {
+    /// Reads one stored document of job `id`, unpacked and checked.
+    pub fn document(&self, id: &str, doc: Doc) -> Result<Option<String>, StoreError> {
+        let (table, column, sha_column, _) = doc.place();
         let row = self.with(|c| {
             c.query_opt(
                 &format!("SELECT codec, {column}, {sha_column} FROM {table} WHERE job_id = $1"),
@@ -512,28 +488,7 @@ impl PgStore {
         let Some(bytes) = bytes else { return Ok(None) };
         packed::unpack(Some(&codec), bytes, sha.as_deref())
             .map(Some)
-            .map_err(|reason| {
-                let e = StoreError::Corrupt {
-                    job: id.to_string(),
-                    what,
-                    reason,
-                    requeued: false,
-                };
-                tracing::error!(job = id, error = %e, "stored document damaged");
-                e
-            })
-    }
-
-    pub fn result(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.document(id, "results", "result", "result_sha256", "result")
-    }
-
-    pub fn report(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.document(id, "reports", "html", "sha256", "report")
-    }
-
-    pub fn series(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.document(id, "results", "series", "series_sha256", "series")
+            .map_err(|reason| super::damaged(id, doc, reason))
     }
 
     /// Queued -> running under this instance's lease; false when the job is

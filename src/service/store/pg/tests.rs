@@ -157,7 +157,10 @@ fn a_job_taken_over_from_a_silent_instance_ends_once() -> Result<(), StoreError>
     assert!(!first.fail("j", "{}")?);
     assert!(!first.requeue("j")?);
     assert!(second.finish_done("j", "{\"by\":2}", None, None)?);
-    assert_eq!(first.result("j")?.as_deref(), Some("{\"by\":2}"));
+    assert_eq!(
+        first.document("j", Doc::Result)?.as_deref(),
+        Some("{\"by\":2}")
+    );
     Ok(())
 }
 

@@ -21,7 +21,7 @@ mod fault;
 mod owners;
 
 use super::packed;
-use super::{JobRow, JobStatus, StoreError, StoreFault, now_unix_ms};
+use super::{Doc, JobRow, JobStatus, StoreError, StoreFault, now_unix_ms};
 
 use rusqlite::types::ValueRef;
 use rusqlite::{Connection, OptionalExtension, params};
@@ -431,16 +431,9 @@ impl SqliteStore {
         })
     }
 
-    /// Reads one stored document (`column` and its checksum `sha_column`
-    /// of `table`), unpacked and checked; `what` names it in an error.
-    fn document(
-        &self,
-        id: &str,
-        table: &str,
-        column: &str,
-        sha_column: &str,
-        what: &'static str,
-    ) -> Result<Option<String>, StoreError> {
+    /// Reads one stored document of job `id`, unpacked and checked.
+    pub fn document(&self, id: &str, doc: Doc) -> Result<Option<String>, StoreError> {
+        let (table, column, sha_column, what) = doc.place();
         let row = self.read(|c| {
             c.query_row(
                 &format!("SELECT codec, {column}, {sha_column} FROM {table} WHERE job_id = ?1"),
@@ -475,29 +468,8 @@ impl SqliteStore {
             }
             Ok(t)
         });
-        text.map(Some).map_err(|reason| {
-            let e = StoreError::Corrupt {
-                job: id.to_string(),
-                what,
-                reason,
-                requeued: false,
-            };
-            tracing::error!(job = id, error = %e, "stored document damaged");
-            e
-        })
-    }
-
-    pub fn result(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.document(id, "results", "result", "result_sha256", "result")
-    }
-
-    /// A done check's HTML report.
-    pub fn report(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.document(id, "reports", "html", "sha256", "report")
-    }
-
-    pub fn series(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.document(id, "results", "series", "series_sha256", "series")
+        text.map(Some)
+            .map_err(|reason| super::damaged(id, doc, reason))
     }
 
     /// Queued -> running; false when the job is no longer queued (cancelled).

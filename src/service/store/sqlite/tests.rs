@@ -14,13 +14,16 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
     assert!(s.mark_running("a")?);
     assert!(!s.mark_running("a")?, "already running");
     assert!(s.finish_done("a", "{\"r\":1}", Some("[]"), None)?);
-    assert_eq!(s.result("a")?.as_deref(), Some("{\"r\":1}"));
-    assert_eq!(s.report("a")?, None);
+    assert_eq!(s.document("a", Doc::Result)?.as_deref(), Some("{\"r\":1}"));
+    assert_eq!(s.document("a", Doc::Report)?, None);
     s.insert("c", "check", "h3", "{}")?;
     assert!(s.mark_running("c")?);
     assert!(s.finish_done("c", "{}", None, Some("<html></html>"))?);
-    assert_eq!(s.report("c")?.as_deref(), Some("<html></html>"));
-    assert_eq!(s.series("c")?, None);
+    assert_eq!(
+        s.document("c", Doc::Report)?.as_deref(),
+        Some("<html></html>")
+    );
+    assert_eq!(s.document("c", Doc::Series)?, None);
     assert_eq!(s.cancel("a", 0.5)?, None, "a finished job is not cancelled");
     assert!(s.mark_running("b")?);
     drop(s);
@@ -80,7 +83,10 @@ fn older_schemas_are_migrated_and_newer_ones_refused() -> Result<(), StoreError>
         .map_err(db)?;
     let s = SqliteStore::open(dir.path())?;
     // Its job is kept, and it can be cancelled-with-progress like a new one.
-    assert_eq!(s.result("old")?.as_deref(), Some("{\"r\":1}"));
+    assert_eq!(
+        s.document("old", Doc::Result)?.as_deref(),
+        Some("{\"r\":1}")
+    );
     s.insert("new", "check", "h2", "{}")?;
     assert_eq!(s.cancel("new", 0.5)?, Some(JobStatus::Queued));
     assert_eq!(s.get("new")?.and_then(|j| j.progress), Some(0.5));
