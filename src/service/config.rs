@@ -311,6 +311,28 @@ mod tests {
             assert!(c.validate().is_err(), "{c:?}");
         }
         assert_eq!(parse_origins(" * , "), ["*"]);
+        // The database when one is given, else the data directory's file.
+        let c = Config::default();
+        assert_eq!(c.store_location(), StoreLocation::Dir(c.data_dir.clone()));
+        let url = "postgres://u@h/d".to_string();
+        let pg = Config {
+            database: Some(url.clone()),
+            ..Config::default()
+        };
+        assert_eq!(pg.store_location(), StoreLocation::Postgres(url));
+        let blank = Config {
+            database: Some(" ".into()),
+            ..Config::default()
+        };
+        assert_eq!(
+            blank.store_location(),
+            StoreLocation::Dir(blank.data_dir.clone())
+        );
+        let bad = Config {
+            lease_s: 0.0,
+            ..Config::default()
+        };
+        assert!(bad.validate().unwrap_err().contains("lease_s"));
         assert_eq!(
             parse_origins("https://a.example,https://b.example").len(),
             2

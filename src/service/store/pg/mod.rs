@@ -270,8 +270,9 @@ impl PgStore {
                 Ok(v)
             }
             Err(e) => {
+                // A full disk or a lost connection, not a refused statement.
                 let full = e.code() == Some(&SqlState::DISK_FULL);
-                if full || e.is_closed() || e.code().is_none() {
+                if full || e.is_closed() {
                     self.note_fault(full, e.to_string());
                 }
                 if full {
