@@ -1,7 +1,9 @@
 //! Crashes: `kill -9` of the real binary while jobs of both kinds are queued
 //! and running, again and again; and database files left damaged or mid-write.
 
-use crate::harness::{Binary, check_sample, id_of, serve_refused, slow_request, strings};
+use crate::harness::{
+    Binary, check_sample, id_of, serve_refused, slow_request, sqlite_only, strings,
+};
 use crate::http;
 use crate::support::example_json;
 use serde_json::{Value, json};
@@ -100,7 +102,19 @@ fn kill_9_again_and_again_while_jobs_run_and_wait_then_each_completes_exactly_on
     eprintln!(
         "crash test: 3 kills, {killed_running} running and {killed_queued} queued jobs killed"
     );
-    assert!(killed_running >= 3 && killed_queued >= 3);
+    // On PostgreSQL a killed instance's jobs read `running` until their
+    // lease runs out (2 s here), and the restarted instance, whose slots
+    // they do not take, starts the queued ones meanwhile: fewer are seen
+    // queued at the next kill.
+    let queued_at_least = if crate::harness::postgres_admin().is_some() {
+        1
+    } else {
+        3
+    };
+    assert!(
+        killed_running >= 3 && killed_queued >= queued_at_least,
+        "{killed_running} running, {killed_queued} queued"
+    );
 
     let mut attempts = Vec::new();
     for p in &accepted {
@@ -182,6 +196,12 @@ fn assert_refused(dir: &Path, what: &str) {
 
 #[test]
 fn damaged_database_files_are_refused_with_a_clear_message_and_exit_3() {
+    if sqlite_only(
+        "damages the SQLite file; PostgreSQL's own storage is its server's \
+         (damaged documents: stored.rs; an unreachable database: instances.rs)",
+    ) {
+        return;
+    }
     // Garbage where the database was.
     let dir = used_dir();
     let mut garbage = Vec::with_capacity(64 * 1024);
@@ -228,6 +248,9 @@ fn damaged_database_files_are_refused_with_a_clear_message_and_exit_3() {
 
 #[test]
 fn a_wal_torn_mid_write_is_recovered_losing_at_most_the_last_transaction() {
+    if sqlite_only("tears SQLite's write-ahead log file") {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let bin = Binary::start(dir.path(), &["--workers", "1"]);
     let a = post(

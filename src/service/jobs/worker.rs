@@ -7,7 +7,7 @@ use super::kind::{Failure, JobKind};
 use crate::check::{Gate, Rides};
 use crate::service::problem::Problem;
 use crate::service::queue::Lane;
-use crate::service::store::{JobStatus, StoreError, now_unix_ms};
+use crate::service::store::{JobRow, JobStatus, StoreError, now_unix_ms};
 use crate::sim::Observer;
 use axum::http::StatusCode;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -196,6 +196,9 @@ pub fn flush_unstored(sh: &Shared) {
 /// inherit it.
 pub fn work(shared: Arc<Shared>, lane: Lane) {
     lower_priority();
+    if let Some(pg) = shared.store.shared() {
+        return super::shared::work(&shared, pg, lane);
+    }
     // The lease holds a check's slot until its job has run.
     while let Some((id, lease)) = shared.queue.pop(lane) {
         run_one(&shared, &id, &lease.client);
@@ -236,15 +239,29 @@ fn run_one(sh: &Shared, id: &str, client: &str) {
             return;
         }
     };
+    run_row(sh, id, &row, &ctl, started, client);
+}
+
+/// A job claimed from the shared queue, already running under this
+/// instance's lease.
+pub fn run_claimed(sh: &Shared, row: JobRow, client: &str) {
+    let ctl = Arc::new(JobCtl::default());
+    sh.lock_running().insert(row.id.clone(), ctl.clone());
+    run_row(sh, &row.id, &row, &ctl, Instant::now(), client);
+}
+
+/// Runs job `id` of `client`, marked running as `row`, and stores what
+/// came out.
+fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Instant, client: &str) {
     sh.busy.fetch_add(1, Ordering::Relaxed);
     tracing::info!(job = id, kind = %row.kind, attempt = row.attempts, "job started");
     let kind = JobKind::parse(&row.kind);
     let wall_cap_s = kind.map_or(sh.limits.job_wall_time_s, |k| k.wall_time_s(&sh.limits));
-    let gate = sh.gate.for_job(client, &ctl);
+    let gate = sh.gate.for_job(client, ctl);
     let outcome = match (kind, sh.store.input(id)) {
         (Some(JobKind::Check), Ok(Some(input))) => {
             let mut obs = JobObserver {
-                ctl: &ctl,
+                ctl,
                 clock: Clock::Turns {
                     cap: Duration::from_secs_f64(wall_cap_s),
                     workers: u32::try_from(sh.gate.permits()).unwrap_or(u32::MAX),
@@ -263,7 +280,7 @@ fn run_one(sh: &Shared, id: &str, client: &str) {
             // One turn for the whole ride.
             gate.acquire();
             let mut obs = JobObserver {
-                ctl: &ctl,
+                ctl,
                 clock: Clock::Wall {
                     deadline: Instant::now() + Duration::from_secs_f64(wall_cap_s),
                 },

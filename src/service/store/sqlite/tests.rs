@@ -8,24 +8,27 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
         path: PathBuf::new(),
         source,
     })?;
-    let s = Store::open(dir.path())?;
+    let s = SqliteStore::open(dir.path())?;
     s.insert("a", "simulation", "h1", "{}")?;
     s.insert("b", "simulation", "h2", "{}")?;
     assert!(s.mark_running("a")?);
     assert!(!s.mark_running("a")?, "already running");
     assert!(s.finish_done("a", "{\"r\":1}", Some("[]"), None)?);
-    assert_eq!(s.result("a")?.as_deref(), Some("{\"r\":1}"));
-    assert_eq!(s.report("a")?, None);
+    assert_eq!(s.document("a", Doc::Result)?.as_deref(), Some("{\"r\":1}"));
+    assert_eq!(s.document("a", Doc::Report)?, None);
     s.insert("c", "check", "h3", "{}")?;
     assert!(s.mark_running("c")?);
     assert!(s.finish_done("c", "{}", None, Some("<html></html>"))?);
-    assert_eq!(s.report("c")?.as_deref(), Some("<html></html>"));
-    assert_eq!(s.series("c")?, None);
+    assert_eq!(
+        s.document("c", Doc::Report)?.as_deref(),
+        Some("<html></html>")
+    );
+    assert_eq!(s.document("c", Doc::Series)?, None);
     assert_eq!(s.cancel("a", 0.5)?, None, "a finished job is not cancelled");
     assert!(s.mark_running("b")?);
     drop(s);
     // A new process finds b unfinished and a still done.
-    let s = Store::open(dir.path())?;
+    let s = SqliteStore::open(dir.path())?;
     let again = s.recover_unfinished()?;
     assert_eq!(again.len(), 1);
     assert_eq!(again[0].id, "b");
@@ -43,7 +46,7 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
     assert!(counts.contains(&(JobStatus::Cancelled, 1)));
     drop(s);
     // The progress reached is kept across a restart.
-    let s = Store::open(dir.path())?;
+    let s = SqliteStore::open(dir.path())?;
     assert_eq!(s.get("b")?.and_then(|j| j.progress), Some(0.25));
     Ok(())
 }
@@ -75,10 +78,15 @@ fn older_schemas_are_migrated_and_newer_ones_refused() -> Result<(), StoreError>
         source,
     })?;
     let file = dir.path().join("slidecheck.sqlite3");
-    Connection::open(&file)?.execute_batch(SCHEMA_V2)?;
-    let s = Store::open(dir.path())?;
+    Connection::open(&file)
+        .and_then(|c| c.execute_batch(SCHEMA_V2))
+        .map_err(db)?;
+    let s = SqliteStore::open(dir.path())?;
     // Its job is kept, and it can be cancelled-with-progress like a new one.
-    assert_eq!(s.result("old")?.as_deref(), Some("{\"r\":1}"));
+    assert_eq!(
+        s.document("old", Doc::Result)?.as_deref(),
+        Some("{\"r\":1}")
+    );
     s.insert("new", "check", "h2", "{}")?;
     assert_eq!(s.cancel("new", 0.5)?, Some(JobStatus::Queued));
     assert_eq!(s.get("new")?.and_then(|j| j.progress), Some(0.5));
@@ -86,8 +94,10 @@ fn older_schemas_are_migrated_and_newer_ones_refused() -> Result<(), StoreError>
     assert_eq!(version, SCHEMA_VERSION as i64);
     drop(s);
     // A newer slidecheck's database is refused, naming both versions.
-    Connection::open(&file)?.execute_batch("PRAGMA user_version = 9;")?;
-    match Store::open(dir.path()) {
+    Connection::open(&file)
+        .and_then(|c| c.execute_batch("PRAGMA user_version = 9;"))
+        .map_err(db)?;
+    match SqliteStore::open(dir.path()) {
         Err(e @ StoreError::TooNew { .. }) => {
             let msg = e.to_string();
             assert!(
@@ -113,11 +123,14 @@ fn one_store_per_directory() -> Result<(), StoreError> {
         path: PathBuf::new(),
         source,
     })?;
-    let first = Store::open(dir.path())?;
-    assert!(matches!(Store::open(dir.path()), Err(StoreError::InUse(_))));
+    let first = SqliteStore::open(dir.path())?;
+    assert!(matches!(
+        SqliteStore::open(dir.path()),
+        Err(StoreError::InUse(_))
+    ));
     drop(first);
     assert!(
-        Store::open(dir.path()).is_ok(),
+        SqliteStore::open(dir.path()).is_ok(),
         "the lock goes with the store"
     );
     Ok(())
