@@ -7,6 +7,11 @@
 //! column where there is one.
 
 use super::axes::AxisMap;
+use super::columns::{Col, generic_columns, phyphox_columns};
+use super::gates::gates_of;
+pub use super::gates::read_gates;
+use super::grid::{Grid, speed_series};
+use super::table::{number, split};
 use crate::math::G;
 use serde::Serialize;
 use std::fmt;
@@ -57,7 +62,7 @@ impl Unit {
         }
     }
 
-    fn to_g(self) -> f64 {
+    pub(super) fn to_g(self) -> f64 {
         match self {
             Unit::G => 1.0,
             Unit::Mps2 => 1.0 / G,
@@ -146,7 +151,7 @@ pub struct ImportError {
 }
 
 impl ImportError {
-    fn at(line: usize, column: Option<&str>, message: impl Into<String>) -> Self {
+    pub(super) fn at(line: usize, column: Option<&str>, message: impl Into<String>) -> Self {
         ImportError {
             line: Some(line),
             column: column.map(str::to_string),
@@ -154,7 +159,7 @@ impl ImportError {
         }
     }
 
-    fn whole(message: impl Into<String>) -> Self {
+    pub(super) fn whole(message: impl Into<String>) -> Self {
         ImportError {
             line: None,
             column: None,
@@ -173,216 +178,14 @@ impl fmt::Display for ImportError {
     }
 }
 
-/// What a column holds.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Col {
-    Time,
-    Acc(usize, Option<Unit>),
-    Gyro(usize, f64),
-    Speed,
-    Gate,
-    Ignored,
-}
-
-/// A CSV split into lines of fields: the header's line number and fields,
-/// then every data line's.
-struct Table {
-    header: (usize, Vec<String>),
-    rows: Vec<(usize, Vec<String>)>,
-    /// `;`-separated exports write decimal commas.
-    decimal_comma: bool,
-}
-
-fn split(text: &str) -> Result<Table, ImportError> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let Some((hl, header)) = lines.next() else {
-        return Err(ImportError::whole(
-            "the file holds no header and no data: expected a header line such as t_s,ax_g,ay_g,az_g",
-        ));
-    };
-    let sep = if header.contains('\t') {
-        '\t'
-    } else if header.contains(';') {
-        ';'
-    } else {
-        ','
-    };
-    let fields = |l: &str| -> Vec<String> {
-        l.split(sep)
-            .map(|f| f.trim().trim_matches('"').trim().to_string())
-            .collect()
-    };
-    Ok(Table {
-        header: (hl, fields(header)),
-        rows: lines.map(|(n, l)| (n, fields(l))).collect(),
-        decimal_comma: sep == ';',
-    })
-}
-
-/// The columns of a generic header, or the first it cannot read.
-fn generic_columns(line: usize, names: &[String]) -> Result<Vec<Col>, ImportError> {
-    let known =
-        "t_s, ax_g|ax_mps2|ax, ay_.., az_.., speed_mps, wx_rps|wx_dps, wy_.., wz_.., gate_s_m";
-    names
-        .iter()
-        .enumerate()
-        .map(|(i, n)| {
-            if i == 0 {
-                return if n == "t_s" {
-                    Ok(Col::Time)
-                } else {
-                    Err(ImportError::at(
-                        line,
-                        Some(n),
-                        "the first column must be t_s, the time in seconds",
-                    ))
-                };
-            }
-            let axis = |c: char| match c {
-                'x' => Some(0),
-                'y' => Some(1),
-                'z' => Some(2),
-                _ => None,
-            };
-            let mut ch = n.chars();
-            let (a, b) = (ch.next(), ch.next());
-            let rest: String = n.chars().skip(2).collect();
-            if let (Some('a'), Some(c)) = (a, b)
-                && let Some(k) = axis(c)
-            {
-                return match rest.as_str() {
-                    "" => Ok(Col::Acc(k, None)),
-                    "_g" => Ok(Col::Acc(k, Some(Unit::G))),
-                    "_mps2" => Ok(Col::Acc(k, Some(Unit::Mps2))),
-                    _ => Err(ImportError::at(
-                        line,
-                        Some(n),
-                        format!("unknown unit \"{rest}\"; an acceleration is _g or _mps2"),
-                    )),
-                };
-            }
-            if let (Some('w'), Some(c)) = (a, b)
-                && let Some(k) = axis(c)
-            {
-                return match rest.as_str() {
-                    "_rps" => Ok(Col::Gyro(k, 1.0)),
-                    "_dps" => Ok(Col::Gyro(k, 1f64.to_radians())),
-                    _ => Err(ImportError::at(
-                        line,
-                        Some(n),
-                        format!("unknown unit \"{rest}\"; an angular rate is _rps or _dps"),
-                    )),
-                };
-            }
-            match n.as_str() {
-                "speed_mps" => Ok(Col::Speed),
-                "gate_s_m" => Ok(Col::Gate),
-                _ => Err(ImportError::at(
-                    line,
-                    Some(n),
-                    format!("unknown column; the generic layout knows {known}"),
-                )),
-            }
-        })
-        .collect()
-}
-
-/// The columns of a phyphox header.
-fn phyphox_columns(line: usize, names: &[String]) -> Result<Vec<Col>, ImportError> {
-    names
-        .iter()
-        .map(|n| {
-            let lower = n.to_ascii_lowercase();
-            let k = |s: &str| match s {
-                "x" => Some(0),
-                "y" => Some(1),
-                "z" => Some(2),
-                _ => None,
-            };
-            if lower == "time (s)" {
-                return Ok(Col::Time);
-            }
-            if lower.starts_with("linear acceleration") {
-                return Err(ImportError::at(
-                    line,
-                    Some(n),
-                    "phyphox's linear acceleration has gravity taken out, so it is not what the \
-                     rider feels; record with the \"Acceleration with g\" experiment",
-                ));
-            }
-            let parts: Vec<&str> = lower.split_whitespace().collect();
-            if let ["acceleration", axis, unit] = parts.as_slice()
-                && let Some(i) = k(axis)
-            {
-                let u = match *unit {
-                    "(m/s^2)" => Unit::Mps2,
-                    "(g)" => Unit::G,
-                    _ => {
-                        return Err(ImportError::at(
-                            line,
-                            Some(n),
-                            format!("unknown unit {unit}; expected (m/s^2)"),
-                        ));
-                    }
-                };
-                return Ok(Col::Acc(i, Some(u)));
-            }
-            if let ["gyroscope", axis, unit] = parts.as_slice()
-                && let Some(i) = k(axis)
-            {
-                return match *unit {
-                    "(rad/s)" => Ok(Col::Gyro(i, 1.0)),
-                    _ => Err(ImportError::at(
-                        line,
-                        Some(n),
-                        format!("unknown unit {unit}; expected (rad/s)"),
-                    )),
-                };
-            }
-            // "Absolute acceleration (m/s^2)" and anything else phyphox adds.
-            Ok(Col::Ignored)
-        })
-        .collect()
-}
-
-fn number(
-    s: &str,
-    decimal_comma: bool,
-    line: usize,
-    column: &str,
-) -> Result<Option<f64>, ImportError> {
-    if s.is_empty() {
-        return Ok(None);
-    }
-    let owned;
-    let s = if decimal_comma {
-        owned = s.replace(',', ".");
-        owned.as_str()
-    } else {
-        s
-    };
-    match s.parse::<f64>() {
-        Ok(x) if x.is_finite() => Ok(Some(x)),
-        _ => Err(ImportError::at(
-            line,
-            Some(column),
-            format!("\"{s}\" is not a number"),
-        )),
-    }
-}
-
 /// One data row as read.
-struct Row {
-    line: usize,
-    t: f64,
-    acc: [f64; 3],
-    gyro: [f64; 3],
-    speed: Option<f64>,
-    gate: Option<f64>,
+pub(super) struct Row {
+    pub line: usize,
+    pub t: f64,
+    pub acc: [f64; 3],
+    pub gyro: [f64; 3],
+    pub speed: Option<f64>,
+    pub gate: Option<f64>,
 }
 
 /// Reads a measured run from CSV `text` (either layout, told by its header).
@@ -631,159 +434,6 @@ fn detect_unit(rows: &[Row], rate_hz: f64) -> Result<Unit, ImportError> {
 fn mean3(v: &[[f64; 3]]) -> [f64; 3] {
     let n = v.len().max(1) as f64;
     [0, 1, 2].map(|k| v.iter().map(|x| x[k]).sum::<f64>() / n)
-}
-
-/// Gates from the `gate_s_m` column: each at its row's time, in order along
-/// the chute.
-fn gates_of(rows: &[Row]) -> Result<Vec<Gate>, ImportError> {
-    let mut gates: Vec<Gate> = Vec::new();
-    for r in rows {
-        if let Some(s) = r.gate {
-            if let Some(prev) = gates.last()
-                && s <= prev.s_m
-            {
-                return Err(ImportError::at(
-                    r.line,
-                    Some("gate_s_m"),
-                    format!(
-                        "gate at {s} m is not beyond the previous gate at {} m",
-                        prev.s_m
-                    ),
-                ));
-            }
-            if s < 0.0 {
-                return Err(ImportError::at(
-                    r.line,
-                    Some("gate_s_m"),
-                    format!("{s} m is before the start of the chute"),
-                ));
-            }
-            gates.push(Gate { s_m: s, t_s: r.t });
-        }
-    }
-    Ok(gates)
-}
-
-/// Reads timing gates from a file of their own: `gate_s_m,t_s` (either
-/// order), the logger's clock.
-pub fn read_gates(text: &str) -> Result<Vec<Gate>, ImportError> {
-    let table = split(text)?;
-    let (hl, names) = &table.header;
-    let find = |want: &str| names.iter().position(|n| n == want);
-    let (Some(is), Some(it)) = (find("gate_s_m"), find("t_s")) else {
-        return Err(ImportError::at(
-            *hl,
-            None,
-            format!(
-                "a gates file has the header gate_s_m,t_s, not \"{}\"",
-                names.join(",")
-            ),
-        ));
-    };
-    let mut gates: Vec<Gate> = Vec::new();
-    for (line, f) in &table.rows {
-        if f.len() != names.len() {
-            return Err(ImportError::at(
-                *line,
-                None,
-                format!("{} fields, but the header has {}", f.len(), names.len()),
-            ));
-        }
-        let need = |i: usize| {
-            number(&f[i], table.decimal_comma, *line, &names[i])?
-                .ok_or_else(|| ImportError::at(*line, Some(&names[i]), "is empty"))
-        };
-        let g = Gate {
-            s_m: need(is)?,
-            t_s: need(it)?,
-        };
-        if let Some(p) = gates.last()
-            && (g.s_m <= p.s_m || g.t_s <= p.t_s)
-        {
-            return Err(ImportError::at(
-                *line,
-                None,
-                format!(
-                    "gate at {} m, {} s does not follow the previous one ({} m, {} s): gates go down the chute in time",
-                    g.s_m, g.t_s, p.s_m, p.t_s
-                ),
-            ));
-        }
-        gates.push(g);
-    }
-    if gates.is_empty() {
-        return Err(ImportError::whole("the gates file holds no gate"));
-    }
-    Ok(gates)
-}
-
-/// The even grid the samples are put on.
-struct Grid {
-    t0: f64,
-    dt: f64,
-    n: usize,
-}
-
-impl Grid {
-    fn new(t0: f64, t1: f64, rate: f64) -> Grid {
-        let dt = 1.0 / rate;
-        Grid {
-            t0,
-            dt,
-            n: ((t1 - t0) / dt + 1e-9).floor() as usize + 1,
-        }
-    }
-
-    /// For each grid time: the index of the row at or before it and the
-    /// interpolation weight towards the next.
-    fn weights(&self, rows: &[Row]) -> Vec<(usize, f64)> {
-        let mut j = 0;
-        (0..self.n)
-            .map(|k| {
-                let t = self.t0 + k as f64 * self.dt;
-                while j + 2 < rows.len() && rows[j + 1].t <= t {
-                    j += 1;
-                }
-                let (a, b) = (&rows[j], &rows[(j + 1).min(rows.len() - 1)]);
-                let lam = if b.t > a.t {
-                    ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                (j, lam)
-            })
-            .collect()
-    }
-
-    fn resample3(&self, rows: &[Row], f: impl Fn(&Row) -> [f64; 3]) -> Vec<[f64; 3]> {
-        self.weights(rows)
-            .into_iter()
-            .map(|(j, lam)| {
-                let a = f(&rows[j]);
-                let b = f(&rows[(j + 1).min(rows.len() - 1)]);
-                [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * lam)
-            })
-            .collect()
-    }
-}
-
-/// The speed column on the grid: rows without a speed are interpolated
-/// between those with one; none at all is an error.
-fn speed_series(rows: &[Row], grid: &Grid) -> Result<Vec<f64>, ImportError> {
-    let known: Vec<(f64, f64)> = rows
-        .iter()
-        .filter_map(|r| r.speed.map(|v| (r.t, v)))
-        .collect();
-    if known.is_empty() {
-        return Err(ImportError::whole(
-            "the speed_mps column is empty on every line; leave it out or fill it",
-        ));
-    }
-    let ts: Vec<f64> = known.iter().map(|k| k.0).collect();
-    let vs: Vec<f64> = known.iter().map(|k| k.1).collect();
-    Ok((0..grid.n)
-        .map(|k| crate::measured::interp(&ts, &vs, grid.t0 + k as f64 * grid.dt))
-        .collect())
 }
 
 #[cfg(test)]

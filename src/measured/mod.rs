@@ -11,10 +11,16 @@ pub mod align;
 pub mod axes;
 /// Fitting the model's uncertain parameters to measured runs.
 pub mod calibrate;
+/// The two layouts' header columns.
+mod columns;
 /// Measured against simulated: misfit, gates, ride time.
 pub mod compare;
 /// The two low-pass filters a measured run can be judged after.
 pub mod filter;
+/// Timing gates, from a column or a file.
+mod gates;
+/// The even time grid the samples are put on.
+mod grid;
 /// The report's "Measured against design" section.
 pub mod html;
 /// Reading logger CSV: the layouts, units, axes, gates.
@@ -27,10 +33,14 @@ pub mod recheck;
 pub mod reference;
 /// The comparison request, read once.
 pub mod request;
+/// The calibration's least-squares problem and residuals.
+mod residuals;
 /// The comparison use case: compare, calibrate, recheck.
 pub mod study;
 /// Synthetic measured runs made by the simulator.
 pub mod synth;
+/// A logger's CSV as numbered lines of fields.
+mod table;
 
 pub use axes::{AxisMap, Tilt};
 pub use compare::{AlignChoice, CompareOptions, Comparison, TiltChoice, compare};
