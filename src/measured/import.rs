@@ -550,4 +550,47 @@ mod tests {
                 .starts_with("line 1:")
         );
     }
+
+    #[test]
+    fn phyphox_exports_read_with_commas_tabs_or_semicolons() {
+        let rows: Vec<(f64, [f64; 3])> = (0..300)
+            .map(|i| (i as f64 / 100.0, [0.1, -2.6, 9.45]))
+            .collect();
+        let head = [
+            "Time (s)",
+            "Acceleration x (m/s^2)",
+            "Acceleration y (m/s^2)",
+            "Acceleration z (m/s^2)",
+            "Absolute acceleration (m/s^2)",
+        ];
+        for (sep, comma) in [(",", false), ("\t", false), (";", true)] {
+            let mut text = head.map(|h| format!("\"{h}\"")).join(sep);
+            text.push('\n');
+            for (t, a) in &rows {
+                let mut f: Vec<String> = [*t, a[0], a[1], a[2], 9.8]
+                    .iter()
+                    .map(|x| format!("{x:.4}"))
+                    .collect();
+                if comma {
+                    f = f.into_iter().map(|x| x.replace('.', ",")).collect();
+                }
+                text.push_str(&f.join(sep));
+                text.push('\n');
+            }
+            let axes = AxisMap::parse("x=-y,y=x,z=z").ok();
+            let r = read(&text, &ImportOptions { units: None, axes }).unwrap();
+            assert_eq!(
+                (r.layout, r.unit, r.axes_from),
+                (Layout::Phyphox, Unit::Mps2, "declared")
+            );
+            // Body x is minus the phone's y: -2.6 m/s² there reads +0.265 g.
+            assert!(
+                (r.acc_g[5][0] - 2.6 / G).abs() < 1e-6,
+                "{sep}: {:?}",
+                r.acc_g[5]
+            );
+            assert!((r.acc_g[5][2] - 9.45 / G).abs() < 1e-6);
+            assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        }
+    }
 }
