@@ -24,27 +24,16 @@ mod http;
 #[path = "../tests/support/mod.rs"]
 mod support;
 
-use harness::Server;
-use serde_json::{Value, json};
+use harness::{Server, family_request};
 use std::net::SocketAddr;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, LazyLock};
 use std::time::Instant;
-use support::example_json;
 
 /// Client threads posting at once: enough to keep every worker busy.
 const CLIENTS: usize = 8;
 /// Rounds through the setups.
 const ROUNDS: usize = 2;
-static FAMILY: LazyLock<Value> = LazyLock::new(|| example_json("family-tube"));
-
-fn request(n: usize, dt_s: Option<f64>) -> Value {
-    let mut options = json!({"start_speed_mps": 1.0 + n as f64 * 1e-6});
-    if let Some(dt) = dt_s {
-        options["dt_s"] = json!(dt);
-    }
-    json!({"design": *FAMILY, "options": options})
-}
 
 /// Jobs per second for `jobs` distinct jobs posted with `?wait` by
 /// [`CLIENTS`] clients spread over `addrs`.
@@ -61,7 +50,7 @@ fn throughput(addrs: &[SocketAddr], jobs: usize, first: usize, dt_s: Option<f64>
                     if n >= jobs {
                         return done;
                     }
-                    let body = request(first + n, dt_s);
+                    let body = family_request(first + n, dt_s);
                     match http::post_json(addr, "/api/v1/simulations?wait=60", &body) {
                         Ok(r) if r.status == 200 && r.json()["status"] == "done" => done += 1,
                         Ok(r) => eprintln!("job {n}: {} {}", r.status, r.text()),

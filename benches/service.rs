@@ -16,10 +16,9 @@ mod http;
 #[path = "../tests/support/mod.rs"]
 mod support;
 
-use harness::{Server, id_of};
-use serde_json::{Value, json};
+use harness::{Server, family_request, id_of};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, LazyLock};
 use std::time::{Duration, Instant};
 use support::example_json;
 
@@ -27,16 +26,6 @@ use support::example_json;
 const CLIENTS: usize = 8;
 /// Reads timed under saturation.
 const READS: usize = 400;
-/// The family example, read once.
-static FAMILY: LazyLock<Value> = LazyLock::new(|| example_json("family-tube"));
-
-fn request(n: usize, dt_s: Option<f64>) -> Value {
-    let mut options = json!({"start_speed_mps": 1.0 + n as f64 * 1e-6});
-    if let Some(dt) = dt_s {
-        options["dt_s"] = json!(dt);
-    }
-    json!({"design": *FAMILY, "options": options})
-}
 
 fn percentile(sorted_s: &[f64], p: f64) -> f64 {
     let i = ((sorted_s.len() as f64 - 1.0) * p).round() as usize;
@@ -57,7 +46,10 @@ fn main() {
 
     // Warm up: storage, page cache, code.
     for n in 0..4 {
-        s.post("/api/v1/simulations?wait=60", &request(1_000_000 + n, None));
+        s.post(
+            "/api/v1/simulations?wait=60",
+            &family_request(1_000_000 + n, None),
+        );
     }
 
     // Throughput: each client posts with ?wait and takes the next job.
@@ -73,7 +65,7 @@ fn main() {
                     if n >= jobs {
                         return done;
                     }
-                    let r = s.post("/api/v1/simulations?wait=60", &request(n, None));
+                    let r = s.post("/api/v1/simulations?wait=60", &family_request(n, None));
                     if r.status == 200 && r.json()["status"] == "done" {
                         done += 1;
                     }
@@ -90,7 +82,8 @@ fn main() {
     );
 
     // The same rides without HTTP or storage, on as many threads: the floor.
-    let design = slidecheck::geometry::Design::from_json(&FAMILY).unwrap_or_else(|e| panic!("{e}"));
+    let design = slidecheck::geometry::Design::from_json(&example_json("family-tube"))
+        .unwrap_or_else(|e| panic!("{e}"));
     let design = Arc::new(design);
     let next = Arc::new(AtomicUsize::new(0));
     let start = Instant::now();
@@ -118,10 +111,18 @@ fn main() {
 
     // Latency of reading a result while every worker is busy: a backlog of
     // jobs ten times finer in dt (about ten times longer each).
-    let probe = s.post("/api/v1/simulations?wait=60", &request(2_000_000, None));
+    let probe = s.post(
+        "/api/v1/simulations?wait=60",
+        &family_request(2_000_000, None),
+    );
     let path = format!("/api/v1/simulations/{}", id_of(&probe));
     let backlog: Vec<String> = (0..(cores * 20))
-        .map(|n| id_of(&s.post("/api/v1/simulations", &request(3_000_000 + n, Some(0.0002)))))
+        .map(|n| {
+            id_of(&s.post(
+                "/api/v1/simulations",
+                &family_request(3_000_000 + n, Some(0.0002)),
+            ))
+        })
         .collect();
     std::thread::sleep(Duration::from_millis(200));
     let busy = s.get("/healthz").json()["workers_busy"]

@@ -28,6 +28,23 @@ pub fn slow_request(n: u32) -> Value {
            "start_speed_mps": 1.0 + f64::from(n) * 1e-3}})
 }
 
+/// The family tube example, read once.
+#[allow(dead_code)] // used by the benchmarks, which include this file
+static FAMILY: std::sync::LazyLock<Value> =
+    std::sync::LazyLock::new(|| example_json("family-tube"));
+
+/// A family-tube simulation made distinct by `n` (its push-off speed), at
+/// step `dt_s` when given: the benchmarks' jobs, none served from the dedup
+/// store.
+#[allow(dead_code)] // used by the benchmarks, which include this file
+pub fn family_request(n: usize, dt_s: Option<f64>) -> Value {
+    let mut options = json!({"start_speed_mps": 1.0 + n as f64 * 1e-6});
+    if let Some(dt) = dt_s {
+        options["dt_s"] = json!(dt);
+    }
+    json!({"design": *FAMILY, "options": options})
+}
+
 /// A service running in this process, shut down gracefully when dropped.
 pub struct Server {
     pub addr: SocketAddr,
