@@ -2,7 +2,7 @@
 //! the verdict with its governing cases, the report, and the command line's
 //! answer field for field.
 
-use crate::harness::{Server, id_of, poll_job, slow_check, strings};
+use crate::harness::{Server, id_of, poll_doc, poll_job, slow_check, strings};
 use crate::support::{example_json, example_path, slidecheck};
 use serde_json::{Value, json};
 use std::time::Duration;
@@ -227,11 +227,11 @@ fn checks_wait_dedup_cancel_and_list_like_simulations() {
     assert_eq!(st["status"], "running", "{st}");
     // Progress is the fraction of rides done.
     let progress = |st: &Value| st["progress"].as_f64().unwrap_or(-1.0);
-    let st = poll_job(
+    let st = poll_doc(
         s.addr,
         &format!("{CHECKS}/{running}"),
         Duration::from_secs(30),
-        |_| s.get(&format!("{CHECKS}/{running}")).json()["progress"].as_f64() > Some(0.0),
+        |st| progress(st) > 0.0,
     );
     let p = progress(&st);
     assert!(p > 0.0 && p < 1.0, "{st}");

@@ -238,12 +238,25 @@ pub fn poll_job(
     limit: Duration,
     done: impl Fn(&str) -> bool,
 ) -> Value {
+    poll_doc(addr, path, limit, |doc| {
+        done(doc["status"].as_str().unwrap_or_default())
+    })
+}
+
+/// Polls the job document at `path` until `done` holds for it (or `limit`
+/// passes); the document it held for, so that what a test asserts on is
+/// what met the condition, not a later or earlier read.
+pub fn poll_doc(
+    addr: SocketAddr,
+    path: &str,
+    limit: Duration,
+    done: impl Fn(&Value) -> bool,
+) -> Value {
     let start = Instant::now();
     loop {
         let r = http::get(addr, path).unwrap_or_else(|e| panic!("poll: {e}"));
         let doc = r.json();
-        let status = doc["status"].as_str().unwrap_or_default().to_string();
-        if done(&status) || start.elapsed() > limit {
+        if done(&doc) || start.elapsed() > limit {
             return doc;
         }
         std::thread::sleep(Duration::from_millis(20));
