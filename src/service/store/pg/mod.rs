@@ -210,6 +210,11 @@ impl PgStore {
         if cfg.get_application_name().is_none() {
             cfg.application_name("slidecheck");
         }
+        if cfg.get_options().is_none() {
+            // The server's NOTICEs (a migration's "already exists,
+            // skipping") would be logged at info on every start.
+            cfg.options("-c client_min_messages=warning");
+        }
         if cfg.get_connect_timeout().is_none() {
             cfg.connect_timeout(std::time::Duration::from_secs(10));
         }
