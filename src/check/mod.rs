@@ -149,6 +149,28 @@ pub enum Rides<'a> {
     Gated { threads: usize, gate: &'a dyn Gate },
 }
 
+impl Rides<'_> {
+    /// Runs one ride, `f`, on the calling thread: under a turn of the gate
+    /// where there is one (a comparison's calibration rides one at a time).
+    pub fn one<T>(&self, f: impl FnOnce() -> T) -> T {
+        /// Gives the turn back however `f` ends (a panic included).
+        struct Turn<'g>(&'g dyn Gate);
+        impl Drop for Turn<'_> {
+            fn drop(&mut self) {
+                self.0.release();
+            }
+        }
+        match self {
+            Rides::Pool(_) => f(),
+            Rides::Gated { gate, .. } => {
+                gate.acquire();
+                let _turn = Turn(*gate);
+                f()
+            }
+        }
+    }
+}
+
 /// [`run`] with the rides where `rides` says (the service runs them under its
 /// fair scheduler, at lower priority than its HTTP threads).
 pub fn run_on(

@@ -62,11 +62,11 @@ pub struct ServeArgs {
     /// The fraction of the queue's places one client (address) may hold.
     #[arg(long, env = "SLIDECHECK_QUEUE_SHARE", value_name = "FRACTION", default_value_t = DEFAULT_QUEUE_SHARE)]
     queue_share: f64,
-    /// Acceptance checks running at once; their rides take turns at the
-    /// workers, ride by ride, with single rides and each other.
+    /// Acceptance checks and comparisons running at once; their rides take
+    /// turns at the workers, ride by ride, with single rides and each other.
     #[arg(long, env = "SLIDECHECK_CHECK_JOBS", value_name = "N", default_value_t = DEFAULT_CHECK_JOBS)]
     check_jobs: usize,
-    /// Running acceptance checks one client may hold.
+    /// Running acceptance checks and comparisons one client may hold.
     #[arg(long, env = "SLIDECHECK_CLIENT_CHECKS", value_name = "N", default_value_t = DEFAULT_CLIENT_CHECKS)]
     client_checks: usize,
     /// Request body limit (bytes).

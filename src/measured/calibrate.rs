@@ -23,6 +23,7 @@ use super::filter::Filter;
 use super::reference::Prepared;
 use super::residuals::{Cost, OFFSET_SCALE_S, PER_RUN, Problem, nuisance_steps, rms_g, set};
 use super::rnd;
+use crate::check::Rides;
 use crate::geometry::Axis;
 use crate::sim::{Observer, RunError, SimOptions};
 use argmin::core::{Executor, State};
@@ -177,7 +178,9 @@ pub enum CalibrateError {
     Interrupted,
 }
 
-/// Fits `params` to `runs` of the design on `axis` ridden with `base`.
+/// Fits `params` to `runs` of the design on `axis` ridden with `base`; the
+/// rides, one at a time, where `rides` says.
+#[allow(clippy::too_many_arguments)]
 pub fn calibrate(
     axis: &Axis,
     base: &SimOptions,
@@ -185,6 +188,7 @@ pub fn calibrate(
     runs: &[Run<'_>],
     params: &[Param],
     design_end_t_s: f64,
+    rides: Rides<'_>,
     obs: &mut dyn Observer,
 ) -> Result<Calibration, CalibrateError> {
     let prior_friction = base
@@ -210,8 +214,9 @@ pub fn calibrate(
         runs,
         grid,
         prior_friction,
+        rides,
     };
-    let mut rides = 0usize;
+    let mut ridden = 0usize;
     let mut notes: Vec<(Param, String)> = Vec::new();
     // Forward selection: the friction (where asked) always; then each other
     // parameter only where adding it improves the fit significantly.
@@ -220,7 +225,7 @@ pub fn calibrate(
         .copied()
         .filter(|p| *p == Param::Friction)
         .collect();
-    let mut best = fit_with(&ctx, &active, None, obs, &mut rides)?;
+    let mut best = fit_with(&ctx, &active, None, obs, &mut ridden)?;
     let n_eff = ctx.effective_residuals(&best.residuals);
     let mut candidates: Vec<Param> = params
         .iter()
@@ -239,7 +244,7 @@ pub fn calibrate(
             let mut start = best.x[..np].to_vec();
             start.push(1.0);
             start.extend_from_slice(&best.x[np..]);
-            let f = fit_with(&ctx, &with, Some(start), obs, &mut rides)?;
+            let f = fit_with(&ctx, &with, Some(start), obs, &mut ridden)?;
             let stat = n_eff * (sum2(&best.residuals) / sum2(&f.residuals).max(1e-300)).ln();
             stats.push((*c, stat));
             if stat > CHI2_ONE && chosen.as_ref().is_none_or(|(_, _, s)| stat > *s) {
@@ -267,18 +272,18 @@ pub fn calibrate(
     }
     // Then drop what is too uncertain or too correlated, worst first.
     loop {
-        let problem = ctx.problem(&active, obs, rides);
+        let problem = ctx.problem(&active, obs, ridden);
         if let Some((i, why)) = unidentifiable(&problem, &best) {
             drop(problem);
             notes.push((active[i], why));
             active.remove(i);
             let mut start = best.x.clone();
             start.remove(i);
-            best = fit_with(&ctx, &active, Some(start), obs, &mut rides)?;
+            best = fit_with(&ctx, &active, Some(start), obs, &mut ridden)?;
             continue;
         }
         let prior = |p: Param| ctx.prior(p);
-        return Ok(report(&problem, &best, params, &notes, &prior, rides));
+        return Ok(report(&problem, &best, params, &notes, &prior, ridden));
     }
 }
 
@@ -297,6 +302,8 @@ struct Ctx<'a> {
     runs: &'a [Run<'a>],
     grid: Vec<f64>,
     prior_friction: f64,
+    /// Where the rides run (one at a time, each under a turn of the gate).
+    rides: Rides<'a>,
 }
 
 impl<'a> Ctx<'a> {
@@ -324,6 +331,7 @@ impl<'a> Ctx<'a> {
             params: active.to_vec(),
             runs: self.runs,
             grid: self.grid.clone(),
+            rides: self.rides,
             evaluations: std::cell::Cell::new(rides),
             obs: std::cell::RefCell::new(obs),
             stopped: std::cell::Cell::new(false),

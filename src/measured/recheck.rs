@@ -6,7 +6,7 @@
 
 use super::calibrate::{Calibration, Param};
 use super::rnd;
-use crate::check::{self, CheckError, CheckRequest, CheckResult, Population};
+use crate::check::{self, CheckError, CheckRequest, CheckResult, Population, Rides};
 use crate::sim::Observer;
 use serde::Serialize;
 
@@ -136,15 +136,17 @@ pub fn calibrated_request(req: &CheckRequest, cal: &Calibration) -> (CheckReques
     (out, applied)
 }
 
-/// Runs the check as asked and with the calibration applied.
+/// Runs the check as asked and with the calibration applied, its rides
+/// where `rides` says.
 pub fn recheck(
     req: &CheckRequest,
     cal: &Calibration,
+    rides: Rides<'_>,
     obs: &mut dyn Observer,
 ) -> Result<(Recheck, CheckResult, CheckResult), CheckError> {
-    let before = check::run(req, obs)?;
+    let before = check::run_on(rides, req, obs)?;
     let (calibrated, applied) = calibrated_request(req, cal);
-    let after = check::run(&calibrated, obs)?;
+    let after = check::run_on(rides, &calibrated, obs)?;
     let rules = before
         .rule_table
         .iter()

@@ -6,6 +6,7 @@
 use super::calibrate::{Param, Run, W_GATE, W_SPEED};
 use super::filter::Filter;
 use super::reference::{Prepared, Reference};
+use crate::check::Rides;
 use crate::geometry::Axis;
 use crate::sim::{Observer, SimOptions};
 use argmin::core::CostFunction;
@@ -37,6 +38,8 @@ pub(super) struct Problem<'a> {
     pub runs: &'a [Run<'a>],
     /// The grid of simulated times the G residuals are taken at.
     pub grid: Vec<f64>,
+    /// Where each ride runs.
+    pub rides: Rides<'a>,
     pub evaluations: std::cell::Cell<usize>,
     /// Hears the share of the evaluation budget used; `false` stops the fit.
     pub obs: std::cell::RefCell<&'a mut dyn Observer>,
@@ -93,7 +96,10 @@ impl Problem<'_> {
             return None;
         }
         let o = self.options(x);
-        let r = Reference::simulate(self.axis, &o, self.filter).ok()?;
+        let r = self
+            .rides
+            .one(|| Reference::simulate(self.axis, &o, self.filter))
+            .ok()?;
         let np = self.params.len();
         let mut out = Vec::new();
         for (j, run) in self.runs.iter().enumerate() {

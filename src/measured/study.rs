@@ -8,7 +8,7 @@ use super::compare::{CompareError, Comparison, Overlay, SignalMisfit, compare};
 use super::judge::MeasuredVerdict;
 use super::recheck::{self, Recheck};
 use super::request::ComparisonRequest;
-use crate::check::{CheckError, CheckRequest};
+use crate::check::{CheckError, CheckRequest, Rides};
 use crate::input::InputError;
 use crate::ride::RideOptions;
 use crate::safety::rulebook::RuleSetInfo;
@@ -107,14 +107,27 @@ fn compare_error(e: CompareError, run: usize) -> StudyError {
     }
 }
 
-/// Runs the comparison; `obs` hears the fraction done and may stop it.
+/// Runs the comparison on rayon's global pool; `obs` hears the fraction
+/// done and may stop it.
 pub fn run(
+    req: &ComparisonRequest,
+    obs: &mut dyn Observer,
+) -> Result<ComparisonResult, StudyError> {
+    run_on(Rides::Pool(None), req, obs)
+}
+
+/// [`run`] with its rides where `rides` says: each comparison and
+/// calibration ride under a turn of the service's gate, the recheck's rides
+/// as a check's.
+pub fn run_on(
+    rides: Rides<'_>,
     req: &ComparisonRequest,
     obs: &mut dyn Observer,
 ) -> Result<ComparisonResult, StudyError> {
     let mut compared = Vec::new();
     for (i, r) in req.runs.iter().enumerate() {
-        let c = compare(&req.design, &req.options, &r.run, &req.compare_options(r))
+        let c = rides
+            .one(|| compare(&req.design, &req.options, &r.run, &req.compare_options(r)))
             .map_err(|e| compare_error(e, i))?;
         compared.push(c);
         if !obs.progress(0.05 * (i + 1) as f64 / req.runs.len() as f64) {
@@ -147,6 +160,7 @@ pub fn run(
             &runs,
             &req.calibrate,
             end,
+            rides,
             &mut part,
         )
         .map_err(|e| match e {
@@ -163,7 +177,8 @@ pub fn run(
         };
         let mut again = Vec::new();
         for (i, r) in req.runs.iter().enumerate() {
-            let c = compare(&req.design, &options, &r.run, &req.compare_options(r))
+            let c = rides
+                .one(|| compare(&req.design, &options, &r.run, &req.compare_options(r)))
                 .map_err(|e| compare_error(e, i))?
                 .comparison;
             again.push(Some(Recompared {
@@ -197,10 +212,11 @@ pub fn run(
                 from: 0.7,
                 span: 0.3,
             };
-            let (r, _, after) = recheck::recheck(&creq, cal, &mut part).map_err(|e| match e {
-                CheckError::Input(e) => StudyError::Input(e.prefixed("comparison.check")),
-                CheckError::Interrupted => StudyError::Interrupted,
-            })?;
+            let (r, _, after) =
+                recheck::recheck(&creq, cal, rides, &mut part).map_err(|e| match e {
+                    CheckError::Input(e) => StudyError::Input(e.prefixed("comparison.check")),
+                    CheckError::Interrupted => StudyError::Interrupted,
+                })?;
             (Some(r), Some(after))
         }
         _ => (None, None),

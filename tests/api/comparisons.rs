@@ -6,6 +6,7 @@
 use crate::harness::{Server, id_of};
 use crate::support::{example_json, example_path, slidecheck};
 use serde_json::{Value, json};
+use std::time::{Duration, Instant};
 
 const CMPS: &str = "/api/v1/comparisons";
 const GENERIC: &str = include_str!("../../examples/measured/family-short-generic.csv");
@@ -136,4 +137,45 @@ fn bad_files_are_problems_naming_the_field_and_the_line() {
         });
         assert!(hit, "{field}: {want} not in {errors}");
     }
+}
+
+/// A comparison is a job of many rides, as a check is: it waits in the
+/// check lane and its calibration's rides take turns at the workers one by
+/// one, so another client's ride does not wait for the whole calibration
+/// (before, it held the only worker's turn from start to end).
+#[test]
+fn a_calibrating_comparison_takes_turns_with_other_clients_rides() {
+    let s = Server::start(|c| c.workers = 1);
+    let from = |n: u8, path: &str, body: &Value| {
+        crate::http::request_from(n, s.addr, "POST", path, Some(body))
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let body = json!({"design": example_json("family-short"),
+        "measured": [{"csv": GENERIC, "name": "family-short-generic.csv"}],
+        "comparison": {"calibrate": ["friction", "air", "water"]}});
+    let cmp = from(2, CMPS, &body);
+    assert_eq!(cmp.status, 202, "{}", cmp.text());
+    let path = format!("{CMPS}/{}", id_of(&cmp));
+    let running = crate::harness::poll_doc(s.addr, &path, Duration::from_secs(30), |d| {
+        d["progress"].as_f64() > Some(0.05)
+    });
+    assert_eq!(running["status"], "running", "{running}");
+    let t0 = Instant::now();
+    let ride = json!({"design": example_json("family-short"), "options": {"rider": "child"}});
+    let r = from(3, "/api/v1/simulations?wait=30", &ride);
+    let ride_s = t0.elapsed().as_secs_f64();
+    assert_eq!(r.json()["status"], "done", "{}", r.text());
+    let during = s.get(&path).json();
+    println!(
+        "a ride beside a calibrating comparison on one worker: {ride_s:.3} s; the comparison then: {} at {}",
+        during["status"], during["progress"]
+    );
+    assert_eq!(
+        during["status"], "running",
+        "the ride waited for it: {during}"
+    );
+    let done = crate::harness::poll_doc(s.addr, &path, Duration::from_secs(120), |d| {
+        d["status"] != "running" && d["status"] != "queued"
+    });
+    assert_eq!(done["status"], "done", "{done}");
 }

@@ -3,6 +3,7 @@
 //! and a mount tilt, then read, aligned, compared and calibrated against.
 
 use super::support::example;
+use slidecheck::check::Rides;
 use slidecheck::measured::synth::{self, Spec};
 use slidecheck::measured::{self, CompareOptions, ImportOptions};
 use slidecheck::ride::RideOptions;
@@ -82,6 +83,7 @@ fn calibrated(
         &runs,
         params,
         c.reference.end_t_s,
+        Rides::Pool(None),
         &mut NoObserver,
     )
     .unwrap()

@@ -5,6 +5,7 @@
 
 use super::Limits;
 use super::kind::{Failure, Finished};
+use crate::check::Rides;
 use crate::input::InputError;
 use crate::measured::{ComparisonRequest, StudyError, html, study};
 use crate::sim::Observer;
@@ -19,10 +20,15 @@ pub fn parse_request(body: &Value, limits: &Limits) -> Result<ComparisonRequest,
     Ok(req)
 }
 
-/// Runs a stored request.
-pub fn run(body: &Value, limits: &Limits, obs: &mut dyn Observer) -> Result<Finished, Failure> {
+/// Runs a stored request, its rides where `rides` says.
+pub fn run(
+    body: &Value,
+    limits: &Limits,
+    rides: Rides<'_>,
+    obs: &mut dyn Observer,
+) -> Result<Finished, Failure> {
     let req = parse_request(body, limits).map_err(Failure::Input)?;
-    let result = study::run(&req, obs).map_err(|e| match e {
+    let result = study::run_on(rides, &req, obs).map_err(|e| match e {
         StudyError::Input(e) => Failure::Input(e),
         StudyError::Interrupted => Failure::Interrupted,
     })?;

@@ -4,6 +4,7 @@
 use super::{Limits, check, comparison, simulation};
 use crate::check::Rides;
 use crate::input::InputError;
+use crate::service::queue::Lane;
 use crate::sim::Observer;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -40,6 +41,16 @@ impl JobKind {
             JobKind::Simulation => "/api/v1/simulations",
             JobKind::Check => "/api/v1/checks",
             JobKind::Comparison => "/api/v1/comparisons",
+        }
+    }
+
+    /// The queue lane its jobs wait in: a check and a comparison (many rides
+    /// each, taking turns at the workers ride by ride) on the check threads,
+    /// a single ride on the ride threads.
+    pub fn lane(self) -> Lane {
+        match self {
+            JobKind::Simulation => Lane::Ride,
+            JobKind::Check | JobKind::Comparison => Lane::Check,
         }
     }
 
@@ -97,7 +108,7 @@ impl JobKind {
         match self {
             JobKind::Simulation => simulation::run(&body, limits, obs),
             JobKind::Check => check::run(&body, limits, rides, obs),
-            JobKind::Comparison => comparison::run(&body, limits, obs),
+            JobKind::Comparison => comparison::run(&body, limits, rides, obs),
         }
     }
 

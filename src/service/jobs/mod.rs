@@ -155,13 +155,9 @@ fn lane_for(store: &Store, id: &str) -> Lane {
         .map_or(Lane::Ride, |j| lane_of(&j.kind))
 }
 
-/// The queue lane of a job kind: a check's, or a single ride's.
+/// The queue lane of a stored job kind ([`JobKind::lane`]).
 fn lane_of(kind: &str) -> Lane {
-    if kind == JobKind::Check.as_str() {
-        Lane::Check
-    } else {
-        Lane::Ride
-    }
+    JobKind::parse(kind).map_or(Lane::Ride, JobKind::lane)
 }
 
 impl Jobs {

@@ -259,7 +259,7 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
     let wall_cap_s = kind.map_or(sh.limits.job_wall_time_s, |k| k.wall_time_s(&sh.limits));
     let gate = sh.gate.for_job(client, ctl);
     let outcome = match (kind, sh.store.input(id)) {
-        (Some(JobKind::Check), Ok(Some(input))) => {
+        (Some(kind), Ok(Some(input))) if kind.lane() == Lane::Check => {
             let mut obs = JobObserver {
                 ctl,
                 clock: Clock::Turns {
@@ -272,7 +272,7 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
                 gate: &gate,
             };
             catch_unwind(AssertUnwindSafe(|| {
-                JobKind::Check.run(&input, &sh.limits, rides, &mut obs)
+                kind.run(&input, &sh.limits, rides, &mut obs)
             }))
             .unwrap_or_else(|_| Err(Failure::Output("the job panicked".into())))
         }

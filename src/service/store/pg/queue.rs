@@ -24,6 +24,9 @@ pub const SUBMIT_LOCK: i64 = 0x5C1D_EC4E_0002;
 /// First key of the advisory lock an instance's check claims take in turn
 /// (the second is the instance's).
 const CHECK_CLAIM_LOCK: i32 = 0x5C1D_0003;
+/// The job kinds of many rides each, claimed by check threads (the service's
+/// `JobKind::lane`): checks and comparisons.
+const MANY_RIDES: &str = "('check', 'comparison')";
 
 /// A notice from another instance (or this one), as the listener hears it.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -43,8 +46,9 @@ impl PgStore {
 
     /// Takes the next job for this instance, running under its lease, with
     /// the client it is fair to; `None` when nothing is queued. `checks`:
-    /// a check (for a check thread) or a single ride; a client's checks only
-    /// while this instance runs fewer than `client_checks` of them.
+    /// a job of many rides, a check or a comparison (for a check thread), or
+    /// a single ride; a client's jobs of many rides only while this instance
+    /// runs fewer than `client_checks` of them.
     pub fn claim_next(
         &self,
         checks: bool,
@@ -65,9 +69,9 @@ impl PgStore {
                     "WITH next AS (
                          SELECT j.id FROM jobs j
                          LEFT JOIN queue_clients q ON q.client = j.client
-                         WHERE j.status = 'queued' AND (j.kind = 'check') = $2
+                         WHERE j.status = 'queued' AND (j.kind IN {MANY_RIDES}) = $2
                          AND (NOT $2 OR (SELECT COUNT(*) FROM jobs r
-                              WHERE r.status = 'running' AND r.kind = 'check'
+                              WHERE r.status = 'running' AND r.kind IN {MANY_RIDES}
                               AND r.client = j.client AND r.lease_owner = $1) < $4)
                          ORDER BY COALESCE(q.served, 0), j.seq
                          LIMIT 1
