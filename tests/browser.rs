@@ -105,6 +105,49 @@ async fn server_with(data: &Path, token: Option<&str>) -> Running {
         .expect("the service starts")
 }
 
+/// A Chrome DevTools command, sent through chromedriver's own endpoint
+/// (`goog/cdp/execute`): what WebDriver itself cannot do.
+#[derive(Debug)]
+struct Cdp(&'static str, Value);
+
+impl fantoccini::wd::WebDriverCompatibleCommand for Cdp {
+    fn endpoint(
+        &self,
+        base: &url::Url,
+        session: Option<&str>,
+    ) -> Result<url::Url, url::ParseError> {
+        base.join(&format!(
+            "session/{}/goog/cdp/execute",
+            session.unwrap_or_default()
+        ))
+    }
+
+    fn method_and_body(&self, _: &url::Url) -> (axum::http::Method, Option<String>) {
+        let body = json!({"cmd": self.0, "params": self.1});
+        (axum::http::Method::POST, Some(body.to_string()))
+    }
+}
+
+/// From the next page load on, the page's first request to each of `paths`
+/// is answered `ms` later than it arrives: a slow network, made certain.
+async fn delay_first_fetches(c: &Client, paths: &[&str], ms: u64) {
+    let source = format!(
+        "(() => {{ const slow = new Set({}); const f = window.fetch.bind(window);
+          window.fetch = async (url, init) => {{
+            const p = new URL(String(url), location.href).pathname;
+            if (slow.delete(p)) await new Promise((r) => setTimeout(r, {ms}));
+            return f(url, init);
+          }}; }})();",
+        json!(paths)
+    );
+    c.issue_cmd(Cdp(
+        "Page.addScriptToEvaluateOnNewDocument",
+        json!({"source": source}),
+    ))
+    .await
+    .expect("the DevTools command runs");
+}
+
 /// Evaluates `expr` in the page until it is truthy (or panics after `secs`).
 async fn wait_js(c: &Client, expr: &str, secs: u64) -> Value {
     let t0 = Instant::now();

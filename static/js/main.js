@@ -535,31 +535,9 @@ function applyDefaults(d) {
 }
 
 async function init() {
-  try {
-    defaults = await api.defaults();
-    applyDefaults(defaults);
-  } catch (e) {
-    // Without them the service's own defaults still apply to every request;
-    // only what the page would show of them is missing.
-    $('rider').innerHTML = '<option value="">(the service\'s default rider)</option>';
-    showErrors($('run-errors'), e);
-  }
-  showLegend(limitsFor(null, defaults));
+  // Every listener first: a design pasted, or Run pressed, while the
+  // defaults and the examples are still on their way is handled as later.
   const sel = $('example');
-  try {
-    const list = await api.examples();
-    const items = Array.isArray(list) ? list : list.examples || [];
-    sel.innerHTML = '<option value="">— choose an example —</option>';
-    for (const ex of items) {
-      const o = document.createElement('option');
-      o.value = ex.name;
-      o.textContent = ex.title || ex.name;
-      sel.appendChild(o);
-    }
-  } catch (e) {
-    sel.innerHTML = '<option value="">(examples unavailable)</option>';
-    showErrors($('design-errors'), e);
-  }
   sel.addEventListener('change', async () => {
     if (!sel.value) return;
     try {
@@ -604,6 +582,33 @@ async function init() {
   });
   $('run').addEventListener('click', () => run('simulation'));
   $('run-check').addEventListener('click', () => run('check'));
+  // Both asked at once; each is shown as it comes.
+  const examples = api.examples().then((list) => ({ list }), (error) => ({ error }));
+  try {
+    defaults = await api.defaults();
+    applyDefaults(defaults);
+  } catch (e) {
+    // Without them the service's own defaults still apply to every request;
+    // only what the page would show of them is missing.
+    $('rider').innerHTML = '<option value="">(the service\'s default rider)</option>';
+    showErrors($('run-errors'), e);
+  }
+  showLegend(limitsFor(null, defaults));
+  try {
+    const { list, error } = await examples;
+    if (error) throw error;
+    const items = Array.isArray(list) ? list : list.examples || [];
+    sel.innerHTML = '<option value="">— choose an example —</option>';
+    for (const ex of items) {
+      const o = document.createElement('option');
+      o.value = ex.name;
+      o.textContent = ex.title || ex.name;
+      sel.appendChild(o);
+    }
+  } catch (e) {
+    sel.innerHTML = '<option value="">(examples unavailable)</option>';
+    showErrors($('design-errors'), e);
+  }
   initMeasured({ design: () => (designBroken ? null : current.design), options, showErrors });
   window.addEventListener('hashchange', route);
   route();

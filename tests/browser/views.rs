@@ -388,3 +388,37 @@ async fn the_page_and_the_report_share_one_colour_scale() {
     no_page_errors(c).await;
     sess.end().await;
 }
+
+/// A design pasted the moment the page has loaded, before its defaults and
+/// examples have arrived, is previewed: the page listens from the start.
+/// Before, its listeners waited for both answers and such a paste was lost
+/// (the phone test above met it once, on a loaded machine); here both
+/// answers come 1.5 s late for certain.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_design_pasted_before_the_defaults_arrive_is_previewed() {
+    let sess = session().await;
+    let (c, base) = (&sess.c, sess.base.clone());
+    delay_first_fetches(c, &["/api/v1/defaults", "/api/v1/examples"], 1500).await;
+    c.goto(&format!("{base}/")).await.expect("page");
+    let riders = js(
+        c,
+        "return document.querySelectorAll('#rider option').length;",
+    )
+    .await;
+    assert!(
+        riders.as_u64() < Some(3),
+        "the defaults were already read: {riders}"
+    );
+    paste_design(c, "examples/designs/helix-points.json").await;
+    let still = js(
+        c,
+        "return document.querySelectorAll('#rider option').length;",
+    )
+    .await;
+    println!("previewed with {still} rider options read (3 once the defaults are in)");
+    screenshot(c, "pasted-before-defaults-desktop.png").await;
+    defaults_read(c).await;
+    screenshot(c, "pasted-before-defaults-then-read-desktop.png").await;
+    no_page_errors(c).await;
+    sess.end().await;
+}
