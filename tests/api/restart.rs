@@ -96,23 +96,50 @@ fn the_wall_time_cap_fails_a_job_that_runs_too_long() {
 
 #[test]
 fn shutdown_requeues_running_jobs_and_a_restart_finishes_them() {
-    let s = Server::start(|c| {
-        c.workers = 1;
-        c.shutdown_grace_s = 0.0;
-    });
-    let a = id_of(&s.post("/api/v1/simulations", &slow_request(7)));
-    let b = id_of(&s.post("/api/v1/simulations", &slow_request(8)));
-    let st = poll_until(s.addr, &a, Duration::from_secs(30), |st| st != "queued");
-    assert_eq!(st["status"], "running");
-    let dir = s.stop();
+    let now_ms = || {
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_millis() as i64)
+    };
+    // The stop must reach the ride while it runs (about 1.5 s). On a loaded
+    // machine the ride may end first, before the stop even began; that
+    // round proves nothing and is made again with new jobs.
+    for round in 0..3u32 {
+        let s = Server::start(|c| {
+            c.workers = 1;
+            c.shutdown_grace_s = 0.0;
+        });
+        let a = id_of(&s.post("/api/v1/simulations", &slow_request(7 + 2 * round)));
+        let b = id_of(&s.post("/api/v1/simulations", &slow_request(8 + 2 * round)));
+        let st = poll_until(s.addr, &a, Duration::from_secs(30), |st| st != "queued");
+        assert_eq!(st["status"], "running");
+        let stop_ms = now_ms();
+        let dir = s.stop();
 
-    let s = Server::start_in(dir, |c| c.workers = 2);
-    for id in [&a, &b] {
-        let doc = s.get(&format!("/api/v1/simulations/{id}?wait=60")).json();
-        assert_eq!(doc["status"], "done", "{doc}");
+        let s = Server::start_in(dir, |c| c.workers = 2);
+        for id in [&a, &b] {
+            let doc = s.get(&format!("/api/v1/simulations/{id}?wait=60")).json();
+            assert_eq!(doc["status"], "done", "{doc}");
+        }
+        let doc = s.get(&format!("/api/v1/simulations/{a}")).json();
+        let finished_ms = doc["finished_unix_ms"].as_i64().unwrap_or(i64::MAX);
+        if doc["attempts"] == 1 && finished_ms < stop_ms {
+            eprintln!(
+                "round {round}: the ride ended {} ms before the stop began; again",
+                stop_ms - finished_ms
+            );
+            continue;
+        }
+        assert_eq!(
+            doc["attempts"],
+            2,
+            "stopped once, run again (the stop began {} ms after the first start): {}",
+            stop_ms - doc["started_unix_ms"].as_i64().unwrap_or(0),
+            doc["status"]
+        );
+        return;
     }
-    let doc = s.get(&format!("/api/v1/simulations/{a}")).json();
-    assert_eq!(doc["attempts"], 2, "stopped once, run again: {doc}");
+    panic!("in 3 rounds the ride always ended before the stop began");
 }
 
 #[test]
