@@ -178,16 +178,25 @@ fn after_kill_9_results_are_unchanged_and_unfinished_jobs_run_again() {
     assert_eq!(after.body, before.body, "the stored result, byte for byte");
     let series_after = http::get(bin.addr, &series_path).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(series_after.body, series_before.body);
-    for (k, id) in slow.iter().enumerate() {
+    let mut attempts = Vec::new();
+    for id in &slow {
         let r = http::get(bin.addr, &format!("/api/v1/simulations/{id}?wait=60"))
             .unwrap_or_else(|e| panic!("{e}"));
         let doc = r.json();
         assert_eq!(doc["status"], "done", "{doc}");
         assert_eq!(doc["result"]["summary"]["outcome"], "exited");
-        if k == 0 {
-            assert_eq!(doc["attempts"], 2, "it was running at the kill");
-        }
+        attempts.push(doc["attempts"].as_i64().unwrap_or(0));
     }
+    // One worker: the job running at the kill (the first, unless it had
+    // just ended and the next begun) ran again; the others ran once.
+    assert_eq!(
+        (
+            attempts.iter().filter(|a| **a == 2).count(),
+            attempts.iter().filter(|a| **a == 1).count()
+        ),
+        (1, 2),
+        "attempts {attempts:?}"
+    );
     bin.kill9();
 }
 
@@ -195,10 +204,19 @@ fn after_kill_9_results_are_unchanged_and_unfinished_jobs_run_again() {
 fn sigterm_stops_the_binary_gracefully_and_the_stopped_job_runs_again() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let mut bin = Binary::start(dir.path(), &["--workers", "1", "--shutdown-grace", "0"]);
-    let r = http::post_json(bin.addr, "/api/v1/simulations", &slow_request(60))
-        .unwrap_or_else(|e| panic!("{e}"));
-    let id = id_of(&r);
-    let st = poll_until(bin.addr, &id, Duration::from_secs(30), |s| s != "queued");
+    // Two jobs on one worker: whichever runs at the signal is stopped.
+    let ids: Vec<String> = [60, 61]
+        .into_iter()
+        .map(|n| {
+            id_of(
+                &http::post_json(bin.addr, "/api/v1/simulations", &slow_request(n))
+                    .unwrap_or_else(|e| panic!("{e}")),
+            )
+        })
+        .collect();
+    let st = poll_until(bin.addr, &ids[0], Duration::from_secs(30), |s| {
+        s != "queued"
+    });
     assert_eq!(st["status"], "running");
     let pid = i32::try_from(bin.child.id()).unwrap_or_else(|e| panic!("{e}"));
     // SAFETY: sending a signal to our own child process.
@@ -218,11 +236,20 @@ fn sigterm_stops_the_binary_gracefully_and_the_stopped_job_runs_again() {
     drop(bin);
 
     let bin = Binary::start(dir.path(), &["--workers", "1"]);
-    let doc = http::get(bin.addr, &format!("/api/v1/simulations/{id}?wait=60"))
-        .unwrap_or_else(|e| panic!("{e}"))
-        .json();
-    assert_eq!(doc["status"], "done", "{doc}");
-    assert_eq!(doc["attempts"], 2);
+    let attempts: Vec<i64> = ids
+        .iter()
+        .map(|id| {
+            let doc = http::get(bin.addr, &format!("/api/v1/simulations/{id}?wait=60"))
+                .unwrap_or_else(|e| panic!("{e}"))
+                .json();
+            assert_eq!(doc["status"], "done", "{doc}");
+            doc["attempts"].as_i64().unwrap_or(0)
+        })
+        .collect();
+    // The one running at the signal was put back and ran again.
+    let mut sorted = attempts.clone();
+    sorted.sort_unstable();
+    assert_eq!(sorted, [1, 2], "attempts {attempts:?}");
 }
 
 #[test]
