@@ -240,23 +240,23 @@ fn ride_all(
                         None => all(),
                     }
                 }
-                Rides::Gated { threads, gate } => {
+                Rides::Gated { threads, .. } => {
                     let next = AtomicUsize::new(0);
                     std::thread::scope(|s| {
                         for _ in 0..threads.clamp(1, n.max(1)) {
                             let (tx, next) = (tx.clone(), &next);
                             s.spawn(move || {
+                                // The next case is taken under the turn, so
+                                // cases start in order of the turns given.
                                 while !cancel.load(Ordering::Relaxed) {
-                                    gate.acquire();
-                                    let Some(case) =
-                                        cases.get(next.fetch_add(1, Ordering::Relaxed))
-                                    else {
-                                        gate.release();
+                                    let Some(d) = rides.one(|| {
+                                        let case =
+                                            cases.get(next.fetch_add(1, Ordering::Relaxed))?;
+                                        Some((case.index, ride_case(req, case, bins, grid, cancel)))
+                                    }) else {
                                         break;
                                     };
-                                    let d = ride_case(req, case, bins, grid, cancel);
-                                    gate.release();
-                                    let _ = tx.send((case.index, d));
+                                    let _ = tx.send(d);
                                 }
                             });
                         }

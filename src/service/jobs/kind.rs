@@ -54,6 +54,15 @@ impl JobKind {
         }
     }
 
+    /// The names of the kinds whose jobs wait in `lane`.
+    pub fn of_lane(lane: Lane) -> Vec<&'static str> {
+        JobKind::ALL
+            .into_iter()
+            .filter(|k| k.lane() == lane)
+            .map(JobKind::as_str)
+            .collect()
+    }
+
     /// The wall-clock cap of one job of this kind (s).
     pub fn wall_time_s(self, limits: &Limits) -> f64 {
         match self {

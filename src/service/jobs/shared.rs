@@ -120,9 +120,10 @@ pub fn submit(
 pub fn work(sh: &Shared, pg: &PgStore, lane: Lane) {
     let turns = &sh.turns;
     let checks = lane == Lane::Check;
+    let many_rides = JobKind::of_lane(Lane::Check);
     while !sh.queue.is_closed() {
         let seen = turns.seen(lane);
-        match pg.claim_next(checks, turns.caps.client_checks) {
+        match pg.claim_next(checks, &many_rides, turns.caps.client_checks) {
             Ok(Some((job, client))) => {
                 worker::run_claimed(sh, job, &client);
                 // A client's check slot is free again.

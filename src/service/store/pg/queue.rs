@@ -24,9 +24,6 @@ pub const SUBMIT_LOCK: i64 = 0x5C1D_EC4E_0002;
 /// First key of the advisory lock an instance's check claims take in turn
 /// (the second is the instance's).
 const CHECK_CLAIM_LOCK: i32 = 0x5C1D_0003;
-/// The job kinds of many rides each, claimed by check threads (the service's
-/// `JobKind::lane`): checks and comparisons.
-const MANY_RIDES: &str = "('check', 'comparison')";
 
 /// A notice from another instance (or this one), as the listener hears it.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -46,12 +43,14 @@ impl PgStore {
 
     /// Takes the next job for this instance, running under its lease, with
     /// the client it is fair to; `None` when nothing is queued. `checks`:
-    /// a job of many rides, a check or a comparison (for a check thread), or
-    /// a single ride; a client's jobs of many rides only while this instance
-    /// runs fewer than `client_checks` of them.
+    /// a job of one of the `many_rides` kinds (for a check thread; the
+    /// service's check lane), else of another kind (a single ride); a
+    /// client's jobs of many rides only while this instance runs fewer than
+    /// `client_checks` of them.
     pub fn claim_next(
         &self,
         checks: bool,
+        many_rides: &[&str],
         client_checks: usize,
     ) -> Result<Option<(JobRow, String)>, StoreError> {
         self.with(|c| {
@@ -69,9 +68,9 @@ impl PgStore {
                     "WITH next AS (
                          SELECT j.id FROM jobs j
                          LEFT JOIN queue_clients q ON q.client = j.client
-                         WHERE j.status = 'queued' AND (j.kind IN {MANY_RIDES}) = $2
+                         WHERE j.status = 'queued' AND (j.kind = ANY($5)) = $2
                          AND (NOT $2 OR (SELECT COUNT(*) FROM jobs r
-                              WHERE r.status = 'running' AND r.kind IN {MANY_RIDES}
+                              WHERE r.status = 'running' AND r.kind = ANY($5)
                               AND r.client = j.client AND r.lease_owner = $1) < $4)
                          ORDER BY COALESCE(q.served, 0), j.seq
                          LIMIT 1
@@ -93,6 +92,7 @@ impl PgStore {
                     &checks,
                     &self.lease_ms,
                     &(client_checks as i64),
+                    &many_rides,
                 ],
             )?;
             let Some(row) = row else {

@@ -8,6 +8,11 @@ use std::time::Duration;
 
 const ENV: &str = "SLIDECHECK_TEST_POSTGRES";
 
+/// The kinds the check lane claims, as the service names them.
+fn many_rides() -> Vec<&'static str> {
+    crate::service::jobs::JobKind::of_lane(crate::service::queue::Lane::Check)
+}
+
 /// A fresh database's URL, or `None` (with the reason printed) when no
 /// server is given.
 fn fresh() -> Option<String> {
@@ -56,18 +61,24 @@ fn life_cycle_keys_and_reuse() -> Result<(), StoreError> {
         Enqueued::Existing(j) if j.id == "a"
     ));
     assert_eq!(s.design_name("a")?.as_deref(), Some("n"));
-    let a = pg.claim_next(false, 1)?.map(|(j, client)| (j.id, client));
+    let a = pg
+        .claim_next(false, &many_rides(), 1)?
+        .map(|(j, client)| (j.id, client));
     assert_eq!(
         a,
         Some(("a".into(), "x".into())),
         "a ride for a ride thread"
     );
-    assert_eq!(pg.claim_next(false, 1)?, None, "only a check is left");
+    assert_eq!(
+        pg.claim_next(false, &many_rides(), 1)?,
+        None,
+        "only a check is left"
+    );
     assert!(s.finish_done("a", "{\"r\":1}", Some("[]"), None)?);
     assert!(!s.finish_done("a", "{\"r\":2}", None, None)?, "ended once");
     assert_eq!(s.result("a")?.as_deref(), Some("{\"r\":1}"));
     assert_eq!(s.series("a")?.as_deref(), Some("[]"));
-    let c = pg.claim_next(true, 1)?;
+    let c = pg.claim_next(true, &many_rides(), 1)?;
     assert_eq!(c.map(|(j, _)| (j.id, j.attempts)), Some(("c".into(), 1)));
     assert!(s.finish_done("c", "{}", None, Some("<html></html>"))?);
     assert_eq!(s.report("c")?.as_deref(), Some("<html></html>"));
@@ -76,7 +87,7 @@ fn life_cycle_keys_and_reuse() -> Result<(), StoreError> {
     assert_eq!(s.cancel("b", 0.25)?, Some(JobStatus::Queued));
     assert_eq!(s.get("b")?.and_then(|j| j.progress), Some(0.25));
     assert_eq!(
-        pg.claim_next(false, 1)?,
+        pg.claim_next(false, &many_rides(), 1)?,
         None,
         "a cancelled job is not claimed"
     );
@@ -134,7 +145,10 @@ fn a_job_taken_over_from_a_silent_instance_ends_once() -> Result<(), StoreError>
     let second = PgStore::open(&url, 300)?;
     new(&first, &job("j", "simulation", "h", "x"), None)?;
     assert_eq!(
-        first.claim_next(false, 1)?.map(|(j, _)| j.id).as_deref(),
+        first
+            .claim_next(false, &many_rides(), 1)?
+            .map(|(j, _)| j.id)
+            .as_deref(),
         Some("j")
     );
     assert_eq!(
@@ -146,7 +160,7 @@ fn a_job_taken_over_from_a_silent_instance_ends_once() -> Result<(), StoreError>
     // The first instance goes silent past its lease: the second takes over.
     std::thread::sleep(Duration::from_millis(400));
     assert_eq!(second.take_over_expired()?, ["j"]);
-    let again = second.claim_next(false, 1)?;
+    let again = second.claim_next(false, &many_rides(), 1)?;
     assert_eq!(
         again.map(|(j, _)| (j.id, j.attempts)),
         Some(("j".into(), 2))
@@ -180,17 +194,19 @@ fn the_queue_is_fair_between_clients_and_capped() -> Result<(), StoreError> {
         s.enqueue(&job("c1", "simulation", "c1", "c"), Some(caps))?,
         Enqueued::QueueFull
     ));
-    let order: Vec<String> = std::iter::from_fn(|| s.claim_next(false, 1).ok().flatten())
-        .map(|(j, _)| j.id)
-        .collect();
+    let order: Vec<String> =
+        std::iter::from_fn(|| s.claim_next(false, &many_rides(), 1).ok().flatten())
+            .map(|(j, _)| j.id)
+            .collect();
     assert_eq!(order, ["a1", "b1", "a2", "a3"]);
     // A client's checks: one at a time on this instance, the other's meanwhile.
     for (id, client) in [("ca1", "a"), ("ca2", "a"), ("cb1", "b")] {
         new(&s, &job(id, "check", id, client), None)?;
     }
-    let checks: Vec<String> = std::iter::from_fn(|| s.claim_next(true, 1).ok().flatten())
-        .map(|(j, _)| j.id)
-        .collect();
+    let checks: Vec<String> =
+        std::iter::from_fn(|| s.claim_next(true, &many_rides(), 1).ok().flatten())
+            .map(|(j, _)| j.id)
+            .collect();
     assert_eq!(
         checks,
         ["cb1", "ca1"],
@@ -198,7 +214,9 @@ fn the_queue_is_fair_between_clients_and_capped() -> Result<(), StoreError> {
     );
     assert!(s.finish_done("ca1", "{}", None, None)?);
     assert_eq!(
-        s.claim_next(true, 1)?.map(|(j, _)| j.id).as_deref(),
+        s.claim_next(true, &many_rides(), 1)?
+            .map(|(j, _)| j.id)
+            .as_deref(),
         Some("ca2")
     );
     new(&s, &job("a4", "simulation", "a4", "a"), Some(caps))?;
