@@ -16,7 +16,7 @@ use super::keys::Refusal;
 use super::problem::Problem;
 use super::routes::{AppState, blocking};
 use crate::service::jobs::JobKind;
-use axum::extract::{FromRequestParts, Request, State};
+use axum::extract::{FromRequestParts, MatchedPath, Path, Request, State};
 use axum::http::{HeaderMap, header, request::Parts};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
@@ -81,23 +81,22 @@ impl KeysMode {
     }
 }
 
-/// Paths under `/api/v1` anyone may read in keys mode: the defaults and the
-/// example designs (what the page needs before a key is typed in).
-fn is_public(path: &str) -> bool {
-    let Some(rest) = path.strip_prefix("/api/v1/") else {
-        // The page, /healthz, /metrics, /openapi.yaml.
-        return true;
-    };
-    rest == "defaults" || rest == "examples" || rest.starts_with("examples/")
-}
-
-/// The job a path names, `/api/v1/{simulations|checks}/{id}[/...]`.
-fn job_in(path: &str) -> Option<(JobKind, &str)> {
-    JobKind::ALL.into_iter().find_map(|k| {
-        let rest = path.strip_prefix(k.collection())?.strip_prefix('/')?;
-        let id = rest.split('/').next().filter(|s| !s.is_empty())?;
-        Some((k, id))
-    })
+/// Routes under `/api/` anyone may read in keys mode: the defaults and the
+/// example designs (what the page needs before a key is typed in). Decided
+/// on the route the router matched, not on the raw path: `route` is the
+/// matched template (`/api/v1/examples/{name}`), `None` for a path no route
+/// matches, which is public only outside `/api/` (the page's files).
+fn is_public(route: Option<&str>, raw_path: &str) -> bool {
+    match route {
+        Some(r) => {
+            !r.starts_with("/api/")
+                || matches!(
+                    r,
+                    "/api/v1/defaults" | "/api/v1/examples" | "/api/v1/examples/{name}"
+                )
+        }
+        None => !raw_path.starts_with("/api/"),
+    }
 }
 
 fn bearer_of(headers: &HeaderMap) -> Option<String> {
@@ -132,26 +131,12 @@ fn identify(st: &AppState, given: Option<&str>) -> Result<Caller, Problem> {
     }
 }
 
-/// 404 for a job of another owner, worded as for a job that does not exist.
-/// Blocking.
-fn check_owner(st: &AppState, caller: &Caller, path: &str) -> Result<(), Problem> {
-    let (Some(own), Some((kind, id))) = (caller.only_own(), job_in(path)) else {
-        return Ok(());
-    };
-    match st.jobs.store().owner(id)? {
-        Some(owner) if owner.as_deref() != Some(own) => Err(Problem::not_found(format!(
-            "no {} job with id {id}",
-            kind.as_str()
-        ))),
-        _ => Ok(()),
-    }
-}
-
-/// The middleware: finds the [`Caller`], refuses with 401 a protected route
-/// in keys mode without a live key, hides others' jobs (404).
+/// The middleware: finds the [`Caller`] and refuses with 401 a protected
+/// route in keys mode without a live key. Whether the caller may see the job
+/// a route names is decided by [`JobId`], on the id the handler uses.
 pub async fn gate(State(st): State<AppState>, mut req: Request, next: Next) -> Response {
-    let path = req.uri().path().to_string();
-    if is_public(&path) {
+    let route = req.extensions().get::<MatchedPath>().map(|m| m.as_str());
+    if is_public(route, req.uri().path()) {
         req.extensions_mut().insert(Caller::Anyone);
         return next.run(req).await;
     }
@@ -160,9 +145,7 @@ pub async fn gate(State(st): State<AppState>, mut req: Request, next: Next) -> R
         if !st.keys_mode.on(&st)? {
             return Ok(Caller::Anyone);
         }
-        let caller = identify(&st, given.as_deref())?;
-        check_owner(&st, &caller, &path)?;
-        Ok(caller)
+        identify(&st, given.as_deref())
     })
     .await;
     match decided {
@@ -220,6 +203,62 @@ impl FromRequestParts<AppState> for WriteAccess {
     }
 }
 
+/// The job a route's `{id}` names, as its handler will use it: the path
+/// segment decoded once (by the router's `Path`), its form checked (a job id
+/// is [`crate::service::jobs::ID_LEN`] lower-case hex digits), and the
+/// caller allowed to see it. A client key sees only its own jobs: the owner
+/// is looked up on this very id, and a lookup that finds no job, or a job of
+/// another owner, is the same 404 as an id that does not exist. Callers that
+/// see every job (open mode, the legacy token, an admin key) pass once the
+/// form holds; the handler's own lookup answers 404 for an unknown id.
+#[derive(Debug, Clone)]
+pub struct JobId(pub String);
+
+/// The 404 for job `id` of `kind` that the caller may not know of.
+fn no_such_job(kind: Option<JobKind>, id: &str) -> Problem {
+    let kind = kind.map_or("such", JobKind::as_str);
+    if crate::service::jobs::is_job_id(id) {
+        Problem::not_found(format!("no {kind} job with id {id}"))
+    } else {
+        Problem::not_found(format!(
+            "no {kind} job with id {:?}: a job id is {} lower-case hex digits",
+            id.chars().take(64).collect::<String>(),
+            crate::service::jobs::ID_LEN
+        ))
+    }
+}
+
+impl FromRequestParts<AppState> for JobId {
+    type Rejection = Problem;
+
+    async fn from_request_parts(parts: &mut Parts, st: &AppState) -> Result<Self, Problem> {
+        let kind = parts.extensions.get::<JobKind>().copied();
+        let id = Path::<String>::from_request_parts(parts, st)
+            .await
+            .map_err(|_| Problem::not_found("no such job: the id is not valid text".into()))?
+            .0;
+        if !crate::service::jobs::is_job_id(&id) {
+            return Err(no_such_job(kind, &id));
+        }
+        // The gate leaves a caller on every route; none here is a fault of
+        // wiring, and it denies.
+        let Some(caller) = parts.extensions.get::<Caller>().cloned() else {
+            tracing::error!("a job route was reached without a caller");
+            return Err(no_such_job(kind, &id));
+        };
+        let Some(own) = caller.only_own().map(str::to_string) else {
+            return Ok(JobId(id));
+        };
+        let s = st.clone();
+        let lookup = id.clone();
+        let owner = blocking(move || Ok(s.jobs.store().owner(&lookup)?)).await?;
+        match owner {
+            Some(Some(o)) if o == own => Ok(JobId(id)),
+            _ => Err(no_such_job(kind, &id)),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -236,32 +275,28 @@ mod tests {
     }
 
     #[test]
-    fn public_paths_and_job_paths() {
-        for p in [
-            "/",
-            "/healthz",
-            "/js/api.js",
-            "/api/v1/defaults",
-            "/api/v1/examples/x",
+    fn public_routes_are_named_by_their_template() {
+        for (route, raw) in [
+            (None, "/"),
+            (Some("/healthz"), "/healthz"),
+            (None, "/js/api.js"),
+            (Some("/api/v1/defaults"), "/api/v1/defaults"),
+            (Some("/api/v1/examples/{name}"), "/api/v1/examples/x"),
         ] {
-            assert!(is_public(p), "{p}");
+            assert!(is_public(route, raw), "{raw}");
         }
-        for p in [
-            "/api/v1/simulations",
-            "/api/v1/geometry",
-            "/api/v1/defaults/x",
+        for (route, raw) in [
+            (Some("/api/v1/simulations"), "/api/v1/simulations"),
+            (Some("/api/v1/geometry"), "/api/v1/geometry"),
+            (None, "/api/v1/defaults/x"),
+            // A raw path that looks public but routes elsewhere.
+            (
+                Some("/api/v1/simulations/{id}"),
+                "/api/v1/examples/../simulations/x",
+            ),
+            (None, "/api/v1/examples/../simulations/x/y"),
         ] {
-            assert!(!is_public(p), "{p}");
+            assert!(!is_public(route, raw), "{raw}");
         }
-        assert_eq!(
-            job_in("/api/v1/checks/abc/report"),
-            Some((JobKind::Check, "abc"))
-        );
-        assert_eq!(
-            job_in("/api/v1/simulations/abc"),
-            Some((JobKind::Simulation, "abc"))
-        );
-        assert_eq!(job_in("/api/v1/simulations"), None);
-        assert_eq!(job_in("/api/v1/simulationsx/abc"), None);
     }
 }

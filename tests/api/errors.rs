@@ -173,11 +173,11 @@ fn unknown_ids_routes_methods_and_bad_queries() {
         "/api/v1/simulations?limit=abc",
         "/api/v1/simulations?status=lost",
         "/api/v1/simulations?colour=red",
-        "/api/v1/simulations/nope?wait=abc",
-        "/api/v1/simulations/nope?wait=-1",
-        "/api/v1/simulations/nope?wait=NaN",
-        "/api/v1/simulations/nope/series?format=xml",
-        "/api/v1/simulations/nope/series?step_m=-1",
+        "/api/v1/simulations/0123456789abcdef01234567?wait=abc",
+        "/api/v1/simulations/0123456789abcdef01234567?wait=-1",
+        "/api/v1/simulations/0123456789abcdef01234567?wait=NaN",
+        "/api/v1/simulations/0123456789abcdef01234567/series?format=xml",
+        "/api/v1/simulations/0123456789abcdef01234567/series?step_m=-1",
     ] {
         problem(&s.get(q), 400, "invalid-query");
     }

@@ -2,6 +2,8 @@
 //! style asks): the service in-process for most tests, the real binary for
 //! `kill -9` and restart.
 
+/// One job's routes by every spelling of its id: owners, admins, others.
+mod access;
 /// CAD pipelines: smoothing, CSV jobs, units and up axis, names, located zones.
 mod cad;
 /// The acceptance check as a job, its verdict and report.

@@ -133,7 +133,19 @@ pub struct Jobs {
 
 static ID_COUNTER: AtomicU64 = AtomicU64::new(0);
 
-/// A fresh job id: 24 hex digits from the time, a counter, the process and the input.
+/// The length of a job id: [`new_id`]'s 12 bytes in hex.
+pub const ID_LEN: usize = 24;
+
+/// Whether `s` has the form of a job id: [`ID_LEN`] lower-case hex digits,
+/// as [`new_id`] makes them (and as every stored job has had).
+pub fn is_job_id(s: &str) -> bool {
+    s.len() == ID_LEN
+        && s.bytes()
+            .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
+}
+
+/// A fresh job id: [`ID_LEN`] hex digits from the time, a counter, the
+/// process and the input.
 fn new_id(hash: &str) -> String {
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)

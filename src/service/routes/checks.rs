@@ -3,7 +3,7 @@
 
 use super::jobdoc::load_done;
 use super::{AppState, blocking, jobs};
-use crate::service::extract::Segment;
+use crate::service::auth::JobId;
 use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
 use crate::service::store::Store;
@@ -19,7 +19,7 @@ pub fn router() -> Router<AppState> {
 
 /// The self-contained report (inline CSS and SVG, no scripts), as stored
 /// when the check finished.
-async fn report(State(st): State<AppState>, Segment(id): Segment) -> Result<Response, Problem> {
+async fn report(State(st): State<AppState>, JobId(id): JobId) -> Result<Response, Problem> {
     stored_report(st, JobKind::Check, id).await
 }
 

@@ -6,9 +6,9 @@
 use super::jobdoc::{self, JobDoc, WaitQuery, load, wait_for};
 use super::{AppState, blocking};
 use crate::geometry::csv;
-use crate::service::auth::{Caller, WriteAccess};
+use crate::service::auth::{Caller, JobId, WriteAccess};
 use crate::service::clients::Peer;
-use crate::service::extract::{DesignPayload, JsonOrCsvBody, Params, Query, Segment};
+use crate::service::extract::{DesignPayload, JsonOrCsvBody, Params, Query};
 use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
 use crate::service::store::{JobRow, JobStatus};
@@ -172,7 +172,7 @@ async fn submit(
 async fn read(
     State(st): State<AppState>,
     Extension(kind): Extension<JobKind>,
-    Segment(id): Segment,
+    JobId(id): JobId,
     Query(q): Query<WaitQuery>,
     peer: Option<Extension<Peer>>,
 ) -> Result<Response, Problem> {
@@ -191,7 +191,7 @@ async fn cancel(
     State(st): State<AppState>,
     Extension(kind): Extension<JobKind>,
     _auth: WriteAccess,
-    Segment(id): Segment,
+    JobId(id): JobId,
 ) -> Result<Response, Problem> {
     let s = st.clone();
     let doc = blocking(move || {
@@ -255,7 +255,7 @@ struct JobList {
 async fn design(
     State(st): State<AppState>,
     Extension(kind): Extension<JobKind>,
-    Segment(id): Segment,
+    JobId(id): JobId,
 ) -> Result<Response, Problem> {
     let s = st.clone();
     let design = blocking(move || {

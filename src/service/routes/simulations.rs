@@ -3,7 +3,8 @@
 use super::jobdoc::load_done;
 use super::{AppState, blocking, jobs};
 use crate::service::answer::Answers;
-use crate::service::extract::{Query, Segment, check_range};
+use crate::service::auth::JobId;
+use crate::service::extract::{Query, check_range};
 use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
 use crate::service::series::Columns;
@@ -30,7 +31,7 @@ struct SeriesQuery {
 
 async fn series(
     State(st): State<AppState>,
-    Segment(id): Segment,
+    JobId(id): JobId,
     Query(q): Query<SeriesQuery>,
 ) -> Result<Response, Problem> {
     let csv = match q.format.as_deref() {
