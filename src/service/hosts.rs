@@ -43,11 +43,18 @@ impl AllowedHosts {
             .then(|| AllowedHosts(LOOPBACK_NAMES.iter().map(|h| (*h).to_string()).collect()))
     }
 
-    /// Whether `host` (a `Host` header value) is on the list.
+    /// Whether `host` (a `Host` header value, or the authority of an
+    /// absolute-form target) is on the list. A value that is not a host with
+    /// an optional port (`[::1]evil`, `a.example:80x`, `a:b:c`) is not.
     pub fn allows(&self, host: &str) -> bool {
         let host = host.trim().to_ascii_lowercase();
-        let name = name_of(&host);
-        self.0.iter().any(|e| *e == host || *e == name)
+        let Some((name, port)) = split_host(&host) else {
+            return false;
+        };
+        let with_port = port.map(|p| format!("{name}:{p}"));
+        self.0
+            .iter()
+            .any(|e| *e == name || with_port.as_deref() == Some(e.as_str()))
     }
 
     pub fn names(&self) -> &[String] {
@@ -55,47 +62,89 @@ impl AllowedHosts {
     }
 }
 
-/// `host` without its port: `[::1]:8080` -> `[::1]`, `a.example:80` -> `a.example`.
-fn name_of(host: &str) -> &str {
-    if let Some(end) = host.find(']') {
-        return &host[..=end];
-    }
-    host.rsplit_once(':').map_or(host, |(n, _)| n)
+/// `host` (RFC 9110 `Host` = uri-host [ ":" port ]) as its name and port:
+/// `[::1]:8080` -> (`[::1]`, 8080), `a.example` -> (`a.example`, none).
+/// `None` for anything else: text after an IP literal's `]` that is not a
+/// port, a port that is not 1-5 digits, an empty name, or a bare `:` in a
+/// name (an IPv6 address outside brackets).
+fn split_host(host: &str) -> Option<(&str, Option<u16>)> {
+    let (name, rest) = if host.starts_with('[') {
+        let end = host.find(']')?;
+        (&host[..=end], &host[end + 1..])
+    } else {
+        match host.find(':') {
+            Some(i) => (&host[..i], &host[i..]),
+            None => (host, ""),
+        }
+    };
+    let port = match rest.strip_prefix(':') {
+        None if rest.is_empty() => None,
+        None => return None,
+        Some(p) if (1..=5).contains(&p.len()) && p.bytes().all(|b| b.is_ascii_digit()) => {
+            Some(p.parse::<u16>().ok()?)
+        }
+        Some(_) => return None,
+    };
+    let valid_name = name.len() > 2 && name.starts_with('[')
+        || (!name.is_empty()
+            && name
+                .bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b"-._~".contains(&b)));
+    valid_name.then_some((name, port))
 }
 
-/// The middleware: 421 for a `Host` not on the list, 400 for none at all.
+/// The middleware: 421 for a `Host` not on the list, 400 for none at all
+/// or for two. A request in absolute form (`GET http://name/path`) is
+/// judged by its target's authority, which RFC 9112 (section 3.2.2) says
+/// stands for the host, and by its `Host` header too: both must be allowed.
 pub async fn check_host(
     State(allowed): State<Arc<AllowedHosts>>,
     req: Request,
     next: Next,
 ) -> Response {
-    let host = req
+    // A container's health probe asks on 127.0.0.1 whatever the list;
+    // /healthz shows no job.
+    if req.uri().path() == "/healthz" {
+        return next.run(req).await;
+    }
+    let hosts: Vec<String> = req
         .headers()
-        .get(header::HOST)
-        .and_then(|v| v.to_str().ok())
-        .map(String::from)
-        .or_else(|| req.uri().authority().map(|a| a.as_str().to_string()));
-    match host {
-        // A container's health probe asks on 127.0.0.1 whatever the list;
-        // /healthz shows no job.
-        _ if req.uri().path() == "/healthz" => next.run(req).await,
-        Some(h) if allowed.allows(&h) => next.run(req).await,
+        .get_all(header::HOST)
+        .iter()
+        .map(|v| v.to_str().unwrap_or("(not text)").to_string())
+        .collect();
+    if hosts.len() > 1 {
+        return Problem::new(
+            StatusCode::BAD_REQUEST,
+            "missing-host",
+            "Host header given twice",
+            "a request carries one Host header".into(),
+        )
+        .into_response();
+    }
+    let target = req.uri().authority().map(|a| a.as_str().to_string());
+    let named: Vec<&String> = target.iter().chain(hosts.iter()).collect();
+    if named.is_empty() {
+        return Problem::new(
+            StatusCode::BAD_REQUEST,
+            "missing-host",
+            "Host header missing",
+            "the Host header is required by this service".into(),
+        )
+        .into_response();
+    }
+    match named.into_iter().find(|h| !allowed.allows(h)) {
+        None => next.run(req).await,
         Some(h) => Problem::new(
             StatusCode::MISDIRECTED_REQUEST,
             "misdirected-request",
             "Host not allowed",
             format!(
-                "the Host header {h:?} is not one this service answers ({}); \
-                 start it with --allowed-hosts naming the host clients use",
+                "the host {h:?} (the Host header, or the request target's authority) is not \
+                 one this service answers ({}); start it with --allowed-hosts naming the host \
+                 clients use",
                 allowed.names().join(", ")
             ),
-        )
-        .into_response(),
-        None => Problem::new(
-            StatusCode::BAD_REQUEST,
-            "missing-host",
-            "Host header missing",
-            "the Host header is required by this service".into(),
         )
         .into_response(),
     }
@@ -142,6 +191,16 @@ mod tests {
             "evil.example",
             "evil.example:8080",
             "localhost.evil.example",
+            "[::1]evil",
+            "[::1]evil:80",
+            "[::1]:80x",
+            "localhost:",
+            "localhost:123456",
+            "localhost:8080:1",
+            "localhost@evil.example",
+            "::1",
+            "[::1",
+            "",
         ] {
             assert!(!lo.allows(bad), "{bad}");
         }

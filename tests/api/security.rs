@@ -38,6 +38,52 @@ fn a_loopback_service_answers_only_its_own_names() {
         );
         assert_eq!(r.header("x-content-type-options"), Some("nosniff"));
     }
+    // Not a host and a port: an IP literal with text after it, a bad port.
+    for host in [
+        "[::1]evil",
+        "[::1]evil:80",
+        "localhost:80x",
+        "localhost:1:2",
+        "::1",
+    ] {
+        let r = with_host(&s, "/api/v1/defaults", host);
+        assert_eq!(r.status, 421, "{host}: {}", r.text());
+    }
+    // Absolute form: the target's authority is the host, and the Host
+    // header must be allowed too.
+    for (target, host, want) in [
+        (
+            format!("http://localhost:{port}/api/v1/defaults"),
+            "localhost",
+            200,
+        ),
+        (
+            "http://evil.example/api/v1/defaults".to_string(),
+            "localhost",
+            421,
+        ),
+        (
+            format!("http://[::1]evil:{port}/api/v1/defaults"),
+            "localhost",
+            421,
+        ),
+        (
+            format!("http://localhost:{port}/api/v1/defaults"),
+            "evil.example",
+            421,
+        ),
+    ] {
+        let r = s.send("GET", &target, &[("Host", host)], None);
+        assert_eq!(r.status, want, "{target} Host {host}: {}", r.text());
+    }
+    // Two Host headers: which one would count is ambiguous.
+    let r = s.send(
+        "GET",
+        "/api/v1/defaults",
+        &[("Host", "localhost"), ("Host", "evil.example")],
+        None,
+    );
+    assert_eq!(r.status, 400, "{}", r.text());
     // The health probe answers whatever the name (a container asks on 127.0.0.1).
     assert_eq!(with_host(&s, "/healthz", "evil.example").status, 200);
 }
