@@ -1041,8 +1041,7 @@ async fn the_full_model_shows_the_water_and_the_energy_budget() {
 }
 
 /// A file that cannot be read after one that could: no verdict stays beside
-/// it, and Run refuses until the design on screen can be read (issue 13,
-/// point 1).
+/// it, and Run refuses until the design on screen can be read.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_verdict_never_shows_beside_a_design_that_failed() {
     let sess = session().await;
@@ -1177,7 +1176,7 @@ async fn the_page_works_with_an_api_key_under_its_csp() {
 }
 
 /// A service that asks for a token: Run says so and shows a field for it;
-/// with the token entered, the same Run goes through (issue 13, point 6).
+/// with the token entered, the same Run goes through.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_page_asks_for_the_token_when_the_service_does() {
     let sess = session_with(Some("s3cret-token")).await;

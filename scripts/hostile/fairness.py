@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """A client that fills the workers with big checks, and another's small jobs
-behind them (issue 14, point 5), against a running slidecheck on loopback.
+behind them, against a running slidecheck on loopback.
 
 Client A (127.0.0.2) submits BIG checks of RIDES rides each (a seeded sample
 of examples/designs/family-short.json). Once they run, client B (127.0.0.3)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Long polls that hold connections (issue 14, point 2), against a running
+"""Long polls that hold connections, against a running
 slidecheck on loopback. Starts a check (ending during the hold by default), then opens CONNS
 connections from ADDRS loopback addresses (127.0.0.10 ...), each waiting on
 `GET /api/v1/checks/{id}?wait=60`, while a normal client on 127.0.0.1 times

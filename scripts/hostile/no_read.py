@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Clients that ask for a large answer and never read it (issue 14, point 4),
+"""Clients that ask for a large answer and never read it,
 against a running slidecheck on loopback. Submits a 100 s ride of the longest
 slide in examples/real sampled every 2 ms (a series of about 8 MB as CSV),
 then opens CLIENTS connections from other loopback addresses that each ask for

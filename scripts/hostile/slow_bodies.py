@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Slow bodies (issue 14, point 3), against a running slidecheck on loopback.
+"""Slow bodies, against a running slidecheck on loopback.
 Opens CONNS connections from loopback addresses 127.0.0.10 ..., each
 declaring a 100 kB body and sending one byte a second, while a normal client
 on 127.0.0.1 posts a small simulation every second. Prints the normal

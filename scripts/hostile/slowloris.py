@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Slowloris against a running slidecheck, on loopback only (issue 14, point 1).
+"""Slowloris against a running slidecheck, on loopback only.
 
 Opens CONNS connections spread over ADDRS loopback source addresses
-(127.0.0.10 ...), each sending a request's headers one line every TRICKLE
+(127.0.0.10 ...; with --addrs 0, all from 127.0.0.1, the normal client's
+own address, as every local process shares it), each sending a request's headers one line every TRICKLE
 seconds (reconnecting when the server closes it), while a normal client on
 127.0.0.1 times `GET /api/v1/examples` once a second. Prints the normal
 client's latency (median and worst), how many hostile connections were held
@@ -22,7 +23,7 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("--port", type=int, default=8080)
     p.add_argument("--conns", type=int, default=1100)
-    p.add_argument("--addrs", type=int, default=1)
+    p.add_argument("--addrs", type=int, default=1, help="source addresses 127.0.0.10...; 0: 127.0.0.1, the normal client's own")
     p.add_argument("--trickle", type=float, default=2.0)
     p.add_argument("--seconds", type=float, default=30)
     p.add_argument("--pid", type=int)
@@ -35,7 +36,7 @@ def main():
 
     def open_one(i):
         s = socket.socket()
-        s.bind((f"127.0.0.{10 + i % a.addrs}", 0))
+        s.bind((f"127.0.0.{10 + i % a.addrs}" if a.addrs else "127.0.0.1", 0))
         s.setblocking(False)
         try:
             s.connect(target)
@@ -89,8 +90,9 @@ def main():
     for c in conns:
         c[0].close()
     finite = [x for x in lat if x != float("inf")]
-    print(f"hostile: {a.conns} connections from {a.addrs} addresses, trickling a header line every {a.trickle} s for {a.seconds} s")
-    print(f"  refused (503): {refused}, reconnects: {reconnects}")
+    src = f"{a.addrs} addresses" if a.addrs else "the normal client's own address"
+    print(f"hostile: {a.conns} connections from {src}, trickling a header line every {a.trickle} s for {a.seconds} s")
+    print(f"  refused (503): {refused}, closed or refused and reconnected: {reconnects}")
     print(f"normal GET /api/v1/examples: {len(lat)} probes, failed {len(lat) - len(finite)}, "
           f"median {statistics.median(finite) * 1000:.1f} ms, worst {max(finite) * 1000:.1f} ms" if finite else "no probe answered")
     if a.pid:

@@ -106,11 +106,16 @@ pub struct ServeArgs {
     /// designs; MiB): past it they wait, then get a 503.
     #[arg(long, env = "SLIDECHECK_MAX_ANSWER_MEMORY", value_name = "MIB", default_value_t = DEFAULT_MAX_ANSWER_MEMORY_MIB)]
     max_answer_memory: usize,
-    /// Connections open at once; further clients get a 503.
+    /// Connections open at once. At the cap the quietest connection (no
+    /// request in progress) of the address holding the most is closed to
+    /// make room; a 503 only when every one is serving a request.
     #[arg(long, env = "SLIDECHECK_MAX_CONNECTIONS", value_name = "N", default_value_t = DEFAULT_MAX_CONNECTIONS)]
     max_connections: usize,
-    /// Connections one client address may hold open; 0 = no bound (behind a
-    /// reverse proxy, whose one address all clients share).
+    /// Connections one client address may hold open; past it the address's
+    /// quietest connection (idle, or still sending its headers) is closed to
+    /// make room, and only an address whose every connection is serving a
+    /// request gets a 503. 0 = no bound (behind a reverse proxy, whose one
+    /// address all clients share).
     #[arg(long, env = "SLIDECHECK_MAX_CONNECTIONS_PER_ADDR", value_name = "N", default_value_t = DEFAULT_MAX_CONNECTIONS_PER_ADDR)]
     max_connections_per_addr: usize,
     /// `?wait` long polls one client address may hold at once; beyond it a

@@ -49,11 +49,13 @@ pub const DEFAULT_SEND_TIMEOUT_S: f64 = 30.0;
 /// Default memory budget of large answers being sent (MiB): series,
 /// geometries and designs wait for room past it, then get a 503.
 pub const DEFAULT_MAX_ANSWER_MEMORY_MIB: usize = 256;
-/// Default cap on open connections; beyond it clients get a 503. The service
-/// raises its open-file limit to fit (and lowers this when it cannot).
+/// Default cap on open connections; at it the quietest connection of the
+/// address holding the most is closed to make room (`clients.rs`). The
+/// service raises its open-file limit to fit (and lowers this when it cannot).
 pub const DEFAULT_MAX_CONNECTIONS: usize = 8192;
 /// Default cap on the connections one client address may hold open: well
 /// above what a browser (6) or a pipeline's pool uses, far below the total.
+/// Past it the address's quietest connection is closed to make room.
 /// Behind a reverse proxy every client has the proxy's address: raise it, or
 /// set 0 (no bound), and let the proxy bound its clients.
 pub const DEFAULT_MAX_CONNECTIONS_PER_ADDR: usize = 64;

@@ -3,8 +3,11 @@
 //! that slow clients (slowloris) cannot hold the service; graceful shutdown
 //! when `stop` turns true.
 //!
-//! A connection over either cap is accepted and answered at once with a 503
-//! problem, then closed: waiting in the listen backlog instead would stall
+//! At either cap the quietest connection (no request in progress, least
+//! recently active: see `clients.rs`) of the address, or of the address
+//! holding the most, is closed to make room. Only when every such
+//! connection is serving a request is the new one answered at once with a
+//! 503 problem and closed: waiting in the listen backlog instead would stall
 //! every client behind the flood. Each request carries its connection's
 //! [`Peer`] address, for the per-address bounds further in.
 //!
@@ -13,12 +16,12 @@
 //! keep-alive connections that stay idle that long between requests. The
 //! body's own deadline is the JSON extractor's (`extract.rs`).
 
-use super::clients::{Clients, Held, Peer};
+use super::clients::{Clients, ConnSlot, Peer, Serving};
 use axum::Router;
 use axum::body::Body;
+use axum::response::Response;
 use hyper::body::Incoming;
 use hyper_util::rt::{TokioIo, TokioTimer};
-use hyper_util::server::graceful::GracefulShutdown;
 use hyper_util::service::TowerToHyperService;
 use std::future::Future;
 use std::net::IpAddr;
@@ -159,6 +162,10 @@ pub async fn stopped(stop: &mut watch::Receiver<bool>) {
     let _ = stop.wait_for(|s| *s).await;
 }
 
+/// How long a connection that arrives with the service at its cap waits
+/// for the connection closed to make room to be gone.
+const ROOM_WAIT: Duration = Duration::from_secs(1);
+
 /// Serves `app` on `listener` until `stop` turns true, then lets open
 /// connections finish their requests.
 pub async fn run(
@@ -168,8 +175,8 @@ pub async fn run(
     clients: Arc<Clients>,
     mut stop: watch::Receiver<bool>,
 ) {
-    let graceful = GracefulShutdown::new();
-    let slots = Arc::new(Semaphore::new(limits.max_connections.max(1)));
+    let max = limits.max_connections.clamp(1, Semaphore::MAX_PERMITS);
+    let slots = Arc::new(Semaphore::new(max));
     let per_addr = clients.limits().connections_per_addr;
     loop {
         let (stream, peer) = tokio::select! {
@@ -186,53 +193,160 @@ pub async fn run(
             _ = stopped(&mut stop) => break,
         };
         let ip: IpAddr = peer.ip().to_canonical();
-        let Some(own) = clients.take(ip, Held::Connection) else {
-            tracing::debug!(%ip, "connection refused: the address holds its share");
+        let Some(own) = clients.open(ip) else {
+            tracing::debug!(%ip, "connection refused: the address's connections all serve requests");
             refuse(
                 stream,
                 &format!(
                     "this address has {per_addr} connections open, the most one address may \
-                     (--max-connections-per-addr); close some or reuse them"
+                     (--max-connections-per-addr), and every one is serving a request; try again"
                 ),
             );
             continue;
         };
-        let Ok(slot) = slots.clone().try_acquire_owned() else {
-            tracing::warn!(%ip, "connection refused: {} connections open", limits.max_connections);
-            refuse(
-                stream,
-                &format!(
-                    "the service has {} connections open, its most (--max-connections); try again",
-                    limits.max_connections
-                ),
-            );
-            continue;
-        };
-        let _ = stream.set_nodelay(true);
-        let service = TowerToHyperService::new(app.clone().map_request(
-            move |r: hyper::Request<Incoming>| {
-                let mut r = r.map(Body::new);
-                r.extensions_mut().insert(Peer(ip));
-                r
-            },
-        ));
-        let mut builder = hyper::server::conn::http1::Builder::new();
-        builder
-            .timer(TokioTimer::new())
-            .header_read_timeout(limits.header_read_timeout);
-        let io = WriteDeadline {
-            inner: stream,
-            timeout: limits.send_timeout,
-            stalled: None,
-        };
-        let conn = graceful.watch(builder.serve_connection(TokioIo::new(io), service));
-        tokio::spawn(async move {
-            if let Err(e) = conn.await {
-                tracing::debug!(error = %e, "connection ended with an error");
+        let slot = match slots.clone().try_acquire_owned() {
+            Ok(slot) => Some(slot),
+            // Full: the quietest connection of the address holding the most
+            // is closed, and this one waits a moment for its place.
+            Err(_) if clients.evict_from_largest(&own.conn) => None,
+            Err(_) => {
+                tracing::warn!(%ip, "connection refused: {max} connections open, all serving");
+                refuse(
+                    stream,
+                    &format!(
+                        "the service has {max} connections open, its most (--max-connections), \
+                         and every one is serving a request; try again"
+                    ),
+                );
+                continue;
             }
-            drop((slot, own));
+        };
+        let (app, slots, stop) = (app.clone(), slots.clone(), stop.clone());
+        tokio::spawn(async move {
+            let slot = match slot {
+                Some(s) => s,
+                None => match tokio::time::timeout(ROOM_WAIT, slots.acquire_owned()).await {
+                    Ok(Ok(s)) => s,
+                    _ => {
+                        refuse(
+                            stream,
+                            &format!(
+                                "the service has {max} connections open, its most \
+                                 (--max-connections); try again"
+                            ),
+                        );
+                        return;
+                    }
+                },
+            };
+            serve(stream, ip, own, app, limits, stop).await;
+            drop(slot);
         });
     }
     drop(listener);
-    graceful.shutdown().await;
+    // Every connection holds a slot until it has ended: all of them back
+    // means all have finished.
+    let _ = slots.acquire_many(max as u32).await;
+}
+
+/// Serves one connection until it ends, the service stops (its request
+/// finishes first), or it is chosen to be closed for room (at once when no
+/// request is in progress on it, else after that request).
+async fn serve(
+    stream: tokio::net::TcpStream,
+    ip: IpAddr,
+    own: ConnSlot,
+    app: Router,
+    limits: ConnLimits,
+    mut stop: watch::Receiver<bool>,
+) {
+    let _ = stream.set_nodelay(true);
+    let conn = own.conn.clone();
+    let service = TowerToHyperService::new(
+        app.map_request(move |r: hyper::Request<Incoming>| {
+            let mut r = r.map(Body::new);
+            r.extensions_mut().insert(Peer(ip));
+            r
+        })
+        .map_future({
+            let conn = conn.clone();
+            move |fut| {
+                // From the headers' arrival until the answer is sent or dropped.
+                let serving = conn.serving();
+                async move {
+                    let res: Response<Body> = fut.await?;
+                    Ok::<_, std::convert::Infallible>(res.map(|b| {
+                        Body::new(Guarded {
+                            inner: b,
+                            _serving: serving,
+                        })
+                    }))
+                }
+            }
+        }),
+    );
+    let mut builder = hyper::server::conn::http1::Builder::new();
+    builder
+        .timer(TokioTimer::new())
+        .header_read_timeout(limits.header_read_timeout);
+    let io = WriteDeadline {
+        inner: stream,
+        timeout: limits.send_timeout,
+        stalled: None,
+    };
+    let http = builder.serve_connection(TokioIo::new(io), service);
+    tokio::pin!(http);
+    let mut closing = false;
+    loop {
+        tokio::select! {
+            r = http.as_mut() => {
+                if let Err(e) = r {
+                    tracing::debug!(error = %e, "connection ended with an error");
+                }
+                break;
+            }
+            _ = stopped(&mut stop), if !closing => {
+                http.as_mut().graceful_shutdown();
+                closing = true;
+            }
+            _ = conn.evicted(), if !closing => {
+                if conn.is_quiet() {
+                    tracing::debug!(%ip, "connection closed to make room");
+                    break;
+                }
+                // A request arrived after it was chosen: it is answered,
+                // then the connection closes.
+                http.as_mut().graceful_shutdown();
+                closing = true;
+            }
+        }
+    }
+    drop(own);
+}
+
+/// An answer's body that keeps its connection counted as serving until it
+/// has been sent or dropped.
+struct Guarded {
+    inner: Body,
+    _serving: Serving,
+}
+
+impl hyper::body::Body for Guarded {
+    type Data = axum::body::Bytes;
+    type Error = axum::Error;
+
+    fn poll_frame(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+    ) -> Poll<Option<Result<hyper::body::Frame<Self::Data>, Self::Error>>> {
+        Pin::new(&mut self.inner).poll_frame(cx)
+    }
+
+    fn is_end_stream(&self) -> bool {
+        self.inner.is_end_stream()
+    }
+
+    fn size_hint(&self) -> hyper::body::SizeHint {
+        self.inner.size_hint()
+    }
 }

@@ -1,5 +1,5 @@
 //! The bounded queue between the HTTP handlers and the worker threads, fair
-//! between clients (issue 14, point 5).
+//! between clients.
 //!
 //! A submission first reserves a place ([`JobQueue::try_reserve`]), then
 //! commits the job to storage, then fills the place with its id: a full queue

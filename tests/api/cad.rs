@@ -1,4 +1,4 @@
-//! CAD pipelines posting centrelines (issue 13, points 7-10): dense exports
+//! CAD pipelines posting centrelines: dense exports
 //! rounded to 1 mm or 0.1 mm, smoothed by default within their rounding step;
 //! CSV to the job routes with the design fields in the query; units and up
 //! axis; design names on jobs; zones located in x, y, z and by CAD point.

@@ -1,4 +1,4 @@
-//! Floods from hostile addresses (issue 14, points 1 and 2): many connections
+//! Floods from hostile addresses: many connections
 //! that trickle their headers, or hold `?wait` long polls, from other loopback
 //! addresses (127.0.0.N, which Linux routes to the loopback interface), while
 //! a normal client on 127.0.0.1 is still answered. Bounded passes: a long run
@@ -21,13 +21,37 @@ fn answered(c: &mut TcpStream, limit: Duration) -> String {
     }
 }
 
+/// What became of a connection that sent half a request: `None` while the
+/// server holds it open (nothing within `limit`), else what it sent before
+/// closing (empty: closed without a word).
+fn fate(c: &mut TcpStream, limit: Duration) -> Option<String> {
+    c.set_read_timeout(Some(limit))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut buf = [0u8; 2048];
+    match c.read(&mut buf) {
+        Ok(n) => Some(String::from_utf8_lossy(&buf[..n]).into_owned()),
+        Err(e)
+            if matches!(
+                e.kind(),
+                std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+            ) =>
+        {
+            None
+        }
+        // Reset: closed.
+        Err(_) => Some(String::new()),
+    }
+}
+
 #[test]
 fn one_address_gets_its_share_of_connections_and_others_are_answered() {
     let s = Server::start(|c| {
         c.max_connections_per_addr = 16;
         c.header_read_timeout_s = 30.0;
     });
-    // 200 connections from one address that send half a request and wait.
+    // 200 connections from one address that send half a request and wait:
+    // each one past the share closes the address's quietest, so the
+    // address holds its 16 newest and the older ones are closed.
     let mut hostile: Vec<TcpStream> = (0..200)
         .map(|_| {
             let mut c = connect_from(2, s.addr).unwrap_or_else(|e| panic!("{e}"));
@@ -35,24 +59,26 @@ fn one_address_gets_its_share_of_connections_and_others_are_answered() {
             c
         })
         .collect();
-    std::thread::sleep(Duration::from_millis(300));
-    let mut refused = 0;
-    let mut held = 0;
-    for c in &mut hostile {
-        let a = answered(c, Duration::from_millis(30));
-        if a.is_empty() {
-            held += 1;
-        } else {
-            assert!(a.starts_with("HTTP/1.1 503"), "{a}");
-            assert!(a.contains("--max-connections-per-addr"), "{a}");
-            refused += 1;
+    let mut closed = 0;
+    let mut held = Vec::new();
+    for (i, c) in hostile.iter_mut().enumerate() {
+        // A closed one's end arrives at once; wait on those the server
+        // should hold, to see it holds them.
+        let limit = Duration::from_millis(if i < 184 { 5000 } else { 50 });
+        match fate(c, limit) {
+            None => held.push(i),
+            Some(a) => {
+                assert!(a.is_empty(), "closed without an answer, got {a}");
+                closed += 1;
+            }
         }
     }
     assert_eq!(
-        (held, refused),
+        (held.len(), closed),
         (16, 184),
-        "one address holds its share, no more"
+        "one address holds its share, its newest: {held:?}"
     );
+    assert_eq!(held.first(), Some(&184), "{held:?}");
     // Everyone else is answered as usual.
     for _ in 0..5 {
         let r = http::get(s.addr, "/api/v1/examples").unwrap_or_else(|e| panic!("{e}"));
@@ -72,6 +98,62 @@ fn one_address_gets_its_share_of_connections_and_others_are_answered() {
     let r = http::get(s.addr, "/api/v1/examples").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(r.status, 200);
     drop((hostile, crowd));
+}
+
+/// Every local client shares 127.0.0.1: 1,100 connections from it that
+/// send half a request and wait must not shut out a normal client on the
+/// same address. Each slow one past the address's share closes its oldest
+/// quiet one; a normal request's headers arrive at once, which makes its
+/// connection busy and so never the one closed. Before, the 65th
+/// connection and every normal request after it got a 503.
+#[test]
+fn a_flood_from_the_clients_own_address_does_not_shut_it_out() {
+    let s = Server::start(|c| c.header_read_timeout_s = 60.0);
+    let addr = s.addr;
+    let (opened_tx, opened) = std::sync::mpsc::channel::<usize>();
+    let flood = std::thread::spawn(move || {
+        let mut conns = Vec::new();
+        for i in 0..1100 {
+            let Ok(mut c) = TcpStream::connect(addr) else {
+                continue;
+            };
+            let _ = c.write_all(b"GET /api/v1/examples HTTP/1.1\r\nHost: localhost\r\nX-Pad: ");
+            conns.push(c);
+            if i % 100 == 99 {
+                let _ = opened_tx.send(conns.len());
+            }
+        }
+        conns
+    });
+    let mut worst = Duration::ZERO;
+    let mut probes = 0;
+    let mut probe = |path: &str| {
+        let t0 = Instant::now();
+        let r = http::get(addr, path).unwrap_or_else(|e| panic!("GET {path}: {e}"));
+        assert_eq!(r.status, 200, "GET {path} during the flood: {}", r.text());
+        worst = worst.max(t0.elapsed());
+        probes += 1;
+    };
+    // A probe after each hundred connections opened, then a few after all.
+    while let Ok(n) = opened.recv() {
+        probe("/healthz");
+        probe("/api/v1/examples");
+        if n >= 1000 {
+            break;
+        }
+    }
+    let conns = flood.join().unwrap_or_else(|_| panic!("the flood thread"));
+    for _ in 0..5 {
+        probe("/api/v1/examples");
+    }
+    println!(
+        "{} slow connections from 127.0.0.1; {probes} normal requests from it, all 200, worst {:.1} ms",
+        conns.len(),
+        worst.as_secs_f64() * 1000.0
+    );
+    // A wide margin for a loaded machine (the figure is in the printout).
+    assert!(worst < Duration::from_secs(10), "worst {worst:?}");
+    drop(conns);
 }
 
 #[test]

@@ -120,7 +120,7 @@ fn wait_answers_with_the_result_in_one_call_and_identical_input_is_reused() {
     assert_eq!(r2.json()["reused"], true);
     assert_eq!(r2.json()["result"], r.json()["result"]);
 
-    // The defaults filled in before hashing (issue 13, point 11): no
+    // The defaults filled in before hashing: no
     // options, empty options and the defaults spelt out are one request.
     let design = example_json("family-tube");
     let first = s.post("/api/v1/simulations?wait=30", &json!({"design": design}));

@@ -1,4 +1,4 @@
-//! The page's measured run (issue 15, point 6): a logger file chosen beside
+//! The page's measured run: a logger file chosen beside
 //! the design, compared through `POST /api/v1/comparisons`, the verdict on
 //! the measurement, measured G drawn on the simulated with the misfit, the
 //! misfit table and the calibrated check; a bad file's error naming its

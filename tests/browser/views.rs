@@ -1,4 +1,4 @@
-//! What the views and charts draw beyond G (issue 13, points 2 to 5): the
+//! What the views and charts draw beyond G: the
 //! failures that are not G marked on the top, side and 3D views, flights in
 //! their own colour, every chart's limits from the result's rule set, charts
 //! that read (a raw spike clipped with a marker, labels apart, values at the
@@ -181,7 +181,7 @@ async fn failures_that_are_not_g_are_drawn_and_the_charts_read() {
         "{readout:?}"
     );
     // A rule set's revision never reads like an edition of its standard
-    // (issue 13, point 16): "EN 1069-1 (slidecheck rule set en1069-1,
+    //: "EN 1069-1 (slidecheck rule set en1069-1,
     // revision 2026.1)", not "EN 1069-1 2026.1".
     let names = js(c, "return [...document.querySelectorAll('#rule-set option')].map(o => o.textContent).concat([document.getElementById('legend').textContent]);").await;
     let names: Vec<String> = serde_json::from_value(names).expect("rule set names");

@@ -1,4 +1,4 @@
-//! The printed report an inspector files (issue 13, points 12 and 14-18),
+//! The printed report an inspector files,
 //! made from a check of the example designs through the library: the rule
 //! table, citations, cases from 1, clean zone numbers, speeds and the print
 //! furniture. The hashes of files are tested through the binary in

@@ -1,4 +1,4 @@
-//! CAD centrelines on the command line (issue 13, points 7-9): `simulate -`
+//! CAD centrelines on the command line: `simulate -`
 //! and `check -` read CSV from standard input (`--format`, or detected), the
 //! CSV design flags, errors by CSV line, the decimal comma, hints.
 

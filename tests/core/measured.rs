@@ -1,4 +1,4 @@
-//! Measured runs made by the simulator (issue 15, point 7): a ride with a
+//! Measured runs made by the simulator: a ride with a
 //! known friction resampled at a logger's rate, with noise, a clock offset
 //! and a mount tilt, then read, aligned, compared and calibrated against.
 

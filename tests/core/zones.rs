@@ -73,7 +73,7 @@ fn g_above_2_6_for_less_than_0_1_s_is_a_warning_and_longer_fails() {
         assert_eq!(z[0].peak_g, 3.0);
     }
     // Above 4.0 g at all fails, even briefly (the brief 2.6 g warning around
-    // it is covered by it: issue 13, point 12; see below).
+    // it is covered by it; see below).
     let g = pulse(4.5, 0.04);
     let z = zones::find(&synthetic(g.clone(), vec![3; g.len()]), &g, &rules);
     let k: Vec<_> = z.iter().map(|z| (z.kind, z.severity)).collect();
