@@ -52,6 +52,9 @@ pub struct Conn {
     evicted: AtomicBool,
     evict: Notify,
     epoch: Instant,
+    /// The socket, once its connection is being served (-1 before): peeked
+    /// at to see whether a whole request head is waiting to be read.
+    fd: std::sync::atomic::AtomicI32,
 }
 
 impl Conn {
@@ -62,6 +65,45 @@ impl Conn {
     /// No request in progress: idle between requests, or still sending one's headers.
     pub fn is_quiet(&self) -> bool {
         self.busy.load(Ordering::Acquire) == 0
+    }
+
+    /// Names the socket its connection is served on. Its [`ConnSlot`] must
+    /// be dropped before the socket is closed, so that the descriptor is
+    /// never another socket's when [`Conn::head_waiting`] peeks at it (the
+    /// peek runs under the lock the slot's drop takes).
+    #[cfg(unix)]
+    pub fn serve_on(&self, fd: std::os::fd::RawFd) {
+        self.fd.store(fd, Ordering::Release);
+    }
+
+    /// Whether a whole request head (up to its blank line) has arrived on the
+    /// socket and waits to be read: the connection is about to serve a
+    /// request, though no task has read it yet (a flood of new connections
+    /// can come ahead of that task). A slow client's half-sent head never
+    /// has its blank line.
+    fn head_waiting(&self) -> bool {
+        #[cfg(unix)]
+        {
+            let fd = self.fd.load(Ordering::Acquire);
+            if fd < 0 {
+                return false;
+            }
+            let mut buf = [0u8; 8192];
+            // SAFETY: recv into a buffer this function owns, on a descriptor
+            // that stays open while its slot is registered (see `serve_on`);
+            // MSG_PEEK leaves the bytes for the connection's own reads.
+            let n = unsafe {
+                libc::recv(
+                    fd,
+                    buf.as_mut_ptr().cast(),
+                    buf.len(),
+                    libc::MSG_PEEK | libc::MSG_DONTWAIT,
+                )
+            };
+            n > 3 && buf[..n as usize].windows(4).any(|w| w == b"\r\n\r\n")
+        }
+        #[cfg(not(unix))]
+        false
     }
 
     /// Resolves once the connection was chosen to be closed for room.
@@ -160,15 +202,20 @@ fn forget_if_empty(held: &mut HashMap<IpAddr, Counts>, ip: IpAddr) {
 }
 
 /// Closes the quietest of `conns` (the least recently active with no
-/// request in progress), taking it out of the list; false when every one is
-/// serving a request.
+/// request in progress, nor a whole request head waiting to be read),
+/// taking it out of the list; false when every one is serving a request.
 fn evict_quietest(conns: &mut Vec<Arc<Conn>>) -> bool {
-    let victim = conns
+    let mut quiet: Vec<(u64, u64, usize)> = conns
         .iter()
         .enumerate()
         .filter(|(_, c)| c.is_quiet())
-        .min_by_key(|(_, c)| (c.quiet_since_ms.load(Ordering::Acquire), c.id))
-        .map(|(i, _)| i);
+        .map(|(i, c)| (c.quiet_since_ms.load(Ordering::Acquire), c.id, i))
+        .collect();
+    quiet.sort_unstable();
+    let victim = quiet
+        .into_iter()
+        .map(|(_, _, i)| i)
+        .find(|&i| !conns[i].head_waiting());
     let Some(i) = victim else {
         return false;
     };
@@ -235,6 +282,7 @@ impl Clients {
             evicted: AtomicBool::new(false),
             evict: Notify::new(),
             epoch: self.epoch,
+            fd: std::sync::atomic::AtomicI32::new(-1),
         });
         c.connections.push(conn.clone());
         Some(ConnSlot {

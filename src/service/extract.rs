@@ -2,6 +2,7 @@
 //! (content type, size limit, read deadline, syntax), path segments and query
 //! parameters.
 
+use super::fair::{ClientId, Fair, FairPermit};
 use super::problem::Problem;
 use crate::geometry::csv::DESIGN_FIELDS;
 use crate::input::InputError;
@@ -26,8 +27,44 @@ pub struct JsonBody(pub Value, pub BodySlot);
 /// and a flood of large designs would leave the service hundreds of MiB
 /// above its floor.
 pub struct BodySlot {
-    _permit: OwnedSemaphorePermit,
+    _permit: FairPermit,
     bytes: usize,
+}
+
+/// Bodies below this size are small (bytes): they take a parse slot before
+/// any large body waiting, and large bodies leave one slot to them. A
+/// design of elements or a CAD export of a few thousand points is small; a
+/// dense export of a hundred thousand points is large.
+pub const SMALL_BODY_BYTES: usize = 256 * 1024;
+
+/// Whom a request's fair shares (parse slots, answers) belong to: its API
+/// key, else its connection's address.
+pub fn client_of(ext: &axum::http::Extensions) -> ClientId {
+    use crate::service::auth::Caller;
+    use crate::service::clients::Peer;
+    client_id(ext.get::<Caller>(), ext.get::<Peer>())
+}
+
+/// [`client_of`] from the caller and the peer address.
+pub fn client_id(
+    caller: Option<&crate::service::auth::Caller>,
+    peer: Option<&crate::service::clients::Peer>,
+) -> ClientId {
+    match caller.and_then(|c| c.owner()) {
+        Some(key) => Arc::from(format!("key {key}")),
+        None => peer.map_or_else(|| Arc::from("(unknown)"), |p| Arc::from(p.0.to_string())),
+    }
+}
+
+/// [`client_of`] as an extractor.
+pub struct Client(pub ClientId);
+
+impl<S: Send + Sync> FromRequestParts<S> for Client {
+    type Rejection = std::convert::Infallible;
+
+    async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Self, Self::Rejection> {
+        Ok(Client(client_of(&parts.extensions)))
+    }
 }
 
 /// Bodies from this size on give memory back when done (bytes).
@@ -85,8 +122,9 @@ fn content_type(req: &Request) -> Option<String> {
 /// Reads the whole body under the [`BodyPolicy`]: first the bytes, within
 /// the limit, the deadline and the minimum rate, their memory counted in the
 /// budget of bodies in flight; then a body slot for parsing (waited for at
-/// most the read timeout). A slow sender therefore holds no slot: slots go
-/// only to bodies that have arrived.
+/// most the read timeout), shared fairly: small bodies first, clients in
+/// turn (`fair.rs`). A slow sender therefore holds no slot: slots go only to
+/// bodies that have arrived.
 async fn read_body<S: Send + Sync>(req: Request, _state: &S) -> Result<(Bytes, BodySlot), Problem> {
     let policy = req
         .extensions()
@@ -102,12 +140,14 @@ async fn read_body<S: Send + Sync>(req: Request, _state: &S) -> Result<(Bytes, B
     if declared.is_some_and(|n| n > limit as u64) {
         return Err(Problem::payload_too_large(limit));
     }
+    let client = client_of(req.extensions());
     let (bytes, _budget) = receive(req.into_body(), &policy).await?;
-    let permit = tokio::time::timeout(policy.read_timeout, policy.slots.clone().acquire_owned())
+    let large = bytes.len() >= SMALL_BODY_BYTES;
+    let permit = policy
+        .slots
+        .acquire(&client, 1, large, policy.read_timeout)
         .await
-        .ok()
-        .and_then(Result::ok)
-        .ok_or_else(|| {
+        .map_err(|_| {
             Problem::unavailable(format!(
                 "{} request bodies are being parsed already (max_parallel_bodies); \
                  none finished within {} s",
@@ -281,8 +321,9 @@ pub struct BodyPolicy {
     pub limit_bytes: usize,
     /// Time to wait for a slot, and then to receive the whole body.
     pub read_timeout: Duration,
-    /// Bodies read and parsed at once (each up to the limit and its parsed JSON).
-    pub slots: Arc<Semaphore>,
+    /// Bodies read and parsed at once (each up to the limit and its parsed
+    /// JSON), shared fairly between clients; large bodies hold all but one.
+    pub slots: Arc<Fair>,
     /// The number of slots, for messages.
     pub parallel: usize,
     /// The least a body must arrive at (bytes/s) after a grace of 2 s; 0 = any.
@@ -307,7 +348,11 @@ impl BodyPolicy {
         BodyPolicy {
             limit_bytes,
             read_timeout: Duration::from_secs_f64(read_timeout_s),
-            slots: Arc::new(Semaphore::new(parallel)),
+            slots: Fair::new(
+                parallel as u64,
+                parallel as u64,
+                parallel.saturating_sub(1).max(1) as u64,
+            ),
             parallel,
             min_rate_bps,
             budget: Arc::new(Semaphore::new(budget_kib)),

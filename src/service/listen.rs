@@ -242,6 +242,11 @@ pub async fn run(
             serve(stream, ip, own, app, limits, stop).await;
             drop(slot);
         });
+        // Let the connection just accepted read its first bytes before the
+        // next is accepted: a flood arriving faster than connections are
+        // scheduled would otherwise push them out before their requests
+        // were seen.
+        tokio::task::yield_now().await;
     }
     drop(listener);
     // Every connection holds a slot until it has ended: all of them back
@@ -262,6 +267,8 @@ async fn serve(
 ) {
     let _ = stream.set_nodelay(true);
     let conn = own.conn.clone();
+    #[cfg(unix)]
+    conn.serve_on(std::os::fd::AsRawFd::as_raw_fd(&stream));
     let service = TowerToHyperService::new(
         app.map_request(move |r: hyper::Request<Incoming>| {
             let mut r = r.map(Body::new);
@@ -321,6 +328,8 @@ async fn serve(
             }
         }
     }
+    // The slot goes here, before the connection and its socket at the end
+    // of this scope: the socket it names is still open (`Conn::serve_on`).
     drop(own);
 }
 

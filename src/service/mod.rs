@@ -12,6 +12,8 @@ pub mod clients;
 pub mod config;
 /// Body and query extractors that answer with problems.
 pub mod extract;
+/// Fair shares of bounded resources between clients: parse slots, answer turns and memory.
+pub mod fair;
 /// Turns at the CPU, ride by ride, fair between clients.
 pub mod gate;
 /// The `Host` allowlist and the security headers.

@@ -58,6 +58,37 @@ pub struct Running {
     grace: Duration,
 }
 
+/// Connections the kernel completes and queues for the accept loop (capped
+/// by `net.core.somaxconn`). Tokio's default of 1,024 fills under a flood of
+/// connections arriving faster than they are accepted; past it the kernel
+/// drops new clients' handshakes, and they retry only after a second.
+const LISTEN_BACKLOG: u32 = 4096;
+
+/// Listens on `addr` (the first address it names) with [`LISTEN_BACKLOG`],
+/// the address reusable at once after a restart as tokio's own `bind` does.
+async fn bind(addr: &str) -> std::io::Result<tokio::net::TcpListener> {
+    let mut last = None;
+    for a in tokio::net::lookup_host(addr).await? {
+        let socket = if a.is_ipv4() {
+            tokio::net::TcpSocket::new_v4()?
+        } else {
+            tokio::net::TcpSocket::new_v6()?
+        };
+        #[cfg(unix)]
+        socket.set_reuseaddr(true)?;
+        match socket.bind(a).and_then(|()| socket.listen(LISTEN_BACKLOG)) {
+            Ok(l) => return Ok(l),
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(last.unwrap_or_else(|| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "the address names no host to listen on",
+        )
+    }))
+}
+
 /// Descriptors kept free of connections: the database, its readers, logs.
 const SPARE_FILES: u64 = 128;
 
@@ -145,7 +176,7 @@ pub async fn start(config: Config) -> Result<Running, ServeError> {
     })
     .await
     .map_err(|e| ServeError::Runtime(std::io::Error::other(e)))??;
-    let listener = tokio::net::TcpListener::bind(&config.addr)
+    let listener = bind(&config.addr)
         .await
         .map_err(|source| ServeError::Bind {
             addr: config.addr.clone(),

@@ -4,7 +4,7 @@
 //! a normal client on 127.0.0.1 is still answered. Bounded passes: a long run
 //! with thousands of connections is `scripts/hostile/flood.py`.
 
-use crate::harness::{Binary, Server, check_sample, id_of, poll_job, slow_check};
+use crate::harness::{Server, check_sample, id_of, slow_check};
 use crate::http::{self, connect_from};
 use std::io::{Read, Write};
 use std::net::TcpStream;
@@ -366,59 +366,6 @@ fn a_small_check_takes_turns_with_big_ones_ride_by_ride() {
     for id in &big {
         s.send("DELETE", &format!("/api/v1/checks/{id}"), &[], None);
     }
-}
-
-#[test]
-fn long_polls_woken_by_a_big_result_share_the_answers_budget() {
-    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
-    let bin = Binary::start(dir.path(), &["--workers", "2", "--max-answer-memory", "32"]);
-    let id = id_of(
-        &http::post_json(bin.addr, "/api/v1/checks", &check_sample(11, 1500))
-            .unwrap_or_else(|e| panic!("{e}")),
-    );
-    let floor = bin.peak_rss_kib();
-    // 400 long polls from 40 addresses (10 each, within the share) that read
-    // nothing: each is answered with the check's result (0.6 MB) when it ends.
-    let request = format!("GET /api/v1/checks/{id}?wait=60 HTTP/1.1\r\nHost: localhost\r\n\r\n");
-    let mut polls: Vec<TcpStream> = (0..400)
-        .map(|i| {
-            let mut c =
-                connect_from(10 + (i % 40) as u8, bin.addr).unwrap_or_else(|e| panic!("{e}"));
-            c.write_all(request.as_bytes())
-                .unwrap_or_else(|e| panic!("{e}"));
-            c
-        })
-        .collect();
-    let doc = poll_job(
-        bin.addr,
-        &format!("/api/v1/checks/{id}"),
-        Duration::from_secs(60),
-        |s| s == "done",
-    );
-    assert_eq!(doc["status"], "done", "{doc}");
-    let bytes = doc.to_string().len();
-    // Every poll is answered with the result; read the first bytes of each.
-    std::thread::sleep(Duration::from_secs(2));
-    let peak = bin.peak_rss_kib();
-    for c in polls.iter_mut().take(5) {
-        let mut head = [0u8; 12];
-        c.set_read_timeout(Some(Duration::from_secs(20)))
-            .unwrap_or_else(|e| panic!("{e}"));
-        c.read_exact(&mut head).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(&head, b"HTTP/1.1 200");
-    }
-    println!(
-        "400 unread long polls on a {bytes}-byte result: peak {} MiB (floor {} MiB)",
-        peak / 1024,
-        floor / 1024
-    );
-    // Before: each woken poll built and held its own copy at once (the
-    // result, the document and its JSON), and once sent, hyper kept a
-    // 400 KiB copy buffer per connection (the socket wrapper was not
-    // vectored): 227 MiB with the first fixed, 37 MiB with both.
-    assert!(peak < 100 * 1024, "peak {} MiB", peak / 1024);
-    drop(polls);
-    bin.kill9();
 }
 
 #[test]

@@ -20,6 +20,8 @@ mod defaults;
 mod disk;
 /// Each class of bad request and its problem.
 mod errors;
+/// Fair shares of parse slots and of large answers between clients.
+mod fairness;
 /// Floods from hostile addresses: connections and long polls per address.
 mod flood;
 /// Starting servers and the requests the tests share.

@@ -4,6 +4,7 @@
 use super::checks::stored_report;
 use super::{AppState, jobs};
 use crate::service::auth::JobId;
+use crate::service::extract::Client;
 use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
 use axum::Router;
@@ -18,6 +19,10 @@ pub fn router() -> Router<AppState> {
 
 /// The report: the calibrated check's with the section "Measured against
 /// design", or the section alone without a recheck.
-async fn report(State(st): State<AppState>, JobId(id): JobId) -> Result<Response, Problem> {
-    stored_report(st, JobKind::Comparison, id).await
+async fn report(
+    State(st): State<AppState>,
+    JobId(id): JobId,
+    Client(client): Client,
+) -> Result<Response, Problem> {
+    stored_report(st, client, JobKind::Comparison, id).await
 }

@@ -10,7 +10,7 @@ use crate::geometry::audit::{Finding, audit};
 use crate::geometry::csv;
 use crate::geometry::{AxisSample, Design};
 use crate::input::InputError;
-use crate::service::extract::{DesignPayload, JsonOrCsvBody, Params};
+use crate::service::extract::{Client, DesignPayload, JsonOrCsvBody, Params};
 use crate::service::problem::Problem;
 use axum::Router;
 use axum::extract::State;
@@ -113,6 +113,7 @@ fn read_design(body: &Value) -> Result<Design, InputError> {
 async fn geometry(
     State(st): State<AppState>,
     q: Params,
+    Client(client): Client,
     JsonOrCsvBody(body, _slot): JsonOrCsvBody,
 ) -> Result<Response, Problem> {
     q.deny_unknown(&["step_m", "from_m", "to_m"])?;
@@ -169,7 +170,7 @@ async fn geometry(
         .and_then(|g| serde_json::to_vec(&g).map_err(|e| Problem::internal(&e)))
     })
     .await?;
-    let body = st.answers.body(geo).await?;
+    let body = st.answers.body(&client, geo).await?;
     Ok((
         [(
             header::CONTENT_TYPE,

@@ -4,11 +4,12 @@
 //! submitted with. The kind reaches the handlers as an extension.
 
 use super::jobdoc::{self, JobDoc, WaitQuery, load, wait_for};
-use super::{AppState, blocking};
+use super::{AppState, blocking, large_answer};
 use crate::geometry::csv;
 use crate::service::auth::{Caller, JobId, WriteAccess};
 use crate::service::clients::Peer;
-use crate::service::extract::{DesignPayload, JsonOrCsvBody, Params, Query};
+use crate::service::extract::{Client, DesignPayload, JsonOrCsvBody, Params, Query, client_id};
+use crate::service::fair::ClientId;
 use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
 use crate::service::store::{JobRow, JobStatus};
@@ -47,32 +48,45 @@ fn job_response(status: StatusCode, doc: &JobDoc) -> Response {
 }
 
 /// A job's document with its result, as [`job_response`] answers it. A done
-/// job's result may be megabytes (a check of 10,000 rides): it is read and
-/// written in a build turn and sent within the answers' budget, as a series
-/// is, so that a thousand long polls woken by its end do not each hold a
-/// copy at once (they took the service to 4.7 GB before).
+/// check's or comparison's result may be megabytes (a check of 10,000
+/// rides): it is a large answer, built in a turn and sent within the
+/// answers' budget, and shared by every answer sending it at once, so that
+/// a thousand long polls woken by its end hold one copy, not a thousand
+/// (they took the service to 4.7 GB before). Any other job's document is
+/// small: built at once, never behind large answers.
 async fn job_answer(
     st: &AppState,
+    client: &ClientId,
     status: StatusCode,
     job: JobRow,
     reused: Option<bool>,
 ) -> Result<Response, Problem> {
-    let s = st.clone();
-    if job.status != JobStatus::Done {
-        let mut doc = blocking(move || jobdoc::build(&s, job, true)).await?;
-        doc.reused = reused;
-        return Ok(job_response(status, &doc));
-    }
-    let turn = st.answers.build_turn().await?;
-    let (bytes, location) = blocking(move || {
-        let mut doc = jobdoc::build(&s, job, true)?;
-        doc.reused = reused;
-        let bytes = serde_json::to_vec(&doc).map_err(|e| Problem::internal(&e))?;
-        Ok((bytes, doc.links.self_))
-    })
-    .await?;
-    let body = st.answers.body(bytes).await?;
-    drop(turn);
+    let kind = JobKind::parse(&job.kind);
+    let location = format!(
+        "{}/{}",
+        kind.map_or("/api/v1/jobs", JobKind::collection),
+        job.id
+    );
+    let large =
+        job.status == JobStatus::Done && matches!(kind, Some(JobKind::Check | JobKind::Comparison));
+    let job_attempts = job.attempts;
+    let build = {
+        let s = st.clone();
+        move || {
+            let mut doc = jobdoc::build(&s, job, true)?;
+            doc.reused = reused;
+            serde_json::to_vec(&doc).map_err(|e| Problem::internal(&e))
+        }
+    };
+    let body = if large {
+        // The run it is of too: a job whose damaged result is computed again
+        // is another document.
+        let key = format!("job {location} {reused:?} run {}", job_attempts);
+        large_answer(st, client, key, build).await?
+    } else {
+        let bytes = blocking(build).await?;
+        st.answers.body(client, bytes).await?
+    };
     let mut res = (
         status,
         [(
@@ -141,12 +155,8 @@ async fn submit(
     .duration(st.config.max_wait_s)?;
     let jobs = st.jobs.clone();
     // Whom the queue is fair to: the client's API key, else its address.
-    let client = match caller.owner() {
-        Some(key) => format!("key {key}"),
-        None => peer
-            .as_ref()
-            .map_or_else(|| "(unknown)".to_string(), |p| p.0.0.to_string()),
-    };
+    let client_id = client_id(Some(&caller), peer.as_ref().map(|p| &p.0));
+    let client = client_id.to_string();
     let sub = blocking(move || {
         let request = request_of(kind, body, &q)?;
         jobs.submit(kind, &request, &client, caller.owner())
@@ -166,7 +176,7 @@ async fn submit(
     } else {
         StatusCode::ACCEPTED
     };
-    job_answer(&st, status, job, Some(reused)).await
+    job_answer(&st, &client_id, status, job, Some(reused)).await
 }
 
 async fn read(
@@ -175,6 +185,7 @@ async fn read(
     JobId(id): JobId,
     Query(q): Query<WaitQuery>,
     peer: Option<Extension<Peer>>,
+    Client(client): Client,
 ) -> Result<Response, Problem> {
     let wait = q.duration(st.config.max_wait_s)?;
     let job = match wait {
@@ -184,7 +195,7 @@ async fn read(
             blocking(move || load(&s, kind, &id)).await?
         }
     };
-    job_answer(&st, StatusCode::OK, job, None).await
+    job_answer(&st, &client, StatusCode::OK, job, None).await
 }
 
 async fn cancel(
@@ -256,10 +267,15 @@ async fn design(
     State(st): State<AppState>,
     Extension(kind): Extension<JobKind>,
     JobId(id): JobId,
+    Client(client): Client,
 ) -> Result<Response, Problem> {
     let s = st.clone();
-    let design = blocking(move || {
-        load(&s, kind, &id)?;
+    let lookup = id.clone();
+    blocking(move || load(&s, kind, &lookup).map(drop)).await?;
+    // The input never changes: one document per job.
+    let key = format!("design {} {id}", kind.as_str());
+    let s = st.clone();
+    let read = move || {
         let input = s
             .jobs
             .store()
@@ -272,10 +288,9 @@ async fn design(
             .map(serde_json::Value::take)
             .unwrap_or_default();
         serde_json::to_vec(&design).map_err(|e| Problem::internal(&e))
-    })
-    .await?;
-    // Up to the body limit: sent within the answers' memory budget.
-    let body = st.answers.body(design).await?;
+    };
+    // Up to the body limit: a large answer, shared while it is sent.
+    let body = large_answer(&st, &client, key, read).await?;
     Ok((
         [(
             header::CONTENT_TYPE,

@@ -23,6 +23,7 @@ mod simulations;
 
 use super::config::Config;
 use super::extract::BodyPolicy;
+use super::fair::ClientId;
 use super::jobs::Jobs;
 use super::metrics::Metrics;
 use super::problem::Problem;
@@ -72,6 +73,31 @@ where
     tokio::task::spawn_blocking(f)
         .await
         .unwrap_or_else(|e| Err(Problem::internal(&e)))
+}
+
+/// A large answer (`answer.rs`) built off the async threads by `build`, in
+/// a turn of `client`'s, counted in its budget, and shared under `key` with
+/// every request for the same document while it is being sent. `key` names
+/// the document exactly (its route, job and query), and the caller has
+/// checked that `client` may see it.
+pub async fn large_answer<F>(
+    st: &AppState,
+    client: &ClientId,
+    key: String,
+    build: F,
+) -> Result<axum::body::Body, Problem>
+where
+    F: FnOnce() -> Result<Vec<u8>, Problem> + Send + 'static,
+{
+    st.answers
+        .shared(key, || async {
+            let turn = st.answers.build_turn(client).await?;
+            let bytes = blocking(build).await?;
+            let permit = st.answers.reserve(client, bytes.len()).await?;
+            drop(turn);
+            Ok((bytes, permit))
+        })
+        .await
 }
 
 /// The whole application.

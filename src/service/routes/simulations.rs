@@ -1,10 +1,9 @@
 //! `/api/v1/simulations`: the shared job routes, and the series as JSON or CSV.
 
 use super::jobdoc::load_done;
-use super::{AppState, blocking, jobs};
-use crate::service::answer::Answers;
+use super::{AppState, blocking, jobs, large_answer};
 use crate::service::auth::JobId;
-use crate::service::extract::{Query, check_range};
+use crate::service::extract::{Client, Query, check_range};
 use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
 use crate::service::series::Columns;
@@ -33,6 +32,7 @@ async fn series(
     State(st): State<AppState>,
     JobId(id): JobId,
     Query(q): Query<SeriesQuery>,
+    Client(client): Client,
 ) -> Result<Response, Problem> {
     let csv = match q.format.as_deref() {
         None | Some("json") => false,
@@ -47,27 +47,22 @@ async fn series(
         .step_m
         .map(|s| check_range("step_m", s, 0.001, 10_000.0))
         .transpose()?;
-    let s = st.clone();
     let file = format!("{id}.csv");
-    // A turn to read and convert: the stored text's size is known only once read.
-    let turn = st.answers.build_turn().await?;
-    let text = blocking(move || {
-        load_done(&s, JobKind::Simulation, &id, "the series")?;
-        s.jobs
+    let s = st.clone();
+    let lookup = id.clone();
+    let job = blocking(move || load_done(&s, JobKind::Simulation, &lookup, "the series")).await?;
+    // One document per job and query, shared while it is sent. Its
+    // conversion (the columns and the answer, about twice the stored text)
+    // happens in a build turn, of which there are few at once.
+    let key = format!("series {id} run {} csv={csv} step={step_m:?}", job.attempts);
+    let s = st.clone();
+    let body = large_answer(&st, &client, key, move || {
+        let text = s
+            .jobs
             .document(&id, Store::series)?
-            .ok_or_else(|| Problem::internal(&format!("job {id} is done but has no series")))
-    })
-    .await?;
-    // Room in the answers' budget for the stored text and what is made of it
-    // (the columns and the answer: about twice the text), held until sent.
-    let converts = csv || step_m.is_some();
-    let permit = st
-        .answers
-        .reserve(text.len() * if converts { 3 } else { 1 })
-        .await?;
-    let body = blocking(move || {
-        if !converts {
-            return Ok(text);
+            .ok_or_else(|| Problem::internal(&format!("job {id} is done but has no series")))?;
+        if !csv && step_m.is_none() {
+            return Ok(text.into_bytes());
         }
         let cols = Columns::parse(&text).map_err(|e| Problem::internal(&e))?;
         drop(text);
@@ -75,11 +70,10 @@ async fn series(
             Some(step) => cols.thinned(step),
             None => cols,
         };
-        Ok(if csv { cols.to_csv() } else { cols.to_json() })
+        Ok(if csv { cols.to_csv() } else { cols.to_json() }.into_bytes())
     })
     .await?;
-    drop(turn);
-    let mut res = Answers::body_with(body.into_bytes(), permit).into_response();
+    let mut res = body.into_response();
     let h = res.headers_mut();
     if csv {
         h.insert(
