@@ -132,8 +132,11 @@ pub fn run(req: &CheckRequest, obs: &mut dyn Observer) -> Result<CheckResult, Ch
 /// Takes turns at the CPU for a check's rides: the service's fair scheduler
 /// between clients and jobs (`src/service/gate.rs`).
 pub trait Gate: Sync {
-    /// Blocks until one more ride of this check may run.
-    fn acquire(&self);
+    /// Blocks until one more ride of this check may run; `alongside` is how
+    /// many of its rides may run side by side now (1 for a ride taken alone,
+    /// the thread count for a check's rides), so that a turn can be counted
+    /// as the share of the job's time it is.
+    fn acquire(&self, alongside: usize);
     /// That ride has ended.
     fn release(&self);
 }
@@ -153,6 +156,12 @@ impl Rides<'_> {
     /// Runs one ride, `f`, on the calling thread: under a turn of the gate
     /// where there is one (a comparison's calibration rides one at a time).
     pub fn one<T>(&self, f: impl FnOnce() -> T) -> T {
+        self.turn(1, f)
+    }
+
+    /// Runs `f` on the calling thread under a turn, one of `alongside`
+    /// rides of the job running side by side.
+    fn turn<T>(&self, alongside: usize, f: impl FnOnce() -> T) -> T {
         /// Gives the turn back however `f` ends (a panic included).
         struct Turn<'g>(&'g dyn Gate);
         impl Drop for Turn<'_> {
@@ -163,7 +172,7 @@ impl Rides<'_> {
         match self {
             Rides::Pool(_) => f(),
             Rides::Gated { gate, .. } => {
-                gate.acquire();
+                gate.acquire(alongside);
                 let _turn = Turn(*gate);
                 f()
             }
@@ -242,14 +251,15 @@ fn ride_all(
                 }
                 Rides::Gated { threads, .. } => {
                     let next = AtomicUsize::new(0);
+                    let alongside = threads.clamp(1, n.max(1));
                     std::thread::scope(|s| {
-                        for _ in 0..threads.clamp(1, n.max(1)) {
+                        for _ in 0..alongside {
                             let (tx, next) = (tx.clone(), &next);
                             s.spawn(move || {
                                 // The next case is taken under the turn, so
                                 // cases start in order of the turns given.
                                 while !cancel.load(Ordering::Relaxed) {
-                                    let Some(d) = rides.one(|| {
+                                    let Some(d) = rides.turn(alongside, || {
                                         let case =
                                             cases.get(next.fetch_add(1, Ordering::Relaxed))?;
                                         Some((case.index, ride_case(req, case, bins, grid, cancel)))

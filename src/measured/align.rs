@@ -5,7 +5,10 @@
 //! |G| does not depend on how the sensor is turned, so the alignment is found
 //! before the tilt.
 
+use super::compare::CompareError;
 use super::reference::{Prepared, Reference};
+use super::xcorr::{ScoreStop, scores};
+use crate::sim::Observer;
 use serde::Serialize;
 
 /// How the run is placed.
@@ -109,12 +112,14 @@ pub struct Alignment {
 #[error("{0}")]
 pub struct AlignError(pub String);
 
-/// Aligns `meas` with `reference` by `method`.
+/// Aligns `meas` with `reference` by `method`; `obs` hears the share of a
+/// cross-correlation done and may stop it.
 pub fn align(
     meas: &Prepared,
     reference: &Reference,
     method: &AlignMethod,
-) -> Result<Alignment, AlignError> {
+    obs: &mut dyn Observer,
+) -> Result<Alignment, CompareError> {
     let end = reference.end_t_s;
     let (map, peak_margin) = match method {
         AlignMethod::Trigger { start_t_s, end_t_s } => {
@@ -125,7 +130,8 @@ pub fn align(
                 if *e <= *start_t_s {
                     return Err(AlignError(format!(
                         "the end trigger {e} s is not after the start {start_t_s} s"
-                    )));
+                    ))
+                    .into());
                 }
                 knots.push((end, *e));
             }
@@ -133,17 +139,17 @@ pub fn align(
         }
         AlignMethod::Gates => (gate_map(meas, reference)?, None),
         AlignMethod::Xcorr => {
-            let (lag, margin) = xcorr(meas, reference)?;
+            let (lag, margin) = xcorr(meas, reference, obs)?;
             (TimeMap::shift(lag), Some(margin))
         }
     };
     let (correlation, coverage) = quality(meas, reference, &map);
     if coverage < 0.5 {
-        return Err(AlignError(format!(
+        return Err(CompareError::Align(AlignError(format!(
             "as aligned ({}) the recording covers {:.0} % of the simulated ride; at least half is needed",
             method.name(),
             coverage * 100.0
-        )));
+        ))));
     }
     Ok(Alignment {
         method: method.clone(),
@@ -230,16 +236,31 @@ pub fn quality(meas: &Prepared, reference: &Reference, map: &TimeMap) -> (f64, f
 
 /// The lag (the logger's time of the simulated start) with the best
 /// correlation of |G|, on the reference's grid refined by a parabola, and
-/// its margin over the best more than 0.5 s away.
-fn xcorr(meas: &Prepared, reference: &Reference) -> Result<(f64, f64), AlignError> {
+/// its margin over the best more than 0.5 s away. Every lag's correlation
+/// comes from [`super::xcorr::scores`] (FFT and prefix sums, not one Pearson
+/// correlation per lag); `obs` may stop it.
+fn xcorr(
+    meas: &Prepared,
+    reference: &Reference,
+    obs: &mut dyn Observer,
+) -> Result<(f64, f64), CompareError> {
+    let (log, half) = xcorr_signals(meas, reference)?;
+    let score = scores(&reference.g[3], &log, half, obs).map_err(|e| match e {
+        ScoreStop::Interrupted => CompareError::Interrupted,
+        ScoreStop::Fft(m) => {
+            CompareError::Align(AlignError(format!("the cross-correlation failed: {m}")))
+        }
+    })?;
+    Ok(best_lag(&score, half, meas.t0_s, reference.grid_s)?)
+}
+
+/// The measured |G| on the reference's grid over the whole log, and the
+/// number of lags before the log's start: those that keep at least half the
+/// ride inside the log.
+fn xcorr_signals(meas: &Prepared, reference: &Reference) -> Result<(Vec<f64>, usize), AlignError> {
     let step = reference.grid_s;
     let n_sim = reference.t_s.len();
-    // The measured |G| on the same grid over the whole log.
     let n_log = ((meas.t_end_s() - meas.t0_s) / step).floor() as usize + 1;
-    let log: Vec<f64> = (0..n_log)
-        .map(|i| meas.at(3, meas.t0_s + i as f64 * step))
-        .collect();
-    // Lags that keep at least half the ride inside the log.
     let half = n_sim / 2;
     if n_log < half + 2 {
         return Err(AlignError(format!(
@@ -248,26 +269,21 @@ fn xcorr(meas: &Prepared, reference: &Reference) -> Result<(f64, f64), AlignErro
             reference.end_t_s
         )));
     }
-    let sim = &reference.g[3];
-    let lags: Vec<isize> = (-(half as isize)..=(n_log as isize - half as isize)).collect();
-    let score: Vec<f64> = lags
-        .iter()
-        .map(|&l| {
-            let from = (-l).max(0) as usize;
-            let to = n_sim.min((n_log as isize - l).max(0) as usize);
-            if to <= from + 2 {
-                return -1.0;
-            }
-            let m: Vec<f64> = (from..to).map(|k| log[(k as isize + l) as usize]).collect();
-            pearson(&sim[from..to], &m)
-        })
+    let log: Vec<f64> = (0..n_log)
+        .map(|i| meas.at(3, meas.t0_s + i as f64 * step))
         .collect();
+    Ok((log, half))
+}
+
+/// The best of `score` (lag `i - half` grid steps of `step` from the log's
+/// start `t0`) refined by a parabola through its neighbours, and its margin
+/// over the best more than 0.5 s away.
+fn best_lag(score: &[f64], half: usize, t0: f64, step: f64) -> Result<(f64, f64), AlignError> {
     let (best, &r) = score
         .iter()
         .enumerate()
         .max_by(|a, b| a.1.total_cmp(b.1))
         .ok_or_else(|| AlignError("no lag to try".into()))?;
-    // Parabolic refinement through the neighbours.
     let frac = if best > 0 && best + 1 < score.len() {
         let (a, b, c) = (score[best - 1], r, score[best + 1]);
         let d = a - 2.0 * b + c;
@@ -286,7 +302,7 @@ fn xcorr(meas: &Prepared, reference: &Reference) -> Result<(f64, f64), AlignErro
         .filter(|(i, _)| i.abs_diff(best) > away)
         .map(|(_, v)| *v)
         .fold(-1.0, f64::max);
-    let lag = meas.t0_s + (lags[best] as f64 + frac) * step;
+    let lag = t0 + (best as f64 - half as f64 + frac) * step;
     Ok((lag, r - second))
 }
 
@@ -316,6 +332,78 @@ mod tests {
         assert!((m.logger_t(6.0) - 16.6).abs() < 1e-12);
         assert!((m.stretch(5.0) - 1.1).abs() < 1e-12);
         assert!((TimeMap::shift(3.0).logger_t(1.0) - 4.0).abs() < 1e-12);
+    }
+
+    /// The lag and margin the one-Pearson-correlation-per-lag alignment
+    /// made, from its scores: the reference for the FFT scores.
+    fn brute_force(meas: &Prepared, reference: &Reference) -> (f64, f64) {
+        let (log, half) = xcorr_signals(meas, reference).unwrap_or_default();
+        let (sim, n_sim, n_log) = (&reference.g[3], reference.t_s.len(), log.len());
+        let score: Vec<f64> = (-(half as isize)..=(n_log as isize - half as isize))
+            .map(|l| {
+                let from = (-l).max(0) as usize;
+                let to = n_sim.min((n_log as isize - l).max(0) as usize);
+                if to <= from + 2 {
+                    return -1.0;
+                }
+                let m: Vec<f64> = (from..to).map(|k| log[(k as isize + l) as usize]).collect();
+                pearson(&sim[from..to], &m)
+            })
+            .collect();
+        best_lag(&score, half, meas.t0_s, reference.grid_s).unwrap_or((f64::NAN, f64::NAN))
+    }
+
+    /// The logger samples shipped in `examples/measured` against the
+    /// family-short design, each filter: the same lag and margin as the brute
+    /// force, the lag within 1e-9 s and the margin within 1e-9 (the scores
+    /// agree to about 1e-13; the parabola through three of them and the
+    /// margin's difference of two keep that order).
+    #[test]
+    fn the_fft_alignment_of_the_real_samples_is_the_brute_force_one() {
+        let design = crate::geometry::Design::from_json_str(include_str!(
+            "../../examples/designs/family-short.json"
+        ))
+        .unwrap_or_else(|e| panic!("{e}"));
+        let axis = design.axis_for(true);
+        for (name, csv, axes) in [
+            (
+                "generic",
+                include_str!("../../examples/measured/family-short-generic.csv"),
+                None,
+            ),
+            (
+                "phyphox",
+                include_str!("../../examples/measured/family-short-phyphox.csv"),
+                super::super::AxisMap::parse("x=-y,y=x,z=z").ok(),
+            ),
+        ] {
+            let opts = super::super::ImportOptions { units: None, axes };
+            let run = super::super::import::read(csv, &opts).unwrap_or_else(|e| panic!("{e}"));
+            for filter in [
+                super::super::Filter::default(),
+                super::super::Filter {
+                    kind: super::super::FilterKind::Butterworth4,
+                    cutoff_hz: 5.0,
+                },
+            ] {
+                let reference =
+                    Reference::simulate(&axis, &crate::sim::SimOptions::default(), &filter)
+                        .unwrap_or_else(|e| panic!("{e}"));
+                let meas = Prepared::new(&run, &filter);
+                let fast = xcorr(&meas, &reference, &mut crate::sim::NoObserver)
+                    .unwrap_or_else(|e| panic!("{e}"));
+                let slow = brute_force(&meas, &reference);
+                println!("{name} {filter:?}: FFT {fast:?}, brute force {slow:?}");
+                assert!(
+                    (fast.0 - slow.0).abs() < 1e-9,
+                    "{name}: lag {fast:?} {slow:?}"
+                );
+                assert!(
+                    (fast.1 - slow.1).abs() < 1e-9,
+                    "{name}: margin {fast:?} {slow:?}"
+                );
+            }
+        }
     }
 
     #[test]

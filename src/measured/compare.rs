@@ -9,11 +9,11 @@ use super::filter::Filter;
 use super::import::MeasuredRun;
 use super::judge::{MeasuredVerdict, judge_measured};
 use super::reference::{MAG, Prepared, Reference, SIGNALS};
-use super::rnd;
+use super::{Part, rnd};
 use crate::geometry::Design;
 use crate::ride::RideOptions;
 use crate::safety::Verdict;
-use crate::sim::RunError;
+use crate::sim::{NoObserver, Observer, RunError};
 use serde::Serialize;
 
 /// How long the quiet start is for the tilt from rest (s).
@@ -89,6 +89,9 @@ pub enum CompareError {
     /// something it lacks).
     #[error("{0}")]
     Align(#[from] AlignError),
+    /// The observer asked to stop.
+    #[error("the comparison was interrupted")]
+    Interrupted,
 }
 
 /// One signal's misfit over the ride.
@@ -230,22 +233,48 @@ pub fn compare(
     run: &MeasuredRun,
     o: &CompareOptions,
 ) -> Result<Compared, CompareError> {
-    let axis = design.axis_for(options.sim.model == crate::sim::options::Model::Full);
-    let reference = Reference::simulate(&axis, &options.sim, &o.filter)?;
-    compare_with(design, options, run, o, reference)
+    compare_observed(design, options, run, o, &mut NoObserver)
 }
 
-/// [`compare`] against a ride already simulated.
+/// [`compare`] telling `obs` how far it got (the ride the first half, the
+/// alignment the rest); `obs` may stop it.
+pub fn compare_observed(
+    design: &Design,
+    options: &RideOptions,
+    run: &MeasuredRun,
+    o: &CompareOptions,
+    obs: &mut dyn Observer,
+) -> Result<Compared, CompareError> {
+    let axis = design.axis_for(options.sim.model == crate::sim::options::Model::Full);
+    let mut ride = Part {
+        obs: &mut *obs,
+        from: 0.0,
+        span: 0.5,
+    };
+    let reference = Reference::simulate_observed(&axis, &options.sim, &o.filter, &mut ride)?;
+    let mut rest = Part {
+        obs,
+        from: 0.5,
+        span: 0.5,
+    };
+    compare_with(design, options, run, o, reference, &mut rest)
+}
+
+/// [`compare_observed`] against a ride already simulated.
 pub fn compare_with(
     design: &Design,
     options: &RideOptions,
     run: &MeasuredRun,
     o: &CompareOptions,
     reference: Reference,
+    obs: &mut dyn Observer,
 ) -> Result<Compared, CompareError> {
     let prepared = Prepared::new(run, &o.filter);
     let method = method_of(o, run)?;
-    let alignment = align(&prepared, &reference, &method)?;
+    let alignment = align(&prepared, &reference, &method, obs)?;
+    if !obs.progress(1.0) {
+        return Err(CompareError::Interrupted);
+    }
     let tilt = find_tilt(o.tilt, &prepared, &reference, &alignment.map)?;
     let prepared = prepared.with_tilt(&tilt);
     let misfit = misfit(&prepared, &reference, &alignment.map);

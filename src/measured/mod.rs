@@ -41,6 +41,8 @@ pub mod study;
 pub mod synth;
 /// A logger's CSV as numbered lines of fields.
 mod table;
+/// The cross-correlation's score at every lag, by FFT and prefix sums.
+pub mod xcorr;
 
 pub use axes::{AxisMap, Tilt};
 pub use compare::{AlignChoice, CompareOptions, Comparison, TiltChoice, compare};
@@ -48,6 +50,21 @@ pub use filter::{Filter, FilterKind};
 pub use import::{Gate, ImportError, ImportOptions, Layout, MeasuredRun, Unit};
 pub use request::ComparisonRequest;
 pub use study::{ComparisonResult, StudyError};
+
+/// A share of an observer's progress: what it hears as `[0, 1]` is told to
+/// `obs` as `[from, from + span]` (a span of 0 holds the progress where it is
+/// and still asks whether to go on).
+pub struct Part<'a> {
+    pub obs: &'a mut dyn crate::sim::Observer,
+    pub from: f64,
+    pub span: f64,
+}
+
+impl crate::sim::Observer for Part<'_> {
+    fn progress(&mut self, f: f64) -> bool {
+        self.obs.progress(self.from + self.span * f.clamp(0.0, 1.0))
+    }
+}
 
 /// `ys` at `x` by linear interpolation in increasing `xs`, held at the ends.
 pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {

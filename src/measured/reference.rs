@@ -10,7 +10,7 @@ use super::interp;
 use crate::geometry::Axis;
 use crate::sim::body::RiderConsts;
 use crate::sim::rest::rest_pose;
-use crate::sim::{self, NoObserver, Ride, RunError, SimOptions};
+use crate::sim::{self, NoObserver, Observer, Ride, RunError, SimOptions};
 
 /// The comparison grid's step (s): 20 samples per period of a 5 Hz cut-off.
 pub const GRID_S: f64 = 0.01;
@@ -35,9 +35,11 @@ pub struct Reference {
     pub rest: [f64; 3],
     pub end_t_s: f64,
     pub end_s_m: f64,
-    /// Time and chute position of every integration step, for finding when
-    /// the rider passes a point.
+    /// Time of every integration step, and the farthest chute position
+    /// reached by then (never decreasing), for finding when the rider first
+    /// passes a point by bisection.
     step_t: Vec<f64>,
+    reach_m: Vec<f64>,
 }
 
 impl Reference {
@@ -48,9 +50,20 @@ impl Reference {
         opts: &SimOptions,
         filter: &Filter,
     ) -> Result<Reference, RunError> {
+        Reference::simulate_observed(axis, opts, filter, &mut NoObserver)
+    }
+
+    /// [`Reference::simulate`] with `obs` watching the ride (and able to
+    /// stop it).
+    pub fn simulate_observed(
+        axis: &Axis,
+        opts: &SimOptions,
+        filter: &Filter,
+        obs: &mut dyn Observer,
+    ) -> Result<Reference, RunError> {
         let mut o = opts.clone();
         o.sample_interval_s = o.dt_s.max(o.max_time_s / sim::options::MAX_SAMPLES);
-        let ride = sim::run(axis, &o, &mut NoObserver)?;
+        let ride = sim::run(axis, &o, obs)?;
         let mut r = Reference::of(ride, filter);
         r.rest = rest_reading(axis, &o)?;
         Ok(r)
@@ -73,6 +86,15 @@ impl Reference {
         let step_t: Vec<f64> = (0..ride.steps.len())
             .map(|i| i as f64 * ride.dt_s)
             .collect();
+        let reach_m: Vec<f64> = ride
+            .steps
+            .s_m
+            .iter()
+            .scan(f64::NEG_INFINITY, |m, &s| {
+                *m = m.max(s);
+                Some(*m)
+            })
+            .collect();
         Reference {
             end_s_m: ride.end_s_m,
             end_t_s: end,
@@ -83,17 +105,24 @@ impl Reference {
             g,
             rest,
             step_t,
+            reach_m,
             ride,
         }
     }
 
-    /// When the rider first reaches chute position `s` (s), if it does.
+    /// When the rider first reaches chute position `s` (s), if it does:
+    /// O(log n), so that every gate of a long log costs little.
     pub fn time_at_s(&self, s: f64) -> Option<f64> {
         let ss = &self.ride.steps.s_m;
         if s <= ss[0] {
             return Some(0.0);
         }
-        let j = ss.iter().position(|&x| x >= s)?;
+        // The first step at or beyond `s` is the first whose farthest reach
+        // is (the reach rises exactly where a step goes farther).
+        let j = self.reach_m.partition_point(|&x| x < s);
+        if j >= ss.len() {
+            return None;
+        }
         let (a, b) = (ss[j - 1], ss[j]);
         let lam = if b > a { (s - a) / (b - a) } else { 0.0 };
         Some(self.step_t[j - 1] + lam * (self.step_t[j] - self.step_t[j - 1]))

@@ -3,12 +3,13 @@
 //! nuisance coordinates, the residuals a ride leaves against the recordings,
 //! and the problem as argmin's cost function.
 
+use super::Part;
 use super::calibrate::{Param, Run, W_GATE, W_SPEED};
 use super::filter::Filter;
 use super::reference::{Prepared, Reference};
 use crate::check::Rides;
 use crate::geometry::Axis;
-use crate::sim::{Observer, SimOptions};
+use crate::sim::{Observer, RunError, SimOptions};
 use argmin::core::CostFunction;
 use nalgebra::{Rotation3, Vector3};
 
@@ -86,20 +87,32 @@ impl Problem<'_> {
     pub fn residuals(&self, x: &[f64]) -> Option<Vec<f64>> {
         let n = self.evaluations.get() + 1;
         self.evaluations.set(n);
-        if self.stopped.get()
-            || !self
-                .obs
-                .borrow_mut()
-                .progress((n as f64 / EXPECTED_EVALUATIONS).min(1.0))
-        {
+        let done = (n as f64 / EXPECTED_EVALUATIONS).min(1.0);
+        let mut obs = self.obs.borrow_mut();
+        if self.stopped.get() || !obs.progress(done) {
             self.stopped.set(true);
             return None;
         }
         let o = self.options(x);
-        let r = self
+        // The ride asks the observer as it goes (its progress held at the
+        // evaluations'), so a long ride stops when the job does.
+        let mut ride = Part {
+            obs: &mut **obs,
+            from: done,
+            span: 0.0,
+        };
+        let r = match self
             .rides
-            .one(|| Reference::simulate(self.axis, &o, self.filter))
-            .ok()?;
+            .one(|| Reference::simulate_observed(self.axis, &o, self.filter, &mut ride))
+        {
+            Ok(r) => r,
+            Err(RunError::Interrupted) => {
+                self.stopped.set(true);
+                return None;
+            }
+            Err(RunError::Input(_)) => return None,
+        };
+        drop(obs);
         let np = self.params.len();
         let mut out = Vec::new();
         for (j, run) in self.runs.iter().enumerate() {
@@ -152,10 +165,11 @@ impl CostFunction for Cost<'_, '_> {
     type Output = f64;
 
     fn cost(&self, x: &Vec<f64>) -> Result<f64, argmin::core::Error> {
-        if self.0.stopped.get() {
-            return Err(argmin::core::Error::msg("interrupted"));
-        }
-        if !self.0.in_bounds(x) {
+        // Never an error: argmin's Nelder-Mead unwraps the costs of its first
+        // simplex (an error there is a panic). Once stopped, every cost is
+        // the worst at once (no ride), the solver's remaining iterations
+        // cost nothing, and the fit reports the stop.
+        if self.0.stopped.get() || !self.0.in_bounds(x) {
             return Ok(f64::MAX / 4.0);
         }
         Ok(match self.0.residuals(x) {

@@ -3,8 +3,9 @@
 //! parameters fitted to all runs together, each run compared again with the
 //! calibrated model, and (with `recheck`) the population check rerun.
 
+use super::Part;
 use super::calibrate::{self, CalibrateError, Calibration};
-use super::compare::{CompareError, Comparison, Overlay, SignalMisfit, compare};
+use super::compare::{CompareError, Comparison, Overlay, SignalMisfit, compare_observed};
 use super::judge::MeasuredVerdict;
 use super::recheck::{self, Recheck};
 use super::request::ComparisonRequest;
@@ -84,23 +85,12 @@ pub struct ComparisonResult {
     pub calibrated_check: Option<crate::check::CheckResult>,
 }
 
-/// A share of the observer's progress: `[from, from + span]`.
-struct Part<'a> {
-    obs: &'a mut dyn Observer,
-    from: f64,
-    span: f64,
-}
-
-impl Observer for Part<'_> {
-    fn progress(&mut self, f: f64) -> bool {
-        self.obs.progress(self.from + self.span * f.clamp(0.0, 1.0))
-    }
-}
-
 fn compare_error(e: CompareError, run: usize) -> StudyError {
     match e {
         CompareError::Run(RunError::Input(e)) => StudyError::Input(e.prefixed("options")),
-        CompareError::Run(RunError::Interrupted) => StudyError::Interrupted,
+        CompareError::Run(RunError::Interrupted) | CompareError::Interrupted => {
+            StudyError::Interrupted
+        }
         CompareError::Align(a) => {
             StudyError::Input(InputError::one(format!("measured[{run}]"), a.0))
         }
@@ -125,12 +115,28 @@ pub fn run_on(
     obs: &mut dyn Observer,
 ) -> Result<ComparisonResult, StudyError> {
     let mut compared = Vec::new();
+    let share = 0.05 / req.runs.len() as f64;
     for (i, r) in req.runs.iter().enumerate() {
+        // The comparison's ride, alignment and misfit under one turn, each
+        // asking the observer as it goes.
+        let mut part = Part {
+            obs: &mut *obs,
+            from: share * i as f64,
+            span: share,
+        };
         let c = rides
-            .one(|| compare(&req.design, &req.options, &r.run, &req.compare_options(r)))
+            .one(|| {
+                compare_observed(
+                    &req.design,
+                    &req.options,
+                    &r.run,
+                    &req.compare_options(r),
+                    &mut part,
+                )
+            })
             .map_err(|e| compare_error(e, i))?;
         compared.push(c);
-        if !obs.progress(0.05 * (i + 1) as f64 / req.runs.len() as f64) {
+        if !obs.progress(share * (i + 1) as f64) {
             return Err(StudyError::Interrupted);
         }
     }
@@ -176,9 +182,23 @@ pub fn run_on(
             rules: req.options.rules.clone(),
         };
         let mut again = Vec::new();
+        let share = 0.05 / req.runs.len() as f64;
         for (i, r) in req.runs.iter().enumerate() {
+            let mut part = Part {
+                obs: &mut *obs,
+                from: 0.65 + share * i as f64,
+                span: share,
+            };
             let c = rides
-                .one(|| compare(&req.design, &options, &r.run, &req.compare_options(r)))
+                .one(|| {
+                    compare_observed(
+                        &req.design,
+                        &options,
+                        &r.run,
+                        &req.compare_options(r),
+                        &mut part,
+                    )
+                })
                 .map_err(|e| compare_error(e, i))?
                 .comparison;
             again.push(Some(Recompared {

@@ -1,4 +1,4 @@
-//! Turns at the CPU, fair between clients, ride by ride (issue 14, point 5).
+//! Turns at the CPU, fair between clients, ride by ride.
 //!
 //! The service computes at most `permits` rides at once (one per worker).
 //! Every ride asks for a turn first: a single ride for its whole run, each
@@ -14,7 +14,6 @@
 use crate::service::jobs::JobCtl;
 use std::collections::{HashMap, HashSet, VecDeque};
 use std::sync::{Condvar, Mutex, MutexGuard};
-use std::time::Instant;
 
 #[derive(Debug, Default)]
 struct State {
@@ -120,14 +119,14 @@ impl RideGate {
         gave
     }
 
-    /// The gate as one job of `client` sees it: each turn's length is added
-    /// to the job's busy time (its wall-time cap counts turns, not waits).
+    /// The gate as one job of `client` sees it: each turn is counted in
+    /// the job's busy time while it is held (its wall-time cap counts
+    /// turns, not waits).
     pub fn for_job<'a>(&'a self, client: &'a str, ctl: &'a JobCtl) -> JobGate<'a> {
         JobGate {
             gate: self,
             client,
             ctl,
-            since: Mutex::new(Vec::new()),
         }
     }
 }
@@ -137,28 +136,16 @@ pub struct JobGate<'a> {
     gate: &'a RideGate,
     client: &'a str,
     ctl: &'a JobCtl,
-    /// When each of the job's current turns began.
-    since: Mutex<Vec<Instant>>,
-}
-
-impl JobGate<'_> {
-    fn starts(&self) -> MutexGuard<'_, Vec<Instant>> {
-        self.since.lock().unwrap_or_else(|p| p.into_inner())
-    }
 }
 
 impl crate::check::Gate for JobGate<'_> {
-    fn acquire(&self) {
+    fn acquire(&self, alongside: usize) {
         self.gate.acquire(self.client);
-        self.starts().push(Instant::now());
+        self.ctl.turn_began(alongside);
     }
 
     fn release(&self) {
-        // Turns of one job are alike: which start ends does not matter to
-        // the sum of their lengths.
-        if let Some(t) = self.starts().pop() {
-            self.ctl.add_busy(t.elapsed());
-        }
+        self.ctl.turn_ended();
         self.gate.release();
     }
 }

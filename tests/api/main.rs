@@ -26,6 +26,8 @@ mod harness;
 mod hostile;
 /// The small HTTP client.
 mod http;
+/// A huge comparison: its wall-time cap, cancel, shutdown.
+mod huge;
 /// Several instances on one PostgreSQL database; SIGKILL mid-run.
 mod instances;
 /// Submit, poll, wait, result, series, dedup, cancel, list.

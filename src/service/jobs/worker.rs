@@ -11,8 +11,9 @@ use crate::service::store::{JobRow, JobStatus, StoreError, now_unix_ms};
 use crate::sim::Observer;
 use axum::http::StatusCode;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::ThreadId;
 use std::time::{Duration, Instant};
 
 /// Why a running job was asked to stop.
@@ -31,19 +32,50 @@ pub enum Stop {
 pub struct JobCtl {
     progress_bits: AtomicU64,
     stop: AtomicU8,
-    /// Time the job's rides held turns at the workers (ns, summed).
+    /// The job's share of the workers' time in turns that have ended (ns,
+    /// summed): each turn's length over the rides it ran beside.
     busy_ns: AtomicU64,
+    /// The turns held now: the thread holding each (a ride runs on the
+    /// thread that took its turn), when it began and beside how many.
+    open: Mutex<Vec<(ThreadId, Instant, u32)>>,
 }
 
 impl JobCtl {
-    /// Adds one turn's length to the job's busy time.
-    pub fn add_busy(&self, d: Duration) {
-        let ns = u64::try_from(d.as_nanos()).unwrap_or(u64::MAX);
-        self.busy_ns.fetch_add(ns, Ordering::Relaxed);
+    fn open_turns(&self) -> MutexGuard<'_, Vec<(ThreadId, Instant, u32)>> {
+        // Each update is one push or one removal: never torn by a panic.
+        self.open.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// The calling thread took a turn, one of `alongside` rides of this job
+    /// running side by side.
+    pub fn turn_began(&self, alongside: usize) {
+        let n = u32::try_from(alongside.max(1)).unwrap_or(u32::MAX);
+        self.open_turns()
+            .push((std::thread::current().id(), Instant::now(), n));
+    }
+
+    /// The calling thread's turn ended: its share is added to the busy time.
+    pub fn turn_ended(&self) {
+        let me = std::thread::current().id();
+        let mut open = self.open_turns();
+        if let Some(i) = open.iter().position(|t| t.0 == me) {
+            let (_, since, n) = open.swap_remove(i);
+            drop(open);
+            let ns = u64::try_from((since.elapsed() / n).as_nanos()).unwrap_or(u64::MAX);
+            self.busy_ns.fetch_add(ns, Ordering::Relaxed);
+        }
+    }
+
+    /// The time the job would have taken alone so far: its ended turns'
+    /// shares and those of the turns it holds now, counted as they run (a
+    /// long turn reaches the wall-time cap while it is held, not after).
     fn busy(&self) -> Duration {
-        Duration::from_nanos(self.busy_ns.load(Ordering::Relaxed))
+        let held: Duration = self
+            .open_turns()
+            .iter()
+            .map(|(_, since, n)| since.elapsed() / *n)
+            .sum();
+        Duration::from_nanos(self.busy_ns.load(Ordering::Relaxed)) + held
     }
 
     pub fn progress(&self) -> f64 {
@@ -75,9 +107,10 @@ enum Clock {
     /// A single ride holds one turn throughout: the wall clock from its
     /// turn's start.
     Wall { deadline: Instant },
-    /// A check: its rides' turns summed, over the number of workers (the
-    /// time it would take alone; waits for turns do not count).
-    Turns { cap: Duration, workers: u32 },
+    /// A check or a comparison: its rides' turns, each over the rides it ran
+    /// beside (the time the job would take alone; waits for turns do not
+    /// count), the turns held now included.
+    Turns { cap: Duration },
 }
 
 impl Observer for JobObserver<'_> {
@@ -90,7 +123,7 @@ impl Observer for JobObserver<'_> {
         }
         match self.clock {
             Clock::Wall { deadline } => Instant::now() < deadline,
-            Clock::Turns { cap, workers } => self.ctl.busy() / workers.max(1) < cap,
+            Clock::Turns { cap } => self.ctl.busy() < cap,
         }
     }
 }
@@ -264,7 +297,6 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
                 ctl,
                 clock: Clock::Turns {
                     cap: Duration::from_secs_f64(wall_cap_s),
-                    workers: u32::try_from(sh.gate.permits()).unwrap_or(u32::MAX),
                 },
             };
             let rides = Rides::Gated {
@@ -278,7 +310,7 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
         }
         (Some(kind), Ok(Some(input))) => {
             // One turn for the whole ride.
-            gate.acquire();
+            gate.acquire(1);
             let mut obs = JobObserver {
                 ctl,
                 clock: Clock::Wall {
