@@ -1,7 +1,7 @@
 //! Stored results under damage: a changed byte in a stored result, series or
 //! report is a clear 500 problem naming the job, never a 200 with the result
-//! missing or invalid JSON, and the job runs again from its input. Also the
-//! bytes stored per job, compressed.
+//! missing or invalid JSON, and the job runs again from its input; a damaged
+//! input fails its own job alone. Also the bytes stored per job, compressed.
 
 use crate::harness::{Server, database_for, id_of, poll_job, sqlite_only};
 use crate::support::example_json;
@@ -45,6 +45,33 @@ impl Db {
             }
         }
         .unwrap_or_else(|e| panic!("{sql}: {e}"))
+    }
+
+    /// Cuts the text of `column` of `table` for `id` to half its length,
+    /// as a torn write would leave it.
+    fn cut_short(&self, table: &str, column: &str, id: &str) {
+        let n = match self {
+            Db::Sqlite(c) => c
+                .execute(
+                    &format!(
+                        "UPDATE {table} SET {column} = substr({column}, 1, length({column}) / 2) \
+                         WHERE job_id = ?1"
+                    ),
+                    [id],
+                )
+                .unwrap_or_else(|e| panic!("{e}")),
+            Db::Pg(c) => c
+                .borrow_mut()
+                .execute(
+                    &format!(
+                        "UPDATE {table} SET {column} = left({column}, length({column}) / 2) \
+                         WHERE job_id = $1"
+                    ),
+                    &[&id],
+                )
+                .map_or_else(|e| panic!("{e}"), |n| n as usize),
+        };
+        assert_eq!(n, 1, "{table}.{column} of {id}");
     }
 
     /// Flips one bit in the middle of `column` of `table` for `id`, as a
@@ -178,11 +205,12 @@ fn a_changed_byte_in_a_stored_document_is_a_clear_500_and_the_job_runs_again() {
     assert!(again["checked_at"].is_string(), "{again}");
     assert_eq!(untimed(again), untimed(check_result));
 
-    // A row from before compression (codec NULL) still reads as it is; one
-    // that is not JSON any more is damage like the rest.
+    // A plain row (codec NULL), even of valid JSON, is damage: the
+    // migration to schema version 6 packed every row written before
+    // compression, so no sound row is plain (before, it was served unchecked).
     let Db::Sqlite(c) = c else {
         assert!(sqlite_only(
-            "rows from before compression exist in SQLite only"
+            "PostgreSQL's codec columns are NOT NULL: no row is plain there"
         ));
         return;
     };
@@ -193,14 +221,90 @@ fn a_changed_byte_in_a_stored_document_is_a_clear_500_and_the_job_runs_again() {
         rusqlite::params![sim_id, plain, String::from_utf8_lossy(&series)],
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(result(&sim_path), sim_result);
-    assert_eq!(s.get(&series_path).body, series);
-    c.execute(
-        "UPDATE results SET result = ?2 WHERE job_id = ?1",
-        rusqlite::params![sim_id, &plain[..plain.len() - 1]],
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
     damaged_then_recomputed(&s, &sim_path, &sim_path, "result", None);
     assert_eq!(result(&sim_path), sim_result);
     assert_eq!(s.get(&series_path).body, series);
+    c.execute(
+        "UPDATE reports SET codec = NULL WHERE job_id = ?1",
+        [&check_id],
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    damaged_then_recomputed(&s, &check_path, &report_path, "report", None);
+}
+
+/// A damaged stored input (a body cut short, as a torn write leaves it)
+/// fails its own job alone: the job and the list still answer (the job with
+/// its design's name, kept beside the input), its design route names the
+/// damage, and once it has to run again it ends `failed` with
+/// `stored-data-damaged`. Before, the job, its design and the whole list
+/// answered 500 for every client.
+#[test]
+fn a_damaged_stored_input_fails_its_job_alone_and_the_list_still_answers() {
+    let s = Server::start(|_| {});
+    let post = |design: &str| {
+        s.post(
+            "/api/v1/simulations?wait=60",
+            &json!({"design": example_json(design)}),
+        )
+    };
+    let (sim, other) = (post("family-tube"), post("family-short"));
+    assert_eq!((sim.status, other.status), (200, 200));
+    let (id, other_id) = (id_of(&sim), id_of(&other));
+    let name = sim.json()["design_name"].clone();
+    let path = format!("/api/v1/simulations/{id}");
+    let c = db(s.dir.path());
+    c.cut_short("inputs", "body", &id);
+
+    let doc = s.get(&path);
+    assert_eq!(doc.status, 200, "{}", doc.text());
+    assert_eq!(doc.json()["status"], "done");
+    assert_eq!(doc.json()["design_name"], name);
+    let design = s.get(&format!("{path}/design"));
+    assert_eq!(design.status, 500, "{}", design.text());
+    let p = design.json();
+    assert_eq!(
+        p["type"], "urn:slidecheck:problem:stored-data-damaged",
+        "{p}"
+    );
+    let detail = p["detail"].as_str().unwrap_or_default();
+    assert!(
+        detail.contains(&format!("the stored input of job {id} is damaged")),
+        "{detail}"
+    );
+    let listed = |want: &str| {
+        let list = s.get("/api/v1/simulations");
+        assert_eq!(list.status, 200, "{}", list.text());
+        let jobs = list.json()["jobs"].clone();
+        let ids = crate::harness::strings(&jobs, "id");
+        assert!(ids.contains(&other_id), "{jobs}");
+        let mine = jobs
+            .as_array()
+            .and_then(|a| a.iter().find(|j| j["id"] == id.as_str()).cloned())
+            .unwrap_or_else(|| panic!("{id} not listed: {jobs}"));
+        assert_eq!(mine["status"], want, "{mine}");
+        mine
+    };
+    listed("done");
+
+    // Its result damaged too: it must run again, and cannot from this input.
+    c.flip_a_byte("results", "result", &id);
+    assert_eq!(s.get(&path).status, 500);
+    let doc = poll_job(s.addr, &path, Duration::from_secs(60), |st| {
+        st != "queued" && st != "running"
+    });
+    assert_eq!(doc["status"], "failed", "{doc}");
+    assert_eq!(
+        doc["error"]["type"], "urn:slidecheck:problem:stored-data-damaged",
+        "{doc}"
+    );
+    let failed = listed("failed");
+    assert_eq!(failed["error"]["type"], doc["error"]["type"]);
+    // The other job is untouched.
+    let theirs = s.get(&format!("/api/v1/simulations/{other_id}"));
+    assert_eq!(theirs.json()["status"], "done", "{}", theirs.text());
+    assert_eq!(
+        s.get(&format!("/api/v1/simulations/{other_id}/design"))
+            .status,
+        200
+    );
 }

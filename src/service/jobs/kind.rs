@@ -164,6 +164,9 @@ pub enum Failure {
     Interrupted,
     /// The result could not be written as JSON.
     Output(String),
+    /// The job's stored input is damaged: it cannot run (the problem says
+    /// which job and why).
+    Damaged(crate::service::problem::Problem),
 }
 
 #[cfg(test)]

@@ -287,7 +287,13 @@ impl Jobs {
             }
         })?;
         let id = new_id(&hash);
-        let job = store.insert(&id, kind.as_str(), &hash, &body.to_string())?;
+        let job = store.insert(
+            &id,
+            kind.as_str(),
+            &hash,
+            &body.to_string(),
+            store::packed::design_name(body),
+        )?;
         if let Some(o) = owner {
             store.claim(&id, o)?;
         }

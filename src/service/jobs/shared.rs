@@ -96,7 +96,7 @@ pub fn submit(
         kind: kind.as_str(),
         content_hash: hash,
         input: &input,
-        design_name: body["design"]["name"].as_str(),
+        design_name: crate::service::store::packed::design_name(body),
         owner,
         client,
     };

@@ -326,6 +326,7 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
         }
         (None, _) => Err(Failure::Output(format!("unknown job kind {}", row.kind))),
         (_, Ok(None)) => Err(Failure::Output("the job has no stored input".into())),
+        (_, Err(e @ StoreError::Corrupt { .. })) => Err(Failure::Damaged(Problem::from(e))),
         (_, Err(e)) => Err(Failure::Output(e.to_string())),
     };
     let stop = ctl.stop();
@@ -363,6 +364,7 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
             let p = Problem::invalid_input(e);
             (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json()))
         }
+        Err(Failure::Damaged(p)) => (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json())),
         Err(Failure::Output(cause)) => {
             tracing::error!(job = id, %cause, "job failed inside the service");
             let p = Problem::new(

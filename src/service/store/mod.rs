@@ -15,7 +15,7 @@
 //! migrations checked at start; retention as a `DELETE`.
 
 /// Compressed, checksummed documents.
-mod packed;
+pub(crate) mod packed;
 /// The PostgreSQL backend, its queue shared by the instances.
 pub mod pg;
 /// The embedded SQLite backend.
@@ -70,6 +70,8 @@ pub enum Doc {
     Result,
     Series,
     Report,
+    /// The request body (plain text beside its SHA-256, no codec).
+    Input,
 }
 
 impl Doc {
@@ -79,6 +81,7 @@ impl Doc {
             Doc::Result => ("results", "result", "result_sha256", "result"),
             Doc::Series => ("results", "series", "series_sha256", "series"),
             Doc::Report => ("reports", "html", "sha256", "report"),
+            Doc::Input => ("inputs", "body", "sha256", "input"),
         }
     }
 }
@@ -153,8 +156,9 @@ impl Store {
         kind: &str,
         content_hash: &str,
         input: &str,
+        design_name: Option<&str>,
     ) -> Result<JobRow, StoreError> {
-        backend!(self, s => s.insert(id, kind, content_hash, input))
+        backend!(self, s => s.insert(id, kind, content_hash, input, design_name))
     }
 
     pub fn get(&self, id: &str) -> Result<Option<JobRow>, StoreError> {
@@ -205,13 +209,15 @@ impl Store {
         }
     }
 
-    /// The request body a job was submitted with.
+    /// The request body a job was submitted with, checked against its
+    /// SHA-256 (damage is [`StoreError::Corrupt`]).
     pub fn input(&self, id: &str) -> Result<Option<String>, StoreError> {
         backend!(self, s => s.input(id))
     }
 
     /// The name of the design a job was submitted with (`design.name` of its
-    /// input), without reading the input out; `None` when it has none.
+    /// input), kept beside the input and read without it (a damaged input
+    /// leaves it readable); `None` when it has none.
     pub fn design_name(&self, id: &str) -> Result<Option<String>, StoreError> {
         backend!(self, s => s.design_name(id))
     }

@@ -8,7 +8,9 @@ use flate2::write::GzEncoder;
 use sha2::{Digest, Sha256};
 use std::io::{Read, Write};
 
-/// The `codec` of a compressed row; `NULL` is plain text (before version 5).
+/// The `codec` of a compressed row. Plain rows from before SQLite's schema
+/// version 5 (codec NULL) are packed by version 6's migration: a NULL codec
+/// read since is damage.
 pub const GZIP: &str = "gzip";
 
 /// Longest document unpacked (bytes): far above any result, series or report
@@ -43,11 +45,12 @@ pub fn pack(text: &str) -> Packed {
     }
 }
 
-/// The text of a stored document, or why it is damaged. `codec` and
-/// `sha256` are `None` for a row written before version 5.
+/// The text of a stored document, or why it is damaged: a codec or a
+/// checksum missing is damage too (every row is packed since SQLite's
+/// version 6, and PostgreSQL's columns are NOT NULL).
 pub fn unpack(codec: Option<&str>, bytes: Vec<u8>, sha256: Option<&str>) -> Result<String, String> {
     let text = match codec {
-        None => bytes,
+        None => return Err("its codec is missing (a row is packed when written)".into()),
         Some(GZIP) => {
             let mut out = Vec::with_capacity(bytes.len() * 4);
             GzDecoder::new(bytes.as_slice())
@@ -58,13 +61,26 @@ pub fn unpack(codec: Option<&str>, bytes: Vec<u8>, sha256: Option<&str>) -> Resu
         }
         Some(other) => return Err(format!("unknown codec {other:?}")),
     };
-    if let Some(want) = sha256 {
-        let got = sha256_hex(&text);
-        if got != want {
-            return Err(format!("checksum mismatch: SHA-256 {got}, stored {want}"));
-        }
+    checked(text, sha256)
+}
+
+/// `text` as stored beside the SHA-256 it had when written, or why it is
+/// damaged (a checksum that differs, or none).
+pub fn checked(text: Vec<u8>, sha256: Option<&str>) -> Result<String, String> {
+    let Some(want) = sha256 else {
+        return Err("its checksum is missing".into());
+    };
+    let got = sha256_hex(&text);
+    if got != want {
+        return Err(format!("checksum mismatch: SHA-256 {got}, stored {want}"));
     }
     String::from_utf8(text).map_err(|e| format!("not UTF-8 text: {e}"))
+}
+
+/// `design.name` of a request body, when it is a string: kept beside the
+/// input, so that lists name a job's design without parsing its body.
+pub fn design_name(body: &serde_json::Value) -> Option<&str> {
+    body.get("design")?.get("name")?.as_str()
 }
 
 #[cfg(test)]
@@ -97,8 +113,14 @@ mod tests {
             "{caught} of {}",
             p.bytes.len()
         );
-        // A row from before version 5 reads as it is.
-        assert_eq!(unpack(None, b"{}".to_vec(), None).as_deref(), Ok("{}"));
+        // No codec, no checksum or another codec: damage.
+        assert!(unpack(None, b"{}".to_vec(), None).is_err());
+        assert!(unpack(Some(GZIP), p.bytes.clone(), None).is_err());
         assert!(unpack(Some("zstd"), Vec::new(), None).is_err());
+        // A plain text checked against its checksum.
+        let sha = sha256_hex(b"{}");
+        assert_eq!(checked(b"{}".to_vec(), Some(&sha)).as_deref(), Ok("{}"));
+        assert!(checked(b"{".to_vec(), Some(&sha)).is_err());
+        assert!(checked(b"{}".to_vec(), None).is_err());
     }
 }

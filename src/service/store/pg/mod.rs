@@ -26,7 +26,10 @@ use postgres::{GenericClient, Row};
 use std::sync::Mutex;
 
 /// The schema, as versioned migrations applied in order.
-const MIGRATIONS: &[&str] = &[include_str!("migrations/0001_schema.sql")];
+const MIGRATIONS: &[&str] = &[
+    include_str!("migrations/0001_schema.sql"),
+    include_str!("migrations/0002_input_checksums.sql"),
+];
 
 /// The schema version this build writes.
 pub const SCHEMA_VERSION: usize = MIGRATIONS.len();
@@ -324,16 +327,14 @@ impl PgStore {
         kind: &str,
         content_hash: &str,
         input: &str,
+        design_name: Option<&str>,
     ) -> Result<JobRow, StoreError> {
-        let name = serde_json::from_str::<serde_json::Value>(input)
-            .ok()
-            .and_then(|v| v["design"]["name"].as_str().map(String::from));
         let job = NewJob {
             id,
             kind,
             content_hash,
             input,
-            design_name: name.as_deref(),
+            design_name,
             owner: None,
             client: "",
         };
@@ -390,8 +391,13 @@ impl PgStore {
                 );
             };
             tx.execute(
-                "INSERT INTO inputs (job_id, body, design_name) VALUES ($1, $2, $3)",
-                &[&job.id, &job.input, &job.design_name],
+                "INSERT INTO inputs (job_id, body, design_name, sha256) VALUES ($1, $2, $3, $4)",
+                &[
+                    &job.id,
+                    &job.input,
+                    &job.design_name,
+                    &packed::sha256_hex(job.input.as_bytes()),
+                ],
             )?;
             tx.execute("SELECT pg_notify($1, $2)", &[&QUEUED_CHANNEL, &job.kind])?;
             tx.commit()?;
@@ -461,13 +467,16 @@ impl PgStore {
         })
     }
 
+    /// The request body of job `id`, checked against its SHA-256.
     pub fn input(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.with(|c| {
-            Ok(
-                c.query_opt("SELECT body FROM inputs WHERE job_id = $1", &[&id])?
-                    .map(|r| r.get(0)),
-            )
-        })
+        let row = self
+            .with(|c| c.query_opt("SELECT body, sha256 FROM inputs WHERE job_id = $1", &[&id]))?;
+        let Some(row) = row else { return Ok(None) };
+        let body: String = row.try_get(0).map_err(db)?;
+        let sha: Option<String> = row.try_get(1).map_err(db)?;
+        packed::checked(body.into_bytes(), sha.as_deref())
+            .map(Some)
+            .map_err(|reason| super::damaged(id, Doc::Input, reason))
     }
 
     pub fn design_name(&self, id: &str) -> Result<Option<String>, StoreError> {

@@ -6,14 +6,16 @@
 //! process being killed (`kill -9`); only an operating-system crash may lose
 //! the last commits. A job is answered `202` only after its row is committed.
 //!
-//! Schema (version 5, see [`MIGRATIONS`]): `jobs` holds one row per job with
+//! Schema (version 6, see [`migrations`]): `jobs` holds one row per job with
 //! its `kind` (`simulation` or `check`) and, once cancelled, the progress it
 //! had reached; `inputs` the request body, `results` the result document and
 //! a simulation's series, `reports` a check's HTML report. Results, series
 //! and reports are the exact text served, gzip-compressed with the SHA-256
 //! of the text ([`packed`]), checked on every read: a changed byte is a
-//! [`StoreError::Corrupt`], never a document served wrong. Rows written
-//! before version 5 (`codec` NULL) are plain text and read as they are.
+//! [`StoreError::Corrupt`], never a document served wrong. An input keeps
+//! the SHA-256 of its body, checked the same way, and the design's name
+//! beside it. Rows written before version 5 (plain text, `codec` NULL) are
+//! packed by version 6's migration; after it a NULL codec is damage.
 
 /// A full disk: recognising it, the reserve file, free space.
 mod fault;
@@ -33,20 +35,106 @@ use std::sync::Mutex;
 /// at start by `rusqlite_migration`, which keeps the version in SQLite's
 /// `user_version`: a database of version 1 or 2 (before this list existed)
 /// is brought up to date in place, one from a newer slidecheck is refused.
-const MIGRATIONS: &[M<'static>] = &[
-    M::up(include_str!("migrations/0001_jobs.sql")),
-    M::up(include_str!("migrations/0002_reports.sql")),
-    M::up(include_str!("migrations/0003_progress.sql")),
-    M::up(include_str!("migrations/0004_keys.sql")),
-    M::up(include_str!("migrations/0005_packed.sql")),
-];
+fn migrations() -> Migrations<'static> {
+    Migrations::new(vec![
+        M::up(include_str!("migrations/0001_jobs.sql")),
+        M::up(include_str!("migrations/0002_reports.sql")),
+        M::up(include_str!("migrations/0003_progress.sql")),
+        M::up(include_str!("migrations/0004_keys.sql")),
+        M::up(include_str!("migrations/0005_packed.sql")),
+        M::up_with_hook(include_str!("migrations/0006_checked.sql"), pack_old_rows),
+    ])
+}
 
-/// The schema version this build writes.
-pub const SCHEMA_VERSION: usize = MIGRATIONS.len();
+/// The database file in a data directory.
+pub const SQLITE_FILE: &str = "slidecheck.sqlite3";
+
+/// The schema version this build writes (the number of [`migrations`]).
+pub const SCHEMA_VERSION: usize = 6;
+
+/// Version 6's hook: every input gets its checksum and design name, every
+/// result, series and report from before version 5 is packed (see
+/// `migrations/0006_checked.sql`). Row by row, so that a large store is not
+/// held in memory at once.
+fn pack_old_rows(tx: &rusqlite::Transaction<'_>) -> rusqlite_migration::HookResult {
+    let ids = |sql: &str| -> rusqlite::Result<Vec<String>> {
+        let mut st = tx.prepare(sql)?;
+        let rows = st.query_map([], |r| r.get(0))?;
+        rows.collect()
+    };
+    let parses = |t: &str| serde_json::from_str::<serde_json::Value>(t).ok();
+    // Text as stored (TEXT or BLOB); `None` for NULL, a number or bad UTF-8.
+    let text = |v: ValueRef<'_>| match v {
+        ValueRef::Text(b) | ValueRef::Blob(b) => String::from_utf8(b.to_vec()).ok(),
+        _ => None,
+    };
+    for id in ids("SELECT job_id FROM inputs")? {
+        let body = tx.query_row("SELECT body FROM inputs WHERE job_id = ?1", [&id], |r| {
+            Ok(text(r.get_ref(0)?))
+        })?;
+        if let Some(body) = body
+            && let Some(v) = parses(&body)
+        {
+            tx.execute(
+                "UPDATE inputs SET sha256 = ?2, design_name = ?3 WHERE job_id = ?1",
+                params![
+                    id,
+                    packed::sha256_hex(body.as_bytes()),
+                    packed::design_name(&v)
+                ],
+            )?;
+        }
+    }
+    for id in ids("SELECT job_id FROM results WHERE codec IS NULL")? {
+        let (result, series, no_series) = tx.query_row(
+            "SELECT result, series, series IS NULL FROM results WHERE job_id = ?1",
+            [&id],
+            |r| {
+                Ok((
+                    text(r.get_ref(0)?),
+                    text(r.get_ref(1)?),
+                    r.get::<_, bool>(2)?,
+                ))
+            },
+        )?;
+        let Some(result) = result.filter(|t| parses(t).is_some()) else {
+            continue;
+        };
+        let series = series.filter(|t| parses(t).is_some());
+        if series.is_none() && !no_series {
+            continue;
+        }
+        let (result, series) = (packed::pack(&result), series.as_deref().map(packed::pack));
+        tx.execute(
+            "UPDATE results SET result = ?2, series = ?3, codec = ?4, result_sha256 = ?5, \
+             series_sha256 = ?6 WHERE job_id = ?1",
+            params![
+                id,
+                result.bytes,
+                series.as_ref().map(|p| &p.bytes),
+                packed::GZIP,
+                result.sha256,
+                series.as_ref().map(|p| &p.sha256)
+            ],
+        )?;
+    }
+    for id in ids("SELECT job_id FROM reports WHERE codec IS NULL")? {
+        let html = tx.query_row("SELECT html FROM reports WHERE job_id = ?1", [&id], |r| {
+            Ok(text(r.get_ref(0)?))
+        })?;
+        let Some(html) = html else { continue };
+        let p = packed::pack(&html);
+        tx.execute(
+            "UPDATE reports SET html = ?2, codec = ?3, sha256 = ?4 WHERE job_id = ?1",
+            params![id, p.bytes, packed::GZIP, p.sha256],
+        )?;
+    }
+    Ok(())
+}
 
 /// Brings the database on `c` to [`SCHEMA_VERSION`], or says why it cannot.
 fn migrate(c: &mut Connection, path: &Path) -> Result<(), StoreError> {
-    let migrations = Migrations::from_slice(MIGRATIONS);
+    let migrations = migrations();
     let found: usize = c
         .query_row("PRAGMA user_version", [], |r| r.get::<_, i64>(0))
         .map_err(db)? as usize;
@@ -188,7 +276,7 @@ impl SqliteStore {
             source,
         })?;
         let lock = lock_dir(dir)?;
-        let path = dir.join("slidecheck.sqlite3");
+        let path = dir.join(SQLITE_FILE);
         let damaged = |reason: String| StoreError::Damaged {
             path: path.clone(),
             reason,
@@ -326,14 +414,17 @@ impl SqliteStore {
     }
 
     /// Stores a new queued job and its input in one transaction.
+    /// `design_name` is the input's `design.name`, kept beside it for lists.
     pub fn insert(
         &self,
         id: &str,
         kind: &str,
         content_hash: &str,
         input: &str,
+        design_name: Option<&str>,
     ) -> Result<JobRow, StoreError> {
         let now = now_unix_ms();
+        let sha256 = packed::sha256_hex(input.as_bytes());
         self.write(|c| {
             let tx = c.transaction()?;
             tx.execute(
@@ -342,8 +433,8 @@ impl SqliteStore {
                 params![id, kind, content_hash, now],
             )?;
             tx.execute(
-                "INSERT INTO inputs (job_id, body) VALUES (?1, ?2)",
-                params![id, input],
+                "INSERT INTO inputs (job_id, body, sha256, design_name) VALUES (?1, ?2, ?3, ?4)",
+                params![id, input, sha256, design_name],
             )?;
             tx.commit()
         })?;
@@ -408,32 +499,47 @@ impl SqliteStore {
         })
     }
 
+    /// The request body of job `id`, checked against its SHA-256.
     pub fn input(&self, id: &str) -> Result<Option<String>, StoreError> {
-        self.read(|c| {
-            c.query_row("SELECT body FROM inputs WHERE job_id = ?1", [id], |r| {
-                r.get(0)
-            })
+        let row = self.read(|c| {
+            c.query_row(
+                "SELECT body, sha256 FROM inputs WHERE job_id = ?1",
+                [id],
+                |r| {
+                    let body = match r.get_ref(0)? {
+                        ValueRef::Text(b) | ValueRef::Blob(b) => b.to_vec(),
+                        _ => Vec::new(),
+                    };
+                    Ok((body, r.get::<_, Option<String>>(1)?))
+                },
+            )
             .optional()
-        })
+        })?;
+        let Some((body, sha)) = row else {
+            return Ok(None);
+        };
+        packed::checked(body, sha.as_deref())
+            .map(Some)
+            .map_err(|reason| super::damaged(id, Doc::Input, reason))
     }
 
     /// The name of the design a job was submitted with (`design.name` of its
-    /// input), without reading the input out; `None` when it has none.
+    /// input), kept beside the input: a damaged input leaves it readable.
     pub fn design_name(&self, id: &str) -> Result<Option<String>, StoreError> {
         self.read(|c| {
             c.query_row(
-                "SELECT json_extract(body, '$.design.name') FROM inputs \
-                 WHERE job_id = ?1 AND json_type(body, '$.design.name') = 'text'",
+                "SELECT design_name FROM inputs WHERE job_id = ?1",
                 [id],
-                |r| r.get(0),
+                |r| r.get::<_, Option<String>>(0),
             )
             .optional()
         })
+        .map(Option::flatten)
     }
 
     /// Reads one stored document of job `id`, unpacked and checked.
     pub fn document(&self, id: &str, doc: Doc) -> Result<Option<String>, StoreError> {
-        let (table, column, sha_column, what) = doc.place();
+        let (table, column, sha_column, _) = doc.place();
         let row = self.read(|c| {
             c.query_row(
                 &format!("SELECT codec, {column}, {sha_column} FROM {table} WHERE job_id = ?1"),
@@ -456,19 +562,8 @@ impl SqliteStore {
         let Some((codec, Some(bytes), sha)) = row else {
             return Ok(None);
         };
-        let text = packed::unpack(codec.as_deref(), bytes, sha.as_deref());
-        // A JSON document from before version 5 has no checksum: it is at
-        // least parsed, so that damage is not served as JSON.
-        let text = text.and_then(|t| {
-            if codec.is_none()
-                && what != "report"
-                && let Err(e) = serde_json::from_str::<serde::de::IgnoredAny>(&t)
-            {
-                return Err(format!("not valid JSON: {e}"));
-            }
-            Ok(t)
-        });
-        text.map(Some)
+        packed::unpack(codec.as_deref(), bytes, sha.as_deref())
+            .map(Some)
             .map_err(|reason| super::damaged(id, doc, reason))
     }
 

@@ -9,14 +9,14 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
         source,
     })?;
     let s = SqliteStore::open(dir.path())?;
-    s.insert("a", "simulation", "h1", "{}")?;
-    s.insert("b", "simulation", "h2", "{}")?;
+    s.insert("a", "simulation", "h1", "{}", None)?;
+    s.insert("b", "simulation", "h2", "{}", None)?;
     assert!(s.mark_running("a")?);
     assert!(!s.mark_running("a")?, "already running");
     assert!(s.finish_done("a", "{\"r\":1}", Some("[]"), None)?);
     assert_eq!(s.document("a", Doc::Result)?.as_deref(), Some("{\"r\":1}"));
     assert_eq!(s.document("a", Doc::Report)?, None);
-    s.insert("c", "check", "h3", "{}")?;
+    s.insert("c", "check", "h3", "{}", None)?;
     assert!(s.mark_running("c")?);
     assert!(s.finish_done("c", "{}", None, Some("<html></html>"))?);
     assert_eq!(
@@ -66,8 +66,13 @@ CREATE TABLE results (job_id TEXT PRIMARY KEY REFERENCES jobs (id), result TEXT 
 CREATE TABLE reports (job_id TEXT PRIMARY KEY REFERENCES jobs (id), html TEXT NOT NULL);
 INSERT INTO jobs (id, kind, status, content_hash, created_unix_ms, finished_unix_ms)
     VALUES ('old', 'simulation', 'done', 'h', 1, 2);
-INSERT INTO inputs VALUES ('old', '{}');
-INSERT INTO results VALUES ('old', '{\"r\":1}', NULL);
+INSERT INTO inputs VALUES ('old', '{\"design\": {\"name\": \"Old\"}}');
+INSERT INTO results VALUES ('old', '{\"r\":1}', '[1,2]');
+INSERT INTO reports VALUES ('old', '<p>old</p>');
+INSERT INTO jobs (id, kind, status, content_hash, created_unix_ms, finished_unix_ms)
+    VALUES ('torn', 'simulation', 'done', 'h', 1, 2);
+INSERT INTO inputs VALUES ('torn', '{\"design\": {\"na');
+INSERT INTO results VALUES ('torn', '{\"r\":', NULL);
 PRAGMA user_version = 2;
 ";
 
@@ -82,12 +87,38 @@ fn older_schemas_are_migrated_and_newer_ones_refused() -> Result<(), StoreError>
         .and_then(|c| c.execute_batch(SCHEMA_V2))
         .map_err(db)?;
     let s = SqliteStore::open(dir.path())?;
-    // Its job is kept, and it can be cancelled-with-progress like a new one.
+    // Its job is kept, every document of it packed and checked (no row is
+    // left plain), its input given its checksum and design name.
     assert_eq!(
         s.document("old", Doc::Result)?.as_deref(),
         Some("{\"r\":1}")
     );
-    s.insert("new", "check", "h2", "{}")?;
+    assert_eq!(s.document("old", Doc::Series)?.as_deref(), Some("[1,2]"));
+    assert_eq!(
+        s.document("old", Doc::Report)?.as_deref(),
+        Some("<p>old</p>")
+    );
+    assert_eq!(
+        s.input("old")?.as_deref(),
+        Some("{\"design\": {\"name\": \"Old\"}}")
+    );
+    assert_eq!(s.design_name("old")?.as_deref(), Some("Old"));
+    let plain: i64 = s.read(|c| {
+        c.query_row(
+            "SELECT (SELECT count(*) FROM results WHERE codec IS NULL) + \
+             (SELECT count(*) FROM reports WHERE codec IS NULL)",
+            [],
+            |r| r.get(0),
+        )
+    })?;
+    assert_eq!(plain, 1, "only the torn result is left unpacked");
+    // What was damaged before the migration reads as damaged after it.
+    for e in [s.document("torn", Doc::Result), s.input("torn")] {
+        assert!(matches!(e, Err(StoreError::Corrupt { .. })), "{e:?}");
+    }
+    assert_eq!(s.design_name("torn")?, None);
+    // It can be cancelled-with-progress like a new one.
+    s.insert("new", "check", "h2", "{}", None)?;
     assert_eq!(s.cancel("new", 0.5)?, Some(JobStatus::Queued));
     assert_eq!(s.get("new")?.and_then(|j| j.progress), Some(0.5));
     let version: i64 = s.read(|c| c.query_row("PRAGMA user_version", [], |r| r.get(0)))?;
@@ -114,7 +145,13 @@ fn older_schemas_are_migrated_and_newer_ones_refused() -> Result<(), StoreError>
 
 #[test]
 fn the_migrations_are_valid() {
-    assert_eq!(Migrations::from_slice(MIGRATIONS).validate(), Ok(()));
+    assert_eq!(migrations().validate(), Ok(()));
+    let mut c = Connection::open_in_memory().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(migrations().to_latest(&mut c), Ok(()));
+    let version: i64 = c
+        .query_row("PRAGMA user_version", [], |r| r.get(0))
+        .unwrap_or_default();
+    assert_eq!(version, SCHEMA_VERSION as i64, "SCHEMA_VERSION counts them");
 }
 
 #[test]
