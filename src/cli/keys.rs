@@ -7,6 +7,7 @@ use super::Invalid;
 use clap::{Args, Subcommand};
 use slidecheck::service::keys::{KeyBook, KeyRow, Role};
 use slidecheck::service::store::StoreLocation;
+use slidecheck::service::store::sqlite::SQLITE_FILE;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -33,6 +34,11 @@ pub struct KeysArgs {
         hide_env_values = true
     )]
     database: Option<String>,
+    /// Make a new store in --data when it holds none (without it a
+    /// directory with no store is refused: a mistyped path would otherwise
+    /// make an empty store that no service reads).
+    #[arg(long, global = true)]
+    create: bool,
 }
 
 #[derive(Subcommand)]
@@ -77,6 +83,16 @@ fn line(k: &KeyRow) -> String {
 pub fn keys(a: &KeysArgs) -> Result<ExitCode, Invalid> {
     let fail = |e: slidecheck::service::keys::KeyError| Invalid(e.to_string());
     let at = StoreLocation::new(a.database.as_deref(), &a.data);
+    if let StoreLocation::Dir(dir) = &at
+        && !a.create
+        && !dir.join(SQLITE_FILE).is_file()
+    {
+        return Err(Invalid(format!(
+            "--data {}: no slidecheck store there (no {SQLITE_FILE}); check the path, \
+             or give --create to make a new store in it",
+            dir.display()
+        )));
+    }
     let book = KeyBook::open_at(&at).map_err(fail)?;
     match &a.command {
         KeysCommand::Create { name, admin } => {

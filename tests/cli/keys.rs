@@ -13,7 +13,7 @@ fn keys(args: &[&str], data: &str) -> std::process::Output {
 fn keys_are_created_listed_and_revoked_without_showing_secrets() {
     let data = scratch("keys-cli-data");
     let _ = std::fs::remove_dir_all(&data);
-    let made = keys(&["create", "--name", "ci pipeline"], &data);
+    let made = keys(&["create", "--name", "ci pipeline", "--create"], &data);
     assert_eq!(made.status.code(), Some(0), "{}", text(&made.stderr));
     let key = text(&made.stdout).trim().to_string();
     assert!(
@@ -49,6 +49,43 @@ fn keys_are_created_listed_and_revoked_without_showing_secrets() {
         "--name must be 1 to 100",
     );
     assert_eq!(slidecheck(&["keys", "create"]).status.code(), Some(2));
+}
+
+/// A mistyped `--data` is refused, naming the flag and the path, instead of
+/// a new empty store made there (whose keys no service would read); with
+/// `--create` the store is made.
+#[test]
+fn keys_refuse_a_directory_with_no_store_unless_asked_to_create_one() {
+    let data = scratch("keys-no-store");
+    let _ = std::fs::remove_dir_all(&data);
+    for args in [&["list"][..], &["create", "--name", "ci"][..]] {
+        let out = keys(args, &data);
+        assert_refused(&out, &format!("--data {data}: no slidecheck store there"));
+        assert!(
+            text(&out.stderr).contains("--create"),
+            "{}",
+            text(&out.stderr)
+        );
+        assert!(
+            !std::path::Path::new(&data)
+                .join("slidecheck.sqlite3")
+                .exists(),
+            "{args:?} made a store"
+        );
+    }
+    // An existing directory with no store in it is refused the same way.
+    std::fs::create_dir_all(&data).unwrap_or_else(|e| panic!("{e}"));
+    assert_refused(&keys(&["list"], &data), "no slidecheck store there");
+    let made = keys(&["create", "--name", "ci", "--create"], &data);
+    assert_eq!(made.status.code(), Some(0), "{}", text(&made.stderr));
+    let list = keys(&["list"], &data);
+    assert_eq!(list.status.code(), Some(0), "{}", text(&list.stderr));
+    assert_eq!(
+        text(&list.stdout).lines().count(),
+        2,
+        "{}",
+        text(&list.stdout)
+    );
 }
 
 /// `keys` works while `serve` holds the directory's lock, and the service

@@ -32,7 +32,7 @@ impl SqliteStore {
             path: dir.to_path_buf(),
             source,
         })?;
-        let path = dir.join("slidecheck.sqlite3");
+        let path = dir.join(super::SQLITE_FILE);
         let mut c = open_connection(&path)?;
         migrate(&mut c, &path)?;
         Ok(SqliteStore {
