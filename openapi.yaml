@@ -773,6 +773,8 @@ paths:
         `slidecheck_jobs{status}`, `slidecheck_queue_depth`,
         `slidecheck_queue_capacity`, `slidecheck_workers`,
         `slidecheck_workers_busy`, `slidecheck_jobs_finished_total{kind,status}`,
+        `slidecheck_leases_lost_total{kind}` (runs stopped because another
+        instance took their job over),
         `slidecheck_simulation_seconds{kind}` (histogram of job wall time),
         `slidecheck_simulated_ride_seconds_total`,
         `slidecheck_http_requests_total{method,route,status}`,

@@ -64,6 +64,8 @@ struct Inner {
     sim_s: BTreeMap<String, Histogram>,
     /// Simulated ride time, summed (s).
     ride_s_total: f64,
+    /// Runs stopped because their lease was lost, by kind.
+    leases_lost: BTreeMap<String, u64>,
     /// (method, route, status) -> count.
     requests: BTreeMap<(String, String, u16), u64>,
     /// (method, route) -> latency.
@@ -105,6 +107,12 @@ impl Metrics {
                 .observe(SIM_BUCKETS_S, wall_s);
             m.ride_s_total += ride_s;
         });
+    }
+
+    /// A run of a job of `kind` stopped because this instance no longer
+    /// held its lease (the job went on or ended elsewhere; counted there).
+    pub fn lease_lost(&self, kind: &str) {
+        self.with(|m| *m.leases_lost.entry(kind.to_string()).or_default() += 1);
     }
 
     /// Mean wall time of the finished jobs of `kind` (s), if any finished.
@@ -159,6 +167,10 @@ impl Metrics {
                     out,
                     "slidecheck_jobs_finished_total{{kind=\"{kind}\",status=\"{status}\"}} {n}"
                 );
+            }
+            out.push_str("# HELP slidecheck_leases_lost_total Runs stopped because another instance took their job over, by kind.\n# TYPE slidecheck_leases_lost_total counter\n");
+            for (kind, n) in &m.leases_lost {
+                let _ = writeln!(out, "slidecheck_leases_lost_total{{kind=\"{kind}\"}} {n}");
             }
             // Every kind, run or not, under the Prometheus name; and under
             // the name the service first gave it (kept for dashboards).

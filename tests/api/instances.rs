@@ -353,3 +353,59 @@ fn keys_made_on_the_command_line_reach_every_instance() {
         assert_eq!(r.status, 200, "{}", r.text());
     }
 }
+
+/// An instance whose lease on a running job is lost (another instance took
+/// the job over) stops its run and says so: its log and its metrics count a
+/// lost lease, not a cancelled job (before, it counted the job `cancelled`
+/// although it went on and ended `done` elsewhere).
+#[test]
+fn an_instance_that_loses_its_lease_counts_a_lost_lease_not_a_cancel() {
+    if !on_postgres() {
+        return;
+    }
+    let a = Server::start(|c| c.workers = 1);
+    let long = a.post("/api/v1/checks", &crate::harness::slow_check(23));
+    assert_eq!(long.status, 202, "{}", long.text());
+    let id = id_of(&long);
+    let path = format!("/api/v1/checks/{id}");
+    let doc = poll_job(a.addr, &path, Duration::from_secs(30), |s| s == "running");
+    assert_eq!(doc["status"], "running", "{doc}");
+    // The lease given to an instance that is gone and already run out, as
+    // when this one was thought dead: this instance's heartbeat no longer
+    // holds it, and the next take-over puts the job back in the queue, from
+    // which it runs again to its end.
+    let mut db = connect(a.dir.path());
+    let n = db
+        .execute(
+            "UPDATE jobs SET lease_owner = 'another-instance', lease_until_ms = 0 \
+             WHERE id = $1 AND status = 'running'",
+            &[&id],
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(n, 1);
+    let done = poll_job(a.addr, &path, Duration::from_secs(120), |s| s == "done");
+    assert_eq!(done["status"], "done", "{done}");
+    assert_eq!(done["attempts"], 2, "{done}");
+    let metrics = a.get("/metrics").text();
+    let line = |name: &str| {
+        metrics
+            .lines()
+            .find(|l| l.starts_with(name))
+            .map(str::to_string)
+    };
+    assert_eq!(
+        line("slidecheck_jobs_finished_total{kind=\"check\",status=\"cancelled\"}"),
+        None,
+        "{metrics}"
+    );
+    assert_eq!(
+        line("slidecheck_leases_lost_total{kind=\"check\"}").as_deref(),
+        Some("slidecheck_leases_lost_total{kind=\"check\"} 1"),
+        "{metrics}"
+    );
+    assert_eq!(
+        line("slidecheck_jobs_finished_total{kind=\"check\",status=\"done\"}").as_deref(),
+        Some("slidecheck_jobs_finished_total{kind=\"check\",status=\"done\"} 1"),
+        "{metrics}"
+    );
+}

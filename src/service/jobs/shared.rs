@@ -164,7 +164,7 @@ pub fn heartbeat(sh: &Shared, pg: &PgStore) {
                 for (id, ctl) in before {
                     if !held.contains(&id) {
                         tracing::debug!(job = %id, "no longer held here (ended, cancelled or taken over)");
-                        ctl.request_stop(Stop::Cancel);
+                        ctl.lose_lease();
                     }
                 }
             }

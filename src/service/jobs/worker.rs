@@ -25,6 +25,9 @@ pub enum Stop {
     Cancel = 1,
     /// The service is stopping: the job goes back to `queued`.
     Shutdown = 2,
+    /// A shared queue's lease on the job is no longer this instance's: it
+    /// was cancelled, taken over or ended elsewhere (which, is read back).
+    Lost = 3,
 }
 
 /// Shared between a running job and the handlers.
@@ -86,10 +89,21 @@ impl JobCtl {
         self.stop.store(why as u8, Ordering::Relaxed);
     }
 
+    /// Stops the job for a lost lease, unless it is stopping already.
+    pub fn lose_lease(&self) {
+        let _ = self.stop.compare_exchange(
+            Stop::None as u8,
+            Stop::Lost as u8,
+            Ordering::Relaxed,
+            Ordering::Relaxed,
+        );
+    }
+
     fn stop(&self) -> Stop {
         match self.stop.load(Ordering::Relaxed) {
             1 => Stop::Cancel,
             2 => Stop::Shutdown,
+            3 => Stop::Lost,
             _ => Stop::None,
         }
     }
@@ -343,6 +357,8 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
             ),
         ),
         Err(Failure::Interrupted) if stop == Stop::Cancel => (JobStatus::Cancelled, 0.0, Ok(true)),
+        // Neither cancelled nor ended here: what became of it is read back.
+        Err(Failure::Interrupted) if stop == Stop::Lost => (JobStatus::Running, 0.0, Ok(false)),
         Err(Failure::Interrupted) if stop == Stop::Shutdown => {
             (JobStatus::Queued, 0.0, sh.store.requeue(id))
         }
@@ -376,15 +392,39 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
             (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json()))
         }
     };
+    // Whether this run's end is this instance's to count: not when its
+    // lease was lost and the job went on (or ended) elsewhere.
+    let mut ours = true;
     let status = match stored {
         Ok(true) => {
             tracing::info!(job = id, status = status.as_str(), wall_s, "job ended");
             status
         }
-        Ok(false) => {
-            tracing::info!(job = id, "job was cancelled while running");
-            JobStatus::Cancelled
-        }
+        // Its end was not stored: cancelled meanwhile, or (a shared queue)
+        // no longer held here. The status is read back to tell which.
+        Ok(false) => match sh.store.get(id).map(|j| j.map(|j| j.status)) {
+            Ok(Some(JobStatus::Cancelled)) => {
+                tracing::info!(job = id, "job was cancelled while running");
+                JobStatus::Cancelled
+            }
+            now => {
+                let now = match &now {
+                    Ok(Some(s)) => s.as_str(),
+                    Ok(None) => "gone",
+                    Err(_) => "unknown (storage error)",
+                };
+                tracing::warn!(
+                    job = id,
+                    status_now = now,
+                    wall_s,
+                    "lease lost: the job was taken over or ended by another instance; \
+                     this run's end is not stored"
+                );
+                sh.metrics.lease_lost(&row.kind);
+                ours = false;
+                JobStatus::Running
+            }
+        },
         // A job stopped by shutdown stays `running` in storage: the next
         // start runs it again.
         Err(e) if status == JobStatus::Queued => {
@@ -401,9 +441,16 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
             )
         }
     };
-    sh.lock_running().remove(id);
+    {
+        // This run's control only: a job taken over from this instance may
+        // already run here again under a control of its own.
+        let mut running = sh.lock_running();
+        if running.get(id).is_some_and(|c| Arc::ptr_eq(c, ctl)) {
+            running.remove(id);
+        }
+    }
     sh.busy.fetch_sub(1, Ordering::Relaxed);
-    if status.is_final() {
+    if ours && status.is_final() {
         sh.metrics
             .job_finished(&row.kind, status.as_str(), wall_s, ride_s);
     }
