@@ -96,7 +96,7 @@ pub fn submit(
         kind: kind.as_str(),
         content_hash: hash,
         input: &input,
-        design_name: body["design"]["name"].as_str(),
+        design_name: crate::service::store::packed::design_name(body),
         owner,
         client,
     };
@@ -164,7 +164,7 @@ pub fn heartbeat(sh: &Shared, pg: &PgStore) {
                 for (id, ctl) in before {
                     if !held.contains(&id) {
                         tracing::debug!(job = %id, "no longer held here (ended, cancelled or taken over)");
-                        ctl.request_stop(Stop::Cancel);
+                        ctl.lose_lease();
                     }
                 }
             }

@@ -11,8 +11,9 @@ use crate::service::store::{JobRow, JobStatus, StoreError, now_unix_ms};
 use crate::sim::Observer;
 use axum::http::StatusCode;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::ThreadId;
 use std::time::{Duration, Instant};
 
 /// Why a running job was asked to stop.
@@ -24,6 +25,9 @@ pub enum Stop {
     Cancel = 1,
     /// The service is stopping: the job goes back to `queued`.
     Shutdown = 2,
+    /// A shared queue's lease on the job is no longer this instance's: it
+    /// was cancelled, taken over or ended elsewhere (which, is read back).
+    Lost = 3,
 }
 
 /// Shared between a running job and the handlers.
@@ -31,19 +35,50 @@ pub enum Stop {
 pub struct JobCtl {
     progress_bits: AtomicU64,
     stop: AtomicU8,
-    /// Time the job's rides held turns at the workers (ns, summed).
+    /// The job's share of the workers' time in turns that have ended (ns,
+    /// summed): each turn's length over the rides it ran beside.
     busy_ns: AtomicU64,
+    /// The turns held now: the thread holding each (a ride runs on the
+    /// thread that took its turn), when it began and beside how many.
+    open: Mutex<Vec<(ThreadId, Instant, u32)>>,
 }
 
 impl JobCtl {
-    /// Adds one turn's length to the job's busy time.
-    pub fn add_busy(&self, d: Duration) {
-        let ns = u64::try_from(d.as_nanos()).unwrap_or(u64::MAX);
-        self.busy_ns.fetch_add(ns, Ordering::Relaxed);
+    fn open_turns(&self) -> MutexGuard<'_, Vec<(ThreadId, Instant, u32)>> {
+        // Each update is one push or one removal: never torn by a panic.
+        self.open.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// The calling thread took a turn, one of `alongside` rides of this job
+    /// running side by side.
+    pub fn turn_began(&self, alongside: usize) {
+        let n = u32::try_from(alongside.max(1)).unwrap_or(u32::MAX);
+        self.open_turns()
+            .push((std::thread::current().id(), Instant::now(), n));
+    }
+
+    /// The calling thread's turn ended: its share is added to the busy time.
+    pub fn turn_ended(&self) {
+        let me = std::thread::current().id();
+        let mut open = self.open_turns();
+        if let Some(i) = open.iter().position(|t| t.0 == me) {
+            let (_, since, n) = open.swap_remove(i);
+            drop(open);
+            let ns = u64::try_from((since.elapsed() / n).as_nanos()).unwrap_or(u64::MAX);
+            self.busy_ns.fetch_add(ns, Ordering::Relaxed);
+        }
+    }
+
+    /// The time the job would have taken alone so far: its ended turns'
+    /// shares and those of the turns it holds now, counted as they run (a
+    /// long turn reaches the wall-time cap while it is held, not after).
     fn busy(&self) -> Duration {
-        Duration::from_nanos(self.busy_ns.load(Ordering::Relaxed))
+        let held: Duration = self
+            .open_turns()
+            .iter()
+            .map(|(_, since, n)| since.elapsed() / *n)
+            .sum();
+        Duration::from_nanos(self.busy_ns.load(Ordering::Relaxed)) + held
     }
 
     pub fn progress(&self) -> f64 {
@@ -54,10 +89,21 @@ impl JobCtl {
         self.stop.store(why as u8, Ordering::Relaxed);
     }
 
+    /// Stops the job for a lost lease, unless it is stopping already.
+    pub fn lose_lease(&self) {
+        let _ = self.stop.compare_exchange(
+            Stop::None as u8,
+            Stop::Lost as u8,
+            Ordering::Relaxed,
+            Ordering::Relaxed,
+        );
+    }
+
     fn stop(&self) -> Stop {
         match self.stop.load(Ordering::Relaxed) {
             1 => Stop::Cancel,
             2 => Stop::Shutdown,
+            3 => Stop::Lost,
             _ => Stop::None,
         }
     }
@@ -75,9 +121,10 @@ enum Clock {
     /// A single ride holds one turn throughout: the wall clock from its
     /// turn's start.
     Wall { deadline: Instant },
-    /// A check: its rides' turns summed, over the number of workers (the
-    /// time it would take alone; waits for turns do not count).
-    Turns { cap: Duration, workers: u32 },
+    /// A check or a comparison: its rides' turns, each over the rides it ran
+    /// beside (the time the job would take alone; waits for turns do not
+    /// count), the turns held now included.
+    Turns { cap: Duration },
 }
 
 impl Observer for JobObserver<'_> {
@@ -90,7 +137,7 @@ impl Observer for JobObserver<'_> {
         }
         match self.clock {
             Clock::Wall { deadline } => Instant::now() < deadline,
-            Clock::Turns { cap, workers } => self.ctl.busy() / workers.max(1) < cap,
+            Clock::Turns { cap } => self.ctl.busy() < cap,
         }
     }
 }
@@ -264,7 +311,6 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
                 ctl,
                 clock: Clock::Turns {
                     cap: Duration::from_secs_f64(wall_cap_s),
-                    workers: u32::try_from(sh.gate.permits()).unwrap_or(u32::MAX),
                 },
             };
             let rides = Rides::Gated {
@@ -278,7 +324,7 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
         }
         (Some(kind), Ok(Some(input))) => {
             // One turn for the whole ride.
-            gate.acquire();
+            gate.acquire(1);
             let mut obs = JobObserver {
                 ctl,
                 clock: Clock::Wall {
@@ -294,6 +340,7 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
         }
         (None, _) => Err(Failure::Output(format!("unknown job kind {}", row.kind))),
         (_, Ok(None)) => Err(Failure::Output("the job has no stored input".into())),
+        (_, Err(e @ StoreError::Corrupt { .. })) => Err(Failure::Damaged(Problem::from(e))),
         (_, Err(e)) => Err(Failure::Output(e.to_string())),
     };
     let stop = ctl.stop();
@@ -310,6 +357,8 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
             ),
         ),
         Err(Failure::Interrupted) if stop == Stop::Cancel => (JobStatus::Cancelled, 0.0, Ok(true)),
+        // Neither cancelled nor ended here: what became of it is read back.
+        Err(Failure::Interrupted) if stop == Stop::Lost => (JobStatus::Running, 0.0, Ok(false)),
         Err(Failure::Interrupted) if stop == Stop::Shutdown => {
             (JobStatus::Queued, 0.0, sh.store.requeue(id))
         }
@@ -331,6 +380,7 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
             let p = Problem::invalid_input(e);
             (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json()))
         }
+        Err(Failure::Damaged(p)) => (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json())),
         Err(Failure::Output(cause)) => {
             tracing::error!(job = id, %cause, "job failed inside the service");
             let p = Problem::new(
@@ -342,15 +392,39 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
             (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json()))
         }
     };
+    // Whether this run's end is this instance's to count: not when its
+    // lease was lost and the job went on (or ended) elsewhere.
+    let mut ours = true;
     let status = match stored {
         Ok(true) => {
             tracing::info!(job = id, status = status.as_str(), wall_s, "job ended");
             status
         }
-        Ok(false) => {
-            tracing::info!(job = id, "job was cancelled while running");
-            JobStatus::Cancelled
-        }
+        // Its end was not stored: cancelled meanwhile, or (a shared queue)
+        // no longer held here. The status is read back to tell which.
+        Ok(false) => match sh.store.get(id).map(|j| j.map(|j| j.status)) {
+            Ok(Some(JobStatus::Cancelled)) => {
+                tracing::info!(job = id, "job was cancelled while running");
+                JobStatus::Cancelled
+            }
+            now => {
+                let now = match &now {
+                    Ok(Some(s)) => s.as_str(),
+                    Ok(None) => "gone",
+                    Err(_) => "unknown (storage error)",
+                };
+                tracing::warn!(
+                    job = id,
+                    status_now = now,
+                    wall_s,
+                    "lease lost: the job was taken over or ended by another instance; \
+                     this run's end is not stored"
+                );
+                sh.metrics.lease_lost(&row.kind);
+                ours = false;
+                JobStatus::Running
+            }
+        },
         // A job stopped by shutdown stays `running` in storage: the next
         // start runs it again.
         Err(e) if status == JobStatus::Queued => {
@@ -367,9 +441,16 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
             )
         }
     };
-    sh.lock_running().remove(id);
+    {
+        // This run's control only: a job taken over from this instance may
+        // already run here again under a control of its own.
+        let mut running = sh.lock_running();
+        if running.get(id).is_some_and(|c| Arc::ptr_eq(c, ctl)) {
+            running.remove(id);
+        }
+    }
     sh.busy.fetch_sub(1, Ordering::Relaxed);
-    if status.is_final() {
+    if ours && status.is_final() {
         sh.metrics
             .job_finished(&row.kind, status.as_str(), wall_s, ride_s);
     }
