@@ -394,14 +394,33 @@ fn a_client_that_stops_reading_an_answer_is_cut_at_the_send_timeout() {
         size > 4 * 1024 * 1024,
         "{size} bytes: too small to fill the socket buffers"
     );
-    // Ask for it and read nothing for 3 s: the server's write stalls, and
-    // after the 1 s send timeout it cuts the connection.
-    let mut c = TcpStream::connect(s.addr).unwrap_or_else(|e| panic!("{e}"));
+    // Ask for it from a socket with a small receive buffer, wait until the
+    // answer has begun to arrive (the server is writing: on a loaded machine
+    // building it may take seconds), then read nothing for five times the
+    // 1 s send timeout: the server's writes stall once the buffers are full
+    // (a few MB at most, far below the answer), and it cuts the connection.
+    let c = {
+        use socket2::{Domain, Socket, Type};
+        let sock = Socket::new(Domain::IPV4, Type::STREAM, None).unwrap_or_else(|e| panic!("{e}"));
+        sock.set_recv_buffer_size(16 * 1024)
+            .unwrap_or_else(|e| panic!("{e}"));
+        sock.connect(&s.addr.into())
+            .unwrap_or_else(|e| panic!("{e}"));
+        sock
+    };
+    let mut c: TcpStream = c.into();
     c.write_all(
         format!("GET {path} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n").as_bytes(),
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    std::thread::sleep(Duration::from_secs(3));
+    c.set_read_timeout(Some(Duration::from_secs(120)))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut first = [0u8; 1];
+    let peeked = c
+        .peek(&mut first)
+        .unwrap_or_else(|e| panic!("no answer began: {e}"));
+    assert_eq!(peeked, 1, "the answer began");
+    std::thread::sleep(Duration::from_secs(5));
     c.set_read_timeout(Some(Duration::from_secs(10)))
         .unwrap_or_else(|e| panic!("{e}"));
     let mut got = Vec::new();

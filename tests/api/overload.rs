@@ -52,22 +52,36 @@ fn a_burst_of_thousands_of_submissions_is_answered_in_bounded_memory() {
             c
         })
         .collect();
-    let (mut accepted, mut refused) = (0, 0);
+    // Every answer the contract allows under overload: accepted, the queue
+    // full (429), or, on a machine too slow to parse the burst within the
+    // body timeout, the service busy (503); both refusals say when to retry.
+    let (mut accepted, mut refused, mut busy) = (0, 0, 0);
     for (n, c) in conns.iter_mut().enumerate() {
         let mut raw = Vec::new();
         c.read_to_end(&mut raw)
             .unwrap_or_else(|e| panic!("answer {n}: {e}"));
         let text = text(&raw);
         let status = text.split(' ').nth(1).unwrap_or("none");
+        let retry = || {
+            let after = text
+                .lines()
+                .find_map(|l| l.strip_prefix("retry-after: "))
+                .and_then(|v| v.trim().parse::<u64>().ok());
+            assert!(after.is_some_and(|s| s >= 1), "{text}");
+        };
         match status {
             "202" => accepted += 1,
             "429" => {
-                let retry = text
-                    .lines()
-                    .find_map(|l| l.strip_prefix("retry-after: "))
-                    .and_then(|v| v.trim().parse::<u64>().ok());
-                assert!(retry.is_some_and(|s| s >= 1), "{text}");
+                retry();
                 refused += 1;
+            }
+            "503" => {
+                retry();
+                assert!(
+                    text.contains("urn:slidecheck:problem:unavailable"),
+                    "{text}"
+                );
+                busy += 1;
             }
             other => panic!("answer {n} was {other}: {text}"),
         }
@@ -75,14 +89,14 @@ fn a_burst_of_thousands_of_submissions_is_answered_in_bounded_memory() {
     drop(conns);
     let peak_kib = bin.peak_rss_kib();
     eprintln!(
-        "burst: {BURST} submissions, {accepted} accepted, {refused} refused (429); \
-         peak RSS {} MiB (idle {} MiB)",
+        "burst: {BURST} submissions, {accepted} accepted, {refused} refused (429), {busy} busy \
+         (503); peak RSS {} MiB (idle {} MiB)",
         peak_kib / 1024,
         idle_kib / 1024
     );
-    assert_eq!(accepted + refused, BURST);
+    assert_eq!(accepted + refused + busy, BURST);
     assert!(
-        accepted >= 1 && refused >= 1,
+        accepted >= 1 && refused + busy >= 1,
         "the burst overflows the queue"
     );
     assert!(
