@@ -338,18 +338,7 @@ mod tests {
     /// made, from its scores: the reference for the FFT scores.
     fn brute_force(meas: &Prepared, reference: &Reference) -> (f64, f64) {
         let (log, half) = xcorr_signals(meas, reference).unwrap_or_default();
-        let (sim, n_sim, n_log) = (&reference.g[3], reference.t_s.len(), log.len());
-        let score: Vec<f64> = (-(half as isize)..=(n_log as isize - half as isize))
-            .map(|l| {
-                let from = (-l).max(0) as usize;
-                let to = n_sim.min((n_log as isize - l).max(0) as usize);
-                if to <= from + 2 {
-                    return -1.0;
-                }
-                let m: Vec<f64> = (from..to).map(|k| log[(k as isize + l) as usize]).collect();
-                pearson(&sim[from..to], &m)
-            })
-            .collect();
+        let score = crate::measured::xcorr::tests::brute(&reference.g[3], &log, half);
         best_lag(&score, half, meas.t0_s, reference.grid_s).unwrap_or((f64::NAN, f64::NAN))
     }
 

@@ -147,14 +147,14 @@ fn cross_products(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::measured::align::pearson;
     use crate::sim::NoObserver;
 
     /// The one-lag Pearson correlation at every lag, as the alignment made
     /// them before: the reference the fast scores are held to.
-    fn brute(sim: &[f64], log: &[f64], half: usize) -> Vec<f64> {
+    pub(crate) fn brute(sim: &[f64], log: &[f64], half: usize) -> Vec<f64> {
         let (m, n) = (sim.len(), log.len());
         (-(half as isize)..=(n as isize - half as isize))
             .map(|l| {

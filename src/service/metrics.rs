@@ -89,6 +89,8 @@ pub struct Gauges {
     pub queue_capacity: usize,
     pub workers: usize,
     pub workers_busy: usize,
+    /// Quiet connections closed to make room for new ones (`clients.rs`).
+    pub connections_closed_for_room: u64,
 }
 
 impl Metrics {
@@ -157,8 +159,13 @@ impl Metrics {
             "# HELP slidecheck_queue_depth Jobs waiting for a worker.\n# TYPE slidecheck_queue_depth gauge\nslidecheck_queue_depth {}\n\
              # HELP slidecheck_queue_capacity Jobs that may wait before submissions get 429.\n# TYPE slidecheck_queue_capacity gauge\nslidecheck_queue_capacity {}\n\
              # HELP slidecheck_workers Worker threads.\n# TYPE slidecheck_workers gauge\nslidecheck_workers {}\n\
-             # HELP slidecheck_workers_busy Worker threads running a job.\n# TYPE slidecheck_workers_busy gauge\nslidecheck_workers_busy {}\n",
-            g.queue_depth, g.queue_capacity, g.workers, g.workers_busy
+             # HELP slidecheck_workers_busy Worker threads running a job.\n# TYPE slidecheck_workers_busy gauge\nslidecheck_workers_busy {}\n\
+             # HELP slidecheck_connections_closed_for_room_total Quiet connections (idle, or still sending their headers) closed to make room for a new one at a connection cap.\n# TYPE slidecheck_connections_closed_for_room_total counter\nslidecheck_connections_closed_for_room_total {}\n",
+            g.queue_depth,
+            g.queue_capacity,
+            g.workers,
+            g.workers_busy,
+            g.connections_closed_for_room
         );
         self.with(|m| {
             out.push_str("# HELP slidecheck_jobs_finished_total Jobs that ended, by kind and status.\n# TYPE slidecheck_jobs_finished_total counter\n");
@@ -234,7 +241,9 @@ mod tests {
             queue_capacity: 8,
             workers: 2,
             workers_busy: 1,
+            connections_closed_for_room: 5,
         });
+        assert!(text.contains("slidecheck_connections_closed_for_room_total 5"));
         assert!(text.contains("slidecheck_jobs{status=\"queued\"} 3"));
         assert!(text.contains("slidecheck_http_request_duration_seconds_bucket{method=\"GET\",route=\"/healthz\",le=\"0.0005\"} 0"));
         assert!(text.contains("slidecheck_http_request_duration_seconds_bucket{method=\"GET\",route=\"/healthz\",le=\"0.001\"} 1"));

@@ -137,28 +137,10 @@ fn small_window_from(n: u8, to: SocketAddr) -> std::net::TcpStream {
     s.into()
 }
 
-/// A simulation of the longest real slide sampled at every 2 ms step: a
-/// series of several MB; its id.
-fn big_series_job(s: &Server) -> String {
-    let design: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/examples/real/escape-longest.json"
-        ))
-        .unwrap_or_else(|e| panic!("{e}")),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    let body = serde_json::json!({"design": design,
-        "options": {"sample_interval_s": 0.002, "max_time_s": 100}});
-    let r = s.post("/api/v1/simulations?wait=120", &body);
-    assert_eq!(r.status, 200, "{}", r.text());
-    crate::harness::id_of(&r)
-}
-
 #[test]
 fn a_small_get_is_answered_while_32_clients_read_large_series() {
     let s = Server::start(|c| c.workers = 1);
-    let big = big_series_job(&s);
+    let big = crate::harness::big_series_job(&s);
     let small = s.post(
         "/api/v1/simulations?wait=60",
         &serde_json::json!({"design": example_json("family-short")}),

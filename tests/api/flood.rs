@@ -153,6 +153,20 @@ fn a_flood_from_the_clients_own_address_does_not_shut_it_out() {
     );
     // A wide margin for a loaded machine (the figure is in the printout).
     assert!(worst < Duration::from_secs(10), "worst {worst:?}");
+    // Every one past the share closed one of the address's quiet ones, as
+    // /metrics counts.
+    let m = http::get(addr, "/metrics").unwrap_or_else(|e| panic!("{e}"));
+    let closed: u64 = m
+        .text()
+        .lines()
+        .find_map(|l| l.strip_prefix("slidecheck_connections_closed_for_room_total "))
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(0);
+    assert!(
+        closed as usize + 64 >= conns.len(),
+        "{closed} closed for room of {} opened",
+        conns.len()
+    );
     drop(conns);
 }
 
@@ -371,21 +385,7 @@ fn a_small_check_takes_turns_with_big_ones_ride_by_ride() {
 #[test]
 fn a_client_that_stops_reading_an_answer_is_cut_at_the_send_timeout() {
     let s = Server::start(|c| c.send_timeout_s = 1.0);
-    // A series of several MB: a 100 s ride (the longest slide of
-    // examples/real) sampled at every 2 ms step.
-    let design: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/examples/real/escape-longest.json"
-        ))
-        .unwrap_or_else(|e| panic!("{e}")),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    let body = serde_json::json!({"design": design,
-        "options": {"sample_interval_s": 0.002, "max_time_s": 100}});
-    let r = s.post("/api/v1/simulations?wait=60", &body);
-    assert_eq!(r.status, 200, "{}", r.text());
-    let id = r.json()["id"].as_str().unwrap_or_default().to_string();
+    let id = crate::harness::big_series_job(&s);
     let path = format!("/api/v1/simulations/{id}/series?format=csv");
     let full = s.get(&path);
     assert_eq!(full.status, 200);

@@ -192,6 +192,25 @@ impl Drop for Server {
     }
 }
 
+/// A simulation of the longest real slide of `examples/real` (a 100 s ride)
+/// sampled at every 2 ms step, waited for: its series is several MB (9 MB of
+/// JSON). Its id.
+pub fn big_series_job(s: &Server) -> String {
+    let design: Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/real/escape-longest.json"
+        ))
+        .unwrap_or_else(|e| panic!("{e}")),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let body = json!({"design": design,
+        "options": {"sample_interval_s": 0.002, "max_time_s": 100}});
+    let r = s.post("/api/v1/simulations?wait=120", &body);
+    assert_eq!(r.status, 200, "{}", r.text());
+    id_of(&r)
+}
+
 /// The id of a job answer.
 pub fn id_of(r: &Response) -> String {
     r.json()["id"].as_str().unwrap_or_default().to_string()

@@ -473,6 +473,7 @@ impl Jobs {
             queue_capacity: self.shared.queue.capacity(),
             workers: self.workers,
             workers_busy: self.shared.busy.load(Ordering::Relaxed),
+            connections_closed_for_room: 0,
         })
     }
 

@@ -92,7 +92,12 @@ async fn healthz(State(st): State<AppState>) -> Response {
 
 async fn metrics(State(st): State<AppState>) -> Result<Response, Problem> {
     let s = st.clone();
-    let text = blocking(move || Ok(s.metrics.render(&s.jobs.gauges()?))).await?;
+    let text = blocking(move || {
+        let mut g = s.jobs.gauges()?;
+        g.connections_closed_for_room = s.clients.evictions();
+        Ok(s.metrics.render(&g))
+    })
+    .await?;
     let mut res = text.into_response();
     res.headers_mut().insert(
         header::CONTENT_TYPE,

@@ -105,18 +105,7 @@ fn pack_old_rows(tx: &rusqlite::Transaction<'_>) -> rusqlite_migration::HookResu
             continue;
         }
         let (result, series) = (packed::pack(&result), series.as_deref().map(packed::pack));
-        tx.execute(
-            "UPDATE results SET result = ?2, series = ?3, codec = ?4, result_sha256 = ?5, \
-             series_sha256 = ?6 WHERE job_id = ?1",
-            params![
-                id,
-                result.bytes,
-                series.as_ref().map(|p| &p.bytes),
-                packed::GZIP,
-                result.sha256,
-                series.as_ref().map(|p| &p.sha256)
-            ],
-        )?;
+        put_results(tx, &id, &result, series.as_ref())?;
     }
     for id in ids("SELECT job_id FROM reports WHERE codec IS NULL")? {
         let html = tx.query_row("SELECT html FROM reports WHERE job_id = ?1", [&id], |r| {
@@ -130,6 +119,28 @@ fn pack_old_rows(tx: &rusqlite::Transaction<'_>) -> rusqlite_migration::HookResu
         )?;
     }
     Ok(())
+}
+
+/// Writes job `id`'s packed result and series, replacing any row it had.
+fn put_results(
+    tx: &rusqlite::Transaction<'_>,
+    id: &str,
+    result: &packed::Packed,
+    series: Option<&packed::Packed>,
+) -> rusqlite::Result<usize> {
+    tx.execute(
+        "INSERT OR REPLACE INTO results \
+         (job_id, result, series, codec, result_sha256, series_sha256) \
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+        params![
+            id,
+            result.bytes,
+            series.map(|p| &p.bytes),
+            packed::GZIP,
+            result.sha256,
+            series.map(|p| &p.sha256)
+        ],
+    )
 }
 
 /// Brings the database on `c` to [`SCHEMA_VERSION`], or says why it cannot.
@@ -600,19 +611,7 @@ impl SqliteStore {
                 params![id, now_unix_ms()],
             )?;
             if n == 1 {
-                tx.execute(
-                    "INSERT OR REPLACE INTO results \
-                     (job_id, result, series, codec, result_sha256, series_sha256) \
-                     VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
-                    params![
-                        id,
-                        result.bytes,
-                        series.as_ref().map(|p| &p.bytes),
-                        packed::GZIP,
-                        result.sha256,
-                        series.as_ref().map(|p| &p.sha256)
-                    ],
-                )?;
+                put_results(&tx, id, &result, series.as_ref())?;
                 if let Some(html) = &report {
                     tx.execute(
                         "INSERT OR REPLACE INTO reports (job_id, html, codec, sha256) \
