@@ -5,7 +5,6 @@
 use crate::harness::{Server, id_of, poll_doc, poll_job, slow_check, strings};
 use crate::support::{example_json, example_path, slidecheck};
 use serde_json::{Value, json};
-use std::time::Duration;
 
 const CHECKS: &str = "/api/v1/checks";
 
@@ -29,7 +28,7 @@ fn a_passing_design_passes_and_its_report_is_a_self_contained_page() {
     let doc = poll_job(
         s.addr,
         &format!("{CHECKS}/{id}"),
-        Duration::from_secs(60),
+        crate::harness::EVENTUALLY,
         |st| st == "done",
     );
     assert_eq!(doc["status"], "done", "{doc}");
@@ -221,7 +220,7 @@ fn checks_wait_dedup_cancel_and_list_like_simulations() {
     let st = poll_job(
         s.addr,
         &format!("{CHECKS}/{running}"),
-        Duration::from_secs(30),
+        crate::harness::EVENTUALLY,
         |st| st != "queued",
     );
     assert_eq!(st["status"], "running", "{st}");
@@ -230,7 +229,7 @@ fn checks_wait_dedup_cancel_and_list_like_simulations() {
     let st = poll_doc(
         s.addr,
         &format!("{CHECKS}/{running}"),
-        Duration::from_secs(30),
+        crate::harness::EVENTUALLY,
         |st| progress(st) > 0.0,
     );
     let p = progress(&st);

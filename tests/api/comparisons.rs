@@ -6,7 +6,7 @@
 use crate::harness::{Server, id_of};
 use crate::support::{example_json, example_path, slidecheck};
 use serde_json::{Value, json};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 const CMPS: &str = "/api/v1/comparisons";
 const GENERIC: &str = include_str!("../../examples/measured/family-short-generic.csv");
@@ -156,7 +156,7 @@ fn a_calibrating_comparison_takes_turns_with_other_clients_rides() {
     let cmp = from(2, CMPS, &body);
     assert_eq!(cmp.status, 202, "{}", cmp.text());
     let path = format!("{CMPS}/{}", id_of(&cmp));
-    let running = crate::harness::poll_doc(s.addr, &path, Duration::from_secs(30), |d| {
+    let running = crate::harness::poll_doc(s.addr, &path, crate::harness::EVENTUALLY, |d| {
         d["progress"].as_f64() > Some(0.05)
     });
     assert_eq!(running["status"], "running", "{running}");
@@ -174,7 +174,7 @@ fn a_calibrating_comparison_takes_turns_with_other_clients_rides() {
         during["status"], "running",
         "the ride waited for it: {during}"
     );
-    let done = crate::harness::poll_doc(s.addr, &path, Duration::from_secs(120), |d| {
+    let done = crate::harness::poll_doc(s.addr, &path, crate::harness::EVENTUALLY, |d| {
         d["status"] != "running" && d["status"] != "queued"
     });
     assert_eq!(done["status"], "done", "{done}");

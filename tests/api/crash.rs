@@ -78,7 +78,7 @@ fn kill_9_again_and_again_while_jobs_run_and_wait_then_each_completes_exactly_on
     let mut killed_queued = 0;
     for round in 0..3 {
         let start = std::time::Instant::now();
-        while running(&bin, &accepted) < 2 && start.elapsed() < Duration::from_secs(30) {
+        while running(&bin, &accepted) < 2 && start.elapsed() < crate::harness::EVENTUALLY {
             std::thread::sleep(Duration::from_millis(20));
         }
         let states: Vec<String> = accepted

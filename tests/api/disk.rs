@@ -84,7 +84,7 @@ fn on_a_full_disk_every_accepted_job_ends_and_healthz_says_degraded_until_space_
     let mut failed = Vec::new();
     let mut done = 0;
     for (id, n) in &accepted {
-        let left = Duration::from_secs(120).saturating_sub(start.elapsed());
+        let left = crate::harness::EVENTUALLY.saturating_sub(start.elapsed());
         let doc = poll_until(s.addr, id, left, |st| st == "done" || st == "failed");
         match doc["status"].as_str() {
             Some("done") => done += 1,

@@ -232,7 +232,7 @@ fn a_thousand_long_polls_woken_by_a_big_result_are_all_answered_and_small_gets_g
     let doc = crate::harness::poll_job(
         bin.addr,
         &format!("/api/v1/checks/{id}"),
-        Duration::from_secs(120),
+        crate::harness::EVENTUALLY,
         |s| s == "done",
     );
     assert_eq!(doc["status"], "done", "{doc}");

@@ -61,6 +61,13 @@ pub fn postgres_admin() -> Option<String> {
     std::env::var(POSTGRES_ENV).ok().filter(|u| !u.is_empty())
 }
 
+/// How long a test waits for work to happen (a job to start, to end, a
+/// queue to drain) before it gives up: a wait ends as soon as the event
+/// comes, so this only needs to be long enough for a machine many times
+/// slower than this one. The workers run at nice 10: beside two busy loops
+/// at nice 0 on two cores they get about a tenth of a core.
+pub const EVENTUALLY: Duration = Duration::from_secs(600);
+
 /// A lease short enough that a killed instance's jobs move on quickly (s).
 pub const TEST_LEASE_S: f64 = 2.0;
 

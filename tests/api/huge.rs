@@ -76,7 +76,7 @@ fn a_huge_comparison_fails_at_its_wall_time_cap_instead_of_running_on() {
     let path = format!("{CMPS}/{}", id_of(&r));
     // A 3 s cap: the job must end within a minute and a half even on a
     // machine four times slower (it ends within seconds here).
-    let doc = poll_doc(s.addr, &path, Duration::from_secs(90), |d| {
+    let doc = poll_doc(s.addr, &path, crate::harness::EVENTUALLY, |d| {
         !matches!(d["status"].as_str(), Some("queued" | "running"))
     });
     println!(
@@ -102,7 +102,7 @@ fn a_cancelled_huge_comparison_stops_its_cpu_and_another_clients_ride_is_served_
     assert_eq!(r.status, 202, "{}", r.text());
     let path = format!("{CMPS}/{}", id_of(&r));
     // Running and inside its turns (its ride has reported progress).
-    let doc = poll_doc(bin.addr, &path, Duration::from_secs(60), |d| {
+    let doc = poll_doc(bin.addr, &path, crate::harness::EVENTUALLY, |d| {
         d["progress"].as_f64() > Some(0.0)
     });
     assert_eq!(doc["status"], "running", "{doc}");
@@ -181,7 +181,7 @@ fn a_huge_comparison_does_not_keep_the_process_past_the_shutdown_grace() {
     let r = http::post_json(bin.addr, CMPS, &huge_body()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(r.status, 202, "{}", r.text());
     let path = format!("{CMPS}/{}", id_of(&r));
-    let doc = until_running(bin.addr, &path, Duration::from_secs(60));
+    let doc = until_running(bin.addr, &path, crate::harness::EVENTUALLY);
     assert_eq!(doc["status"], "running", "{doc}");
     let pid = i32::try_from(bin.child.id()).unwrap_or_else(|e| panic!("{e}"));
     // SAFETY: sending a signal to our own child process.

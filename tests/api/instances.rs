@@ -53,7 +53,9 @@ fn two_instances_share_jobs_waits_and_cancels() {
     let long = a.post("/api/v1/checks", &crate::harness::slow_check(7));
     assert_eq!(long.status, 202, "{}", long.text());
     let path = format!("/api/v1/checks/{}", id_of(&long));
-    let doc = poll_job(b.addr, &path, Duration::from_secs(30), |s| s == "running");
+    let doc = poll_job(b.addr, &path, crate::harness::EVENTUALLY, |s| {
+        s == "running"
+    });
     assert_eq!(doc["status"], "running", "{doc}");
     let t0 = Instant::now();
     let r = b.send("DELETE", &path, &[], None);
@@ -172,7 +174,7 @@ fn five_hundred_jobs_on_two_instances_one_killed_twice_each_complete_exactly_onc
                 kills.push((victim, done, running));
                 break;
             }
-            assert!(t0.elapsed() < Duration::from_secs(120), "stuck: {s:?}");
+            assert!(t0.elapsed() < crate::harness::EVENTUALLY, "stuck: {s:?}");
             std::thread::sleep(Duration::from_millis(10));
         }
         let dead = std::mem::replace(&mut bins[victim], start(victim));
@@ -196,7 +198,7 @@ fn five_hundred_jobs_on_two_instances_one_killed_twice_each_complete_exactly_onc
             break;
         }
         assert!(
-            t0.elapsed() < Duration::from_secs(240),
+            t0.elapsed() < crate::harness::EVENTUALLY,
             "not all done: {s:?}"
         );
         std::thread::sleep(Duration::from_millis(50));
@@ -368,7 +370,9 @@ fn an_instance_that_loses_its_lease_counts_a_lost_lease_not_a_cancel() {
     assert_eq!(long.status, 202, "{}", long.text());
     let id = id_of(&long);
     let path = format!("/api/v1/checks/{id}");
-    let doc = poll_job(a.addr, &path, Duration::from_secs(30), |s| s == "running");
+    let doc = poll_job(a.addr, &path, crate::harness::EVENTUALLY, |s| {
+        s == "running"
+    });
     assert_eq!(doc["status"], "running", "{doc}");
     // The lease given to an instance that is gone and already run out, as
     // when this one was thought dead: this instance's heartbeat no longer
@@ -383,7 +387,7 @@ fn an_instance_that_loses_its_lease_counts_a_lost_lease_not_a_cancel() {
         )
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(n, 1);
-    let done = poll_job(a.addr, &path, Duration::from_secs(120), |s| s == "done");
+    let done = poll_job(a.addr, &path, crate::harness::EVENTUALLY, |s| s == "done");
     assert_eq!(done["status"], "done", "{done}");
     assert_eq!(done["attempts"], 2, "{done}");
     let metrics = a.get("/metrics").text();

@@ -3,7 +3,6 @@
 use crate::harness::{Server, id_of, poll_until, slow_request, strings};
 use crate::support::{example_json, example_text, slidecheck_with};
 use serde_json::{Value, json};
-use std::time::Duration;
 
 #[test]
 fn submit_poll_result_and_series_as_json_and_csv() {
@@ -20,7 +19,7 @@ fn submit_poll_result_and_series_as_json_and_csv() {
         Some(format!("/api/v1/simulations/{id}").as_str())
     );
 
-    let doc = poll_until(s.addr, &id, Duration::from_secs(60), |st| st == "done");
+    let doc = poll_until(s.addr, &id, crate::harness::EVENTUALLY, |st| st == "done");
     assert_eq!(doc["status"], "done", "{doc}");
     assert_eq!(doc["progress"], 1.0);
     let summary = &doc["result"]["summary"];
@@ -163,7 +162,7 @@ fn cancel_queued_and_running_jobs_and_list_recent() {
     let s = Server::start(|c| c.workers = 1);
     let a = id_of(&s.post("/api/v1/simulations", &slow_request(1)));
     let b = id_of(&s.post("/api/v1/simulations", &slow_request(2)));
-    let running = poll_until(s.addr, &a, Duration::from_secs(30), |st| st != "queued");
+    let running = poll_until(s.addr, &a, crate::harness::EVENTUALLY, |st| st != "queued");
     assert_eq!(running["status"], "running");
 
     let cb = s.send("DELETE", &format!("/api/v1/simulations/{b}"), &[], None);

@@ -10,7 +10,6 @@ use crate::http::Response;
 use crate::support::example_json;
 use serde_json::{Value, json};
 use std::collections::BTreeSet;
-use std::time::Duration;
 
 const DOC: &str = include_str!("../../openapi.yaml");
 const JSON: &str = "application/json";
@@ -275,7 +274,7 @@ fn every_documented_operation_answers_as_documented() {
     let slow = s.post(SIMS, &slow_request(40));
     c.check("post", SIMS, &slow);
     let running = id_of(&slow);
-    poll_until(s.addr, &running, Duration::from_secs(30), |st| {
+    poll_until(s.addr, &running, crate::harness::EVENTUALLY, |st| {
         st != "queued"
     });
     c.check(
@@ -558,7 +557,7 @@ fn check_routes(c: &mut Checker) {
     poll_job(
         s.addr,
         &format!("{CHECKS}/{running}"),
-        Duration::from_secs(30),
+        crate::harness::EVENTUALLY,
         |st| st != "queued",
     );
     c.check("get", CHECK, &s.get(&format!("{CHECKS}/{running}")));

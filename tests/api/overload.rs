@@ -112,7 +112,7 @@ fn a_burst_of_thousands_of_submissions_is_answered_in_bounded_memory() {
         .unwrap_or(true)
     {
         assert!(
-            start.elapsed() < Duration::from_secs(120),
+            start.elapsed() < crate::harness::EVENTUALLY,
             "the queue does not drain"
         );
         std::thread::sleep(Duration::from_millis(100));

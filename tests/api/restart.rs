@@ -111,7 +111,7 @@ fn shutdown_requeues_running_jobs_and_a_restart_finishes_them() {
         });
         let a = id_of(&s.post("/api/v1/simulations", &slow_request(7 + 2 * round)));
         let b = id_of(&s.post("/api/v1/simulations", &slow_request(8 + 2 * round)));
-        let st = poll_until(s.addr, &a, Duration::from_secs(30), |st| st != "queued");
+        let st = poll_until(s.addr, &a, crate::harness::EVENTUALLY, |st| st != "queued");
         assert_eq!(st["status"], "running");
         let stop_ms = now_ms();
         let dir = s.stop();
@@ -166,7 +166,7 @@ fn after_kill_9_results_are_unchanged_and_unfinished_jobs_run_again() {
             id_of(&r)
         })
         .collect();
-    let st = poll_until(bin.addr, &slow[0], Duration::from_secs(30), |s| {
+    let st = poll_until(bin.addr, &slow[0], crate::harness::EVENTUALLY, |s| {
         s != "queued"
     });
     assert_eq!(st["status"], "running");
@@ -214,7 +214,7 @@ fn sigterm_stops_the_binary_gracefully_and_the_stopped_job_runs_again() {
             )
         })
         .collect();
-    let st = poll_until(bin.addr, &ids[0], Duration::from_secs(30), |s| {
+    let st = poll_until(bin.addr, &ids[0], crate::harness::EVENTUALLY, |s| {
         s != "queued"
     });
     assert_eq!(st["status"], "running");

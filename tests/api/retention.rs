@@ -28,7 +28,7 @@ fn finished_jobs_past_retention_are_deleted_and_unfinished_ones_kept() {
     poll_job(
         s.addr,
         &format!("/api/v1/checks/{slow}"),
-        Duration::from_secs(30),
+        crate::harness::EVENTUALLY,
         |st| st != "queued",
     );
     std::thread::sleep(Duration::from_millis(600));

@@ -9,7 +9,6 @@ use rusqlite::Connection;
 use serde_json::{Value, json};
 use std::cell::RefCell;
 use std::path::Path;
-use std::time::Duration;
 
 /// The rows of a test server's store: its SQLite file, or its PostgreSQL
 /// database.
@@ -125,7 +124,7 @@ fn damaged_then_recomputed(s: &Server, job: &str, path: &str, what: &str, want: 
         detail.contains(&format!("the stored {what} of job")) && detail.contains("queued"),
         "{detail}"
     );
-    let doc = poll_job(s.addr, job, Duration::from_secs(60), |st| st == "done");
+    let doc = poll_job(s.addr, job, crate::harness::EVENTUALLY, |st| st == "done");
     assert_eq!(doc["status"], "done", "{doc}");
     if let Some(want) = want {
         assert_eq!(s.get(path).body, want, "{path} recomputed as before");
@@ -289,7 +288,7 @@ fn a_damaged_stored_input_fails_its_job_alone_and_the_list_still_answers() {
     // Its result damaged too: it must run again, and cannot from this input.
     c.flip_a_byte("results", "result", &id);
     assert_eq!(s.get(&path).status, 500);
-    let doc = poll_job(s.addr, &path, Duration::from_secs(60), |st| {
+    let doc = poll_job(s.addr, &path, crate::harness::EVENTUALLY, |st| {
         st != "queued" && st != "running"
     });
     assert_eq!(doc["status"], "failed", "{doc}");
