@@ -148,8 +148,15 @@ async fn delay_first_fetches(c: &Client, paths: &[&str], ms: u64) {
     .expect("the DevTools command runs");
 }
 
-/// Evaluates `expr` in the page until it is truthy (or panics after `secs`).
-async fn wait_js(c: &Client, expr: &str, secs: u64) -> Value {
+/// How long a test waits for the page to show something before it gives up:
+/// a wait ends as soon as it shows, so this only needs to be long enough for
+/// a machine many times slower than this one (the service's workers run at
+/// nice 10 and get a tenth of a core beside two busy loops).
+const EVENTUALLY: Duration = Duration::from_secs(600);
+
+/// Evaluates `expr` in the page until it is truthy (or panics after
+/// `EVENTUALLY`).
+async fn wait_js(c: &Client, expr: &str) -> Value {
     let t0 = Instant::now();
     loop {
         let v = c
@@ -159,10 +166,7 @@ async fn wait_js(c: &Client, expr: &str, secs: u64) -> Value {
         if !(v.is_null() || v == json!(false) || v == json!(0) || v == json!("")) {
             return v;
         }
-        assert!(
-            t0.elapsed() < Duration::from_secs(secs),
-            "timed out waiting for: {expr}"
-        );
+        assert!(t0.elapsed() < EVENTUALLY, "timed out waiting for: {expr}");
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
 }
@@ -202,7 +206,7 @@ async fn open_at(c: &Client, (w, h): (u32, u32), url: &str) {
     c.set_window_size(w, h).await.expect("resize");
     c.goto("about:blank").await.expect("blank");
     c.goto(url).await.expect("the result's link");
-    wait_js(c, "document.getElementById('verdict').dataset.verdict", 60).await;
+    wait_js(c, "document.getElementById('verdict').dataset.verdict").await;
     let overflow = js(
         c,
         "return document.documentElement.scrollWidth - window.innerWidth;",
@@ -220,9 +224,7 @@ async fn open_at(c: &Client, (w, h): (u32, u32), url: &str) {
 async fn defaults_read(c: &Client) {
     wait_js(
         c,
-        "document.querySelectorAll('#rider option').length >= 3 && document.getElementById('rider').value",
-        20,
-    )
+        "document.querySelectorAll('#rider option').length >= 3 && document.getElementById('rider').value")
     .await;
 }
 
@@ -347,7 +349,6 @@ async fn pick_example(c: &Client, name: &str) {
     wait_js(
         c,
         "document.querySelectorAll('#top-view .axis-layer line').length > 20",
-        20,
     )
     .await;
 }
@@ -360,7 +361,6 @@ async fn select_example(c: &Client, name: &str) {
         &format!(
             "[...document.querySelectorAll('#example option')].some(o => o.value === '{name}')"
         ),
-        20,
     )
     .await;
     c.find(Locator::Css("#example"))
@@ -519,7 +519,7 @@ async fn review_page_from_example_to_verdict_and_back() {
         .click()
         .await
         .expect("click");
-    wait_js(c, "document.querySelectorAll('#top-view .zone-highlight, #side-view .zone-highlight, svg[data-chart] .zone-highlight').length >= 5", 5).await;
+    wait_js(c, "document.querySelectorAll('#top-view .zone-highlight, #side-view .zone-highlight, svg[data-chart] .zone-highlight').length >= 5").await;
     // The same from the keyboard: Enter on a focused row toggles it.
     let row = c
         .find(Locator::Css("#zones tr[data-zone-kind=g_limit]"))
@@ -529,15 +529,14 @@ async fn review_page_from_example_to_verdict_and_back() {
     wait_js(
         c,
         "document.querySelectorAll('#top-view .zone-highlight').length === 0",
-        5,
     )
     .await;
 
     // Hovering a chart moves the cursor on the axis views (and back).
     js(c, "const s = document.querySelector('svg[data-chart=speed]'); const r = s.getBoundingClientRect(); s.dispatchEvent(new PointerEvent('pointermove', {clientX: r.left + r.width * 0.5, clientY: r.top + r.height / 2, bubbles: true}));").await;
-    wait_js(c, "document.querySelector('#top-view .cursor').getAttribute('visibility') === 'visible' && document.querySelector('#side-view .cursor').getAttribute('visibility') === 'visible'", 5).await;
+    wait_js(c, "document.querySelector('#top-view .cursor').getAttribute('visibility') === 'visible' && document.querySelector('#side-view .cursor').getAttribute('visibility') === 'visible'").await;
     js(c, "const s = document.getElementById('top-view'); const l = s.querySelectorAll('.axis-layer line')[10]; const r = l.getBoundingClientRect(); s.dispatchEvent(new PointerEvent('pointermove', {clientX: r.left + r.width / 2, clientY: r.top + r.height / 2, bubbles: true}));").await;
-    wait_js(c, "document.querySelector('svg[data-chart=g] .cursor').getAttribute('visibility') === 'visible'", 5).await;
+    wait_js(c, "document.querySelector('svg[data-chart=g] .cursor').getAttribute('visibility') === 'visible'").await;
     screenshot(c, "review-speed-slide.png").await;
 
     // The link opens the same result directly, in a fresh page.
@@ -545,7 +544,7 @@ async fn review_page_from_example_to_verdict_and_back() {
     c.goto(&format!("{base}/#/simulations/{id}"))
         .await
         .expect("direct link");
-    wait_js(c, "document.getElementById('verdict').dataset.verdict", 30).await;
+    wait_js(c, "document.getElementById('verdict').dataset.verdict").await;
     check_result_views(c, &id).await;
     no_page_errors(c).await;
 
@@ -557,7 +556,7 @@ async fn review_page_from_example_to_verdict_and_back() {
 
     // An invalid design: the API's error is shown next to the input, naming the field.
     js(c, r#"const t = document.getElementById('design-text'); t.value = JSON.stringify({elements: [{type: 'straight', length_m: 5}, {type: 'bend', bend_radius_m: 0.3, angle_deg: 90, turn_deg: 0}]}); t.dispatchEvent(new Event('input'));"#).await;
-    wait_js(c, "document.getElementById('design-errors').textContent.includes('elements[1].bend_radius_m')", 10).await;
+    wait_js(c, "document.getElementById('design-errors').textContent.includes('elements[1].bend_radius_m')").await;
 
     // Tablet width: nothing wider than the window. The verdict shown is the
     // family tube's until the link's result is in: wait for a new one.
@@ -570,7 +569,7 @@ async fn review_page_from_example_to_verdict_and_back() {
     c.goto(&format!("{base}/#/simulations/{id}"))
         .await
         .expect("direct link");
-    wait_js(c, "document.getElementById('verdict').dataset.verdict", 30).await;
+    wait_js(c, "document.getElementById('verdict').dataset.verdict").await;
     let overflow = js(
         c,
         "return document.documentElement.scrollWidth - window.innerWidth;",
@@ -609,7 +608,7 @@ async fn a_sixty_second_ride_is_thinned_for_drawing() {
     });
     let job = c
         .execute_async(
-            "const [b, done] = arguments; fetch('/api/v1/simulations?wait=60', {method: 'POST', headers: {'Content-Type': 'application/json'}, body: JSON.stringify(b)}).then(r => r.json()).then(done, e => done({error: String(e)}));",
+            "const [b, done] = arguments; fetch('/api/v1/simulations?wait=600', {method: 'POST', headers: {'Content-Type': 'application/json'}, body: JSON.stringify(b)}).then(r => r.json()).then(done, e => done({error: String(e)}));",
             vec![body],
         )
         .await
@@ -622,7 +621,7 @@ async fn a_sixty_second_ride_is_thinned_for_drawing() {
     c.goto(&format!("{base}/#/simulations/{id}"))
         .await
         .expect("direct link");
-    wait_js(c, "document.getElementById('verdict').dataset.verdict", 60).await;
+    wait_js(c, "document.getElementById('verdict').dataset.verdict").await;
     // Over 5,000 samples, at most ~1,500 kept per drawn line (thinning keeps
     // each bucket's first sample and its extremes).
     let points = js(c, "return Math.max(...[...document.querySelectorAll('svg[data-chart] path.series-line')].map(p => (p.getAttribute('d').match(/[ML]/g) || []).length));").await;
@@ -643,7 +642,7 @@ async fn the_acceptance_check_shows_on_the_page() {
         .click()
         .await
         .expect("click");
-    wait_js(c, "document.getElementById('verdict').dataset.verdict && location.hash.startsWith('#/checks/')", 90).await;
+    wait_js(c, "document.getElementById('verdict').dataset.verdict && location.hash.startsWith('#/checks/')").await;
     assert_eq!(verdict(c).await, json!("fail"));
     let hash = js(c, "return location.hash;").await;
     let id = hash
@@ -722,7 +721,7 @@ async fn run_and_wait(c: &Client, button: &str) -> String {
         .click()
         .await
         .expect("click");
-    wait_js(c, "document.getElementById('verdict').dataset.verdict", 90).await;
+    wait_js(c, "document.getElementById('verdict').dataset.verdict").await;
     let hash = js(c, "return location.hash;").await;
     hash.as_str()
         .and_then(|h| h.strip_prefix("#/"))
@@ -754,7 +753,7 @@ async fn a_csv_centreline_is_read_by_the_service_and_run_as_read() {
         .send_keys(csv.to_str().expect("utf-8 path"))
         .await
         .expect("upload");
-    wait_js(c, "document.querySelectorAll('#top-view .axis-layer line').length > 20 && document.getElementById('design-text').value.includes('points')", 20).await;
+    wait_js(c, "document.querySelectorAll('#top-view .axis-layer line').length > 20 && document.getElementById('design-text').value.includes('points')").await;
     let shown = js(c, "return document.getElementById('design-text').value;").await;
     let shown: Value = serde_json::from_str(shown.as_str().unwrap_or("")).expect("JSON shown");
     assert_eq!(shown, want);
@@ -796,7 +795,7 @@ async fn a_csv_centreline_is_read_by_the_service_and_run_as_read() {
     )
     .await;
     js(c, &format!("const t = document.getElementById('design-text'); t.value = {}; t.dispatchEvent(new Event('input'));", json!(text))).await;
-    wait_js(c, "document.querySelectorAll('#top-view .axis-layer line').length > 20 && document.getElementById('geometry-info').textContent.includes('CAD centreline')", 20).await;
+    wait_js(c, "document.querySelectorAll('#top-view .axis-layer line').length > 20 && document.getElementById('geometry-info').textContent.includes('CAD centreline')").await;
     let pasted = post_from_page(c, "/api/v1/geometry", "text/csv", &text).await["design"].clone();
     let job = run_and_wait(c, "#run-check").await;
     let check = job.strip_prefix("checks/").expect("a check").to_string();
@@ -819,7 +818,6 @@ async fn a_csv_centreline_is_read_by_the_service_and_run_as_read() {
     wait_js(
         c,
         "document.getElementById('design-errors').textContent.includes('csv line 4')",
-        10,
     )
     .await;
     no_page_errors(c).await;
@@ -889,7 +887,7 @@ async fn a_check_draws_the_limits_of_its_rule_set() {
         "start_speed_mps": 1, "limits": {"g_never.limit_g": 4.5}}});
     let job = post_from_page(
         c,
-        "/api/v1/checks?wait=60",
+        "/api/v1/checks?wait=600",
         "application/json",
         &body.to_string(),
     )
@@ -944,7 +942,7 @@ async fn a_check_draws_the_limits_of_its_rule_set() {
     let body = json!({"design": design, "options": {"limits": {"g_never.limit_g": 4.5}}});
     let job = post_from_page(
         c,
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         "application/json",
         &body.to_string(),
     )
@@ -978,12 +976,7 @@ async fn chart_lines(c: &Client, id: &str) -> Vec<String> {
 async fn the_full_model_shows_the_water_and_the_energy_budget() {
     let sess = session().await;
     let c = &sess.c;
-    wait_js(
-        c,
-        "document.getElementById('model').options.length === 2",
-        30,
-    )
-    .await;
+    wait_js(c, "document.getElementById('model').options.length === 2").await;
     assert_eq!(
         js(c, "return document.getElementById('model').value;").await,
         json!("full")
@@ -1061,7 +1054,6 @@ async fn a_verdict_never_shows_beside_a_design_that_failed() {
     wait_js(
         c,
         "document.getElementById('design-text').value.includes('points')",
-        20,
     )
     .await;
     let first = run_and_wait(c, "#run").await;
@@ -1074,7 +1066,6 @@ async fn a_verdict_never_shows_beside_a_design_that_failed() {
     wait_js(
         c,
         "document.getElementById('design-errors').textContent.length > 0",
-        20,
     )
     .await;
     assert_eq!(
@@ -1097,7 +1088,6 @@ async fn a_verdict_never_shows_beside_a_design_that_failed() {
     wait_js(
         c,
         "document.getElementById('run-errors').textContent.length > 0",
-        10,
     )
     .await;
     let said = js(
@@ -1149,12 +1139,11 @@ async fn the_page_works_with_an_api_key_under_its_csp() {
         .await
         .expect("page reloads");
     select_example(c, "family-short").await;
-    wait_js(c, "!document.getElementById('token-box').hidden && document.getElementById('design-errors').textContent.includes('API token or key')", 20).await;
+    wait_js(c, "!document.getElementById('token-box').hidden && document.getElementById('design-errors').textContent.includes('API token or key')").await;
     type_token(c, &key).await;
     wait_js(
         c,
         "document.querySelectorAll('#top-view .axis-layer line').length > 20",
-        20,
     )
     .await;
     let link = run_and_wait(c, "#run").await;
@@ -1165,7 +1154,6 @@ async fn the_page_works_with_an_api_key_under_its_csp() {
     wait_js(
         c,
         "window.slidecheckErrors.some(e => e.startsWith('CSP violation: script-src'))",
-        10,
     )
     .await;
     assert_eq!(
@@ -1193,7 +1181,7 @@ async fn the_page_asks_for_the_token_when_the_service_does() {
         .click()
         .await
         .expect("click");
-    wait_js(c, "!document.getElementById('token-box').hidden && document.getElementById('token-box').getClientRects().length > 0", 20).await;
+    wait_js(c, "!document.getElementById('token-box').hidden && document.getElementById('token-box').getClientRects().length > 0").await;
     let said = js(
         c,
         "return document.getElementById('run-errors').textContent;",

@@ -109,7 +109,7 @@ fn an_encoded_or_altered_job_id_never_passes_the_owner_check() {
     let bob = key(&s, "bob", Role::Client);
     let root = key(&s, "root", Role::Admin);
     let post = |path: &str, body: &Value| {
-        let r = call(&s, "POST", &format!("{path}?wait=120"), &alice, Some(body));
+        let r = call(&s, "POST", &format!("{path}?wait=600"), &alice, Some(body));
         assert_eq!(r.status, 200, "{path}: {}", r.text());
         assert_eq!(r.json()["status"], "done", "{path}: {}", r.text());
         id_of(&r)

@@ -141,7 +141,7 @@ fn csv_goes_to_simulations_and_checks_and_the_job_keeps_the_design_read() {
 
     let sim = post_csv(
         &s,
-        &format!("/api/v1/simulations?wait=60&{query}&rider=child"),
+        &format!("/api/v1/simulations?wait=600&{query}&rider=child"),
         &csv,
     );
     assert_eq!(sim.status, 200, "{}", sim.text());
@@ -171,7 +171,7 @@ fn csv_goes_to_simulations_and_checks_and_the_job_keeps_the_design_read() {
     assert_eq!(again.json()["id"], job["id"]);
 
     // A check, named in its list.
-    let check = post_csv(&s, &format!("/api/v1/checks?wait=120&{query}"), &csv);
+    let check = post_csv(&s, &format!("/api/v1/checks?wait=600&{query}"), &csv);
     assert_eq!(check.status, 200, "{}", check.text());
     assert_eq!(check.json()["design_name"], "Family CAD");
     let list = s.get("/api/v1/checks").json();
@@ -308,7 +308,7 @@ fn units_and_up_axis_are_read_and_a_wrong_guess_gets_a_hint() {
         );
     }
     // In a simulation result too.
-    let sim = post_csv(&s, "/api/v1/simulations?wait=60&model=seed", &reversed);
+    let sim = post_csv(&s, "/api/v1/simulations?wait=600&model=seed", &reversed);
     let hints = &sim.json()["result"]["points_fit"]["hints"];
     assert!(
         hints[0].as_str().is_some_and(|h| h.contains("upside down")),
@@ -323,7 +323,7 @@ fn zones_carry_their_ends_in_x_y_z_and_the_nearest_cad_point() {
     // The speed slide brakes hard into its run-out: G zones. As elements,
     // the zones' ends in x, y, z; as a CAD export, the nearest point too.
     let (csv, points) = cad_export("speed-slide", 3000, 6);
-    let sim = post_csv(&s, "/api/v1/simulations?wait=60&model=seed", &csv);
+    let sim = post_csv(&s, "/api/v1/simulations?wait=600&model=seed", &csv);
     assert_eq!(sim.status, 200, "{}", sim.text());
     let zones = sim.json()["result"]["danger_zones"].clone();
     let zones = zones.as_array().cloned().unwrap_or_default();
@@ -366,7 +366,7 @@ fn zones_carry_their_ends_in_x_y_z_and_the_nearest_cad_point() {
     }
     // An element design's zones have x, y, z but no point index.
     let el = s.post(
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &json!({"design": crate::support::example_json("speed-slide"), "options": {"model": "seed"}}),
     );
     let z = &el.json()["result"]["danger_zones"][0];

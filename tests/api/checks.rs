@@ -98,7 +98,7 @@ fn a_passing_design_passes_and_its_report_is_a_self_contained_page() {
 fn a_failing_design_fails_naming_the_governing_case_and_where() {
     let s = Server::start(|_| {});
     let r = s.post(
-        &format!("{CHECKS}?wait=60"),
+        &format!("{CHECKS}?wait=600"),
         &json!({"design": example_json("speed-slide")}),
     );
     assert_eq!(r.status, 200, "{}", r.text());
@@ -203,7 +203,7 @@ fn checks_wait_dedup_cancel_and_list_like_simulations() {
         c.check_jobs = 1;
     });
     let body = json!({"design": example_json("family-short"), "options": {"riders": ["child"]}});
-    let first = s.post(&format!("{CHECKS}?wait=60"), &body);
+    let first = s.post(&format!("{CHECKS}?wait=600"), &body);
     assert_eq!(first.status, 200, "{}", first.text());
     assert_eq!(first.json()["reused"], false);
     assert_eq!(first.json()["result"]["verdict"]["cases_run"], 9);
@@ -250,7 +250,7 @@ fn checks_wait_dedup_cancel_and_list_like_simulations() {
     assert_eq!(s.get(&format!("{CHECKS}/{running}/report")).status, 409);
     // The worker is free again at once: a cancelled check stops within a ride.
     let quick = s.post(
-        &format!("{CHECKS}?wait=60"),
+        &format!("{CHECKS}?wait=600"),
         &json!({"design": example_json("family-short"), "options": {"riders": ["heavy"]}}),
     );
     assert_eq!(quick.json()["status"], "done", "{}", quick.text());
@@ -278,7 +278,7 @@ fn checks_wait_dedup_cancel_and_list_like_simulations() {
 #[test]
 fn the_check_wall_time_cap_fails_a_check_and_names_the_cap() {
     let s = Server::start(|c| c.check_wall_time_s = 0.05);
-    let r = s.post(&format!("{CHECKS}?wait=60"), &slow_check(9));
+    let r = s.post(&format!("{CHECKS}?wait=600"), &slow_check(9));
     assert_eq!(r.status, 200, "{}", r.text());
     let doc = r.json();
     assert_eq!(doc["status"], "failed", "{doc}");

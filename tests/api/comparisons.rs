@@ -17,7 +17,7 @@ fn a_logger_file_gives_a_verdict_a_calibration_and_a_report() {
     let body = json!({"design": example_json("family-short"),
         "measured": [{"csv": GENERIC, "name": "family-short-generic.csv"}],
         "comparison": {"calibrate": ["friction"]}});
-    let r = s.post(&format!("{CMPS}?wait=120"), &body);
+    let r = s.post(&format!("{CMPS}?wait=600"), &body);
     assert_eq!(r.status, 200, "{}", r.text());
     let doc = r.json();
     assert_eq!(doc["kind"], "comparison");
@@ -117,7 +117,7 @@ fn bad_files_are_problems_naming_the_field_and_the_line() {
         ),
     ] {
         let r = s.post(
-            &format!("{CMPS}?wait=60"),
+            &format!("{CMPS}?wait=600"),
             &json!({"design": design, "measured": measured, "comparison": comparison}),
         );
         let p = r.json();
@@ -162,7 +162,7 @@ fn a_calibrating_comparison_takes_turns_with_other_clients_rides() {
     assert_eq!(running["status"], "running", "{running}");
     let t0 = Instant::now();
     let ride = json!({"design": example_json("family-short"), "options": {"rider": "child"}});
-    let r = from(3, "/api/v1/simulations?wait=30", &ride);
+    let r = from(3, "/api/v1/simulations?wait=600", &ride);
     let ride_s = t0.elapsed().as_secs_f64();
     assert_eq!(r.json()["status"], "done", "{}", r.text());
     let during = s.get(&path).json();

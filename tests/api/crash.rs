@@ -44,12 +44,12 @@ fn kill_9_again_and_again_while_jobs_run_and_wait_then_each_completes_exactly_on
     // Finished before any crash: their answers must never change.
     let sim = post(
         &bin,
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube")}),
     );
     let check = post(
         &bin,
-        "/api/v1/checks?wait=60",
+        "/api/v1/checks?wait=600",
         &json!({"design": example_json("family-short")}),
     );
     assert_eq!((sim.status, check.status), (200, 200));
@@ -118,7 +118,7 @@ fn kill_9_again_and_again_while_jobs_run_and_wait_then_each_completes_exactly_on
 
     let mut attempts = Vec::new();
     for p in &accepted {
-        let doc = get(&bin, &format!("{p}?wait=60")).json();
+        let doc = get(&bin, &format!("{p}?wait=600")).json();
         assert_eq!(doc["status"], "done", "{p}: {doc}");
         assert!(doc.get("result").is_some());
         attempts.push(doc["attempts"].as_i64().unwrap_or(0));
@@ -169,7 +169,7 @@ fn used_dir() -> tempfile::TempDir {
     for rider in ["child", "adult", "heavy"] {
         let r = post(
             &bin,
-            "/api/v1/simulations?wait=60",
+            "/api/v1/simulations?wait=600",
             &json!({"design": example_json("family-tube"), "options": {"rider": rider}}),
         );
         assert_eq!(r.status, 200);
@@ -255,13 +255,13 @@ fn a_wal_torn_mid_write_is_recovered_losing_at_most_the_last_transaction() {
     let bin = Binary::start(dir.path(), &["--workers", "1"]);
     let a = post(
         &bin,
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube"), "options": {"rider": "child"}}),
     );
     let a_doc = get(&bin, &format!("/api/v1/simulations/{}", id_of(&a))).body;
     let b = post(
         &bin,
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube"), "options": {"rider": "heavy"}}),
     );
     assert_eq!((a.status, b.status), (200, 200));
@@ -285,7 +285,7 @@ fn a_wal_torn_mid_write_is_recovered_losing_at_most_the_last_transaction() {
         "an earlier result is intact"
     );
     // b's last commit (its result) may be gone: then it runs again.
-    let doc = get(&bin, &format!("/api/v1/simulations/{}?wait=60", id_of(&b))).json();
+    let doc = get(&bin, &format!("/api/v1/simulations/{}?wait=600", id_of(&b))).json();
     assert_eq!(doc["status"], "done", "{doc}");
     assert_eq!(get(&bin, "/healthz").status, 200);
     bin.kill9();

@@ -84,7 +84,7 @@ fn a_csv_centreline_gives_the_geometry_of_the_same_points_as_json() {
 
     // The design answered is what a job takes, as it is.
     let job = s.post(
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &json!({"design": bare["design"], "options": {"rider": "child"}}),
     );
     assert_eq!(job.status, 200, "{}", job.text());

@@ -93,7 +93,7 @@ fn the_defaults_are_the_librarys_constants_and_rule_sets() {
 
     // And a default simulation is judged by the default set's limits.
     let job = s.post(
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube"), "options": {"rider": "child"}}),
     );
     let rs = &job.json()["result"]["rule_set"];

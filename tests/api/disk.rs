@@ -129,13 +129,13 @@ fn on_a_full_disk_every_accepted_job_ends_and_healthz_says_degraded_until_space_
     };
     while !settled(s.get("/metrics").text()) {
         assert!(
-            start.elapsed() < Duration::from_secs(10),
+            start.elapsed() < crate::harness::EVENTUALLY,
             "jobs left running in storage"
         );
         std::thread::sleep(Duration::from_millis(100));
     }
     let again = failed.first().copied().unwrap_or(40);
-    let r = s.post("/api/v1/simulations?wait=60", &request(again));
+    let r = s.post("/api/v1/simulations?wait=600", &request(again));
     assert_eq!(r.status, 200, "{}", r.text());
     assert_eq!(
         (r.json()["status"].clone(), r.json()["reused"].clone()),

@@ -142,7 +142,7 @@ fn a_small_get_is_answered_while_32_clients_read_large_series() {
     let s = Server::start(|c| c.workers = 1);
     let big = crate::harness::big_series_job(&s);
     let small = s.post(
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &serde_json::json!({"design": example_json("family-short")}),
     );
     assert_eq!(small.status, 200, "{}", small.text());
@@ -200,7 +200,7 @@ fn a_thousand_long_polls_woken_by_a_big_result_are_all_answered_and_small_gets_g
         crate::harness::Binary::start(dir.path(), &["--workers", "1", "--max-answer-memory", "32"]);
     let small = http::post_json(
         bin.addr,
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &serde_json::json!({"design": example_json("family-short")}),
     )
     .unwrap_or_else(|e| panic!("{e}"));
@@ -220,7 +220,7 @@ fn a_thousand_long_polls_woken_by_a_big_result_are_all_answered_and_small_gets_g
     // 1,100 long polls from 70 addresses (at most 16 each, the share) that
     // read nothing until the check ends: each is answered with its result.
     let polls = 1100;
-    let request = format!("GET /api/v1/checks/{id}?wait=60 HTTP/1.1\r\nHost: localhost\r\n\r\n");
+    let request = format!("GET /api/v1/checks/{id}?wait=600 HTTP/1.1\r\nHost: localhost\r\n\r\n");
     let mut conns: Vec<std::net::TcpStream> = (0..polls)
         .map(|i| {
             let mut c = small_window_from(10 + (i % 70) as u8, bin.addr);

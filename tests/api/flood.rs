@@ -288,7 +288,7 @@ fn clients_share_the_queue_and_a_ride_never_waits_behind_checks() {
     // Another client's single ride is done at once: a worker stays free for
     // rides while checks run (before: it waited for a worker behind them).
     let ride = serde_json::json!({"design": crate::support::example_json("family-short"), "options": {"rider": "child"}});
-    let r = from(3, "/api/v1/simulations?wait=20", &ride);
+    let r = from(3, "/api/v1/simulations?wait=600", &ride);
     assert_eq!(r.status, 200, "{}", r.text());
     assert_eq!(r.json()["status"], "done");
     let still: Vec<String> = big
@@ -360,13 +360,13 @@ fn a_small_check_takes_turns_with_big_ones_ride_by_ride() {
     // it ends while the big ones run (before: it waited for a whole big
     // check to end first).
     let t0 = Instant::now();
-    let small = from(3, "/api/v1/checks?wait=60", &check_sample(7, 30));
+    let small = from(3, "/api/v1/checks?wait=600", &check_sample(7, 30));
     let small_s = t0.elapsed().as_secs_f64();
     assert_eq!(small.status, 200, "{}", small.text());
     assert_eq!(small.json()["status"], "done", "{}", small.text());
     let t1 = Instant::now();
     let ride = serde_json::json!({"design": crate::support::example_json("family-short"), "options": {"rider": "child"}});
-    let r = from(4, "/api/v1/simulations?wait=20", &ride);
+    let r = from(4, "/api/v1/simulations?wait=600", &ride);
     let ride_s = t1.elapsed().as_secs_f64();
     assert_eq!(r.json()["status"], "done", "{}", r.text());
     let still: Vec<String> = big.iter().map(|id| status("checks", id)).collect();

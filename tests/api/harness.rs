@@ -65,7 +65,8 @@ pub fn postgres_admin() -> Option<String> {
 /// queue to drain) before it gives up: a wait ends as soon as the event
 /// comes, so this only needs to be long enough for a machine many times
 /// slower than this one. The workers run at nice 10: beside two busy loops
-/// at nice 0 on two cores they get about a tenth of a core.
+/// at nice 0 on two cores they get about a tenth of a core. The servers the
+/// tests start hold a `?wait=` that long too (the default caps it at 60 s).
 pub const EVENTUALLY: Duration = Duration::from_secs(600);
 
 /// A lease short enough that a killed instance's jobs move on quickly (s).
@@ -117,6 +118,7 @@ pub fn config(dir: &Path) -> Config {
             Config::default().lease_s
         },
         database,
+        max_wait_s: EVENTUALLY.as_secs_f64(),
         ..Config::default()
     }
 }
@@ -213,7 +215,7 @@ pub fn big_series_job(s: &Server) -> String {
     .unwrap_or_else(|e| panic!("{e}"));
     let body = json!({"design": design,
         "options": {"sample_interval_s": 0.002, "max_time_s": 100}});
-    let r = s.post("/api/v1/simulations?wait=120", &body);
+    let r = s.post("/api/v1/simulations?wait=600", &body);
     assert_eq!(r.status, 200, "{}", r.text());
     id_of(&r)
 }
@@ -293,7 +295,10 @@ pub fn poll_doc(
 /// database on PostgreSQL), logging warnings only.
 fn serve(dir: &Path) -> Command {
     let mut c = command(&["serve", "--addr", "127.0.0.1:0", "--data"]);
-    c.arg(dir).env("RUST_LOG", "warn");
+    c.arg(dir)
+        .arg("--max-wait")
+        .arg(EVENTUALLY.as_secs().to_string())
+        .env("RUST_LOG", "warn");
     if let Some(url) = database_for(dir) {
         c.arg("--database")
             .arg(url)

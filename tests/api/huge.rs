@@ -116,7 +116,7 @@ fn a_cancelled_huge_comparison_stops_its_cpu_and_another_clients_ride_is_served_
         3,
         bin.addr,
         "POST",
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         Some(&ride),
     )
     .unwrap_or_else(|e| panic!("{e}"));

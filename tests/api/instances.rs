@@ -74,7 +74,7 @@ fn two_instances_share_jobs_waits_and_cancels() {
     let queued = b.post("/api/v1/simulations", &body);
     assert_eq!(queued.status, 202);
     let id = id_of(&queued);
-    let waited = a.get(&format!("/api/v1/simulations/{id}?wait=30"));
+    let waited = a.get(&format!("/api/v1/simulations/{id}?wait=600"));
     assert_eq!(waited.json()["status"], "done", "{}", waited.text());
     let again = a.post("/api/v1/simulations", &body);
     assert_eq!(

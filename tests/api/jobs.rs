@@ -101,7 +101,7 @@ fn submit_poll_result_and_series_as_json_and_csv() {
 fn wait_answers_with_the_result_in_one_call_and_identical_input_is_reused() {
     let s = Server::start(|_| {});
     let body = json!({"design": example_json("family-tube"), "options": {"rider": "child"}});
-    let r = s.post("/api/v1/simulations?wait=30", &body);
+    let r = s.post("/api/v1/simulations?wait=600", &body);
     assert_eq!(r.status, 200, "done within the wait: {}", r.text());
     assert_eq!(r.json()["status"], "done");
     assert_eq!(r.json()["reused"], false);
@@ -122,7 +122,7 @@ fn wait_answers_with_the_result_in_one_call_and_identical_input_is_reused() {
     // The defaults filled in before hashing: no
     // options, empty options and the defaults spelt out are one request.
     let design = example_json("family-tube");
-    let first = s.post("/api/v1/simulations?wait=30", &json!({"design": design}));
+    let first = s.post("/api/v1/simulations?wait=600", &json!({"design": design}));
     assert_eq!(first.json()["reused"], false);
     for options in [
         json!({}),
@@ -146,7 +146,7 @@ fn wait_answers_with_the_result_in_one_call_and_identical_input_is_reused() {
 
     // Different options: a new job.
     let r3 = s.post(
-        "/api/v1/simulations?wait=30",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube"), "options": {"rider": "heavy"}}),
     );
     assert_ne!(id_of(&r3), id_of(&r));
@@ -178,7 +178,7 @@ fn cancel_queued_and_running_jobs_and_list_recent() {
         200
     );
     let quick = s.post(
-        "/api/v1/simulations?wait=30",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube")}),
     );
     assert_eq!(quick.json()["status"], "done");

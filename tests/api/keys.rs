@@ -42,7 +42,7 @@ fn each_client_sees_only_its_own_jobs_and_the_admin_all() {
     let (_, root) = key(&s, "root", Role::Admin);
     let sim = json!({"design": example_json("family-short")});
     let post = |k: &str, path: &str, body: &Value| {
-        let r = call(&s, "POST", &format!("{path}?wait=60"), Some(k), Some(body));
+        let r = call(&s, "POST", &format!("{path}?wait=600"), Some(k), Some(body));
         assert_eq!(r.status, 200, "{}", r.text());
         r
     };

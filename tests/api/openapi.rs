@@ -202,7 +202,7 @@ fn every_documented_operation_answers_as_documented() {
     let done = c.send(
         &s,
         ("post", SIMS),
-        "/api/v1/simulations?wait=30",
+        "/api/v1/simulations?wait=600",
         JSON,
         json!({"design": example_json("family-tube"), "options": {"rider": "child"}})
             .to_string()
@@ -213,7 +213,7 @@ fn every_documented_operation_answers_as_documented() {
     let r = c.send(
         &s,
         ("post", SIMS),
-        "/api/v1/simulations?wait=30&name=cad&tube_radius_m=0.45&model=seed&rider=child",
+        "/api/v1/simulations?wait=600&name=cad&tube_radius_m=0.45&model=seed&rider=child",
         "text/csv",
         CSV_CENTRELINE.as_bytes(),
     );
@@ -314,7 +314,7 @@ fn every_documented_operation_answers_as_documented() {
 
     // A failed job carries its problem.
     let capped = Server::start(|c| c.job_wall_time_s = 0.02);
-    let failed = capped.post("/api/v1/simulations?wait=30", &slow_request(43));
+    let failed = capped.post("/api/v1/simulations?wait=600", &slow_request(43));
     assert_eq!(failed.json()["status"], "failed");
     c.check("post", SIMS, &failed);
     drop(capped);
@@ -481,7 +481,7 @@ fn comparison_routes(c: &mut Checker) {
     let done = c.send(
         &s,
         ("post", CMPS),
-        "/api/v1/comparisons?wait=60",
+        "/api/v1/comparisons?wait=600",
         JSON,
         body.to_string().as_bytes(),
     );
@@ -526,7 +526,7 @@ fn check_routes(c: &mut Checker) {
     let done = c.send(
         &s,
         ("post", CHECKS),
-        "/api/v1/checks?wait=60",
+        "/api/v1/checks?wait=600",
         JSON,
         body.to_string().as_bytes(),
     );
@@ -534,7 +534,7 @@ fn check_routes(c: &mut Checker) {
     let r = c.send(
         &s,
         ("post", CHECKS),
-        "/api/v1/checks?wait=60&units=m&smoothing_m=0",
+        "/api/v1/checks?wait=600&units=m&smoothing_m=0",
         "text/csv",
         CSV_CENTRELINE.as_bytes(),
     );
@@ -587,7 +587,7 @@ fn check_routes(c: &mut Checker) {
         &s.send("DELETE", &format!("{CHECKS}/nope"), &[], None),
     );
     let capped = Server::start(|c| c.check_wall_time_s = 0.02);
-    let failed = capped.post("/api/v1/checks?wait=30", &slow_check(73));
+    let failed = capped.post("/api/v1/checks?wait=600", &slow_check(73));
     assert_eq!(failed.json()["status"], "failed");
     c.check("post", CHECKS, &failed);
 }

@@ -14,7 +14,7 @@ fn health_metrics_and_the_openapi_document() {
     assert_eq!(h.json()["workers"], 2);
 
     let done = s.post(
-        "/api/v1/simulations?wait=30",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube")}),
     );
     assert_eq!(done.json()["status"], "done");

@@ -119,7 +119,7 @@ fn a_burst_of_thousands_of_submissions_is_answered_in_bounded_memory() {
     }
     let r = http::post_json(
         bin.addr,
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &json!({"design": d, "options": {"rider": "child"}}),
     )
     .unwrap_or_else(|e| panic!("{e}"));

@@ -44,7 +44,7 @@ fn a_full_queue_answers_429_with_retry_after() {
     }
     // Places free again once the queue drains.
     let ok = s.post(
-        "/api/v1/simulations?wait=30",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube")}),
     );
     assert_eq!(ok.status, 200, "{}", ok.text());
@@ -83,7 +83,7 @@ fn bodies_over_the_limit_are_413() {
 #[test]
 fn the_wall_time_cap_fails_a_job_that_runs_too_long() {
     let s = Server::start(|c| c.job_wall_time_s = 0.05);
-    let r = s.post("/api/v1/simulations?wait=30", &slow_request(0));
+    let r = s.post("/api/v1/simulations?wait=600", &slow_request(0));
     assert_eq!(r.status, 200, "{}", r.text());
     let doc = r.json();
     assert_eq!(doc["status"], "failed");
@@ -118,7 +118,7 @@ fn shutdown_requeues_running_jobs_and_a_restart_finishes_them() {
 
         let s = Server::start_in(dir, |c| c.workers = 2);
         for id in [&a, &b] {
-            let doc = s.get(&format!("/api/v1/simulations/{id}?wait=60")).json();
+            let doc = s.get(&format!("/api/v1/simulations/{id}?wait=600")).json();
             assert_eq!(doc["status"], "done", "{doc}");
         }
         let doc = s.get(&format!("/api/v1/simulations/{a}")).json();
@@ -148,7 +148,7 @@ fn after_kill_9_results_are_unchanged_and_unfinished_jobs_run_again() {
     let bin = Binary::start(dir.path(), &["--workers", "1"]);
     let done = http::post_json(
         bin.addr,
-        "/api/v1/simulations?wait=30",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube")}),
     )
     .unwrap_or_else(|e| panic!("{e}"));
@@ -180,7 +180,7 @@ fn after_kill_9_results_are_unchanged_and_unfinished_jobs_run_again() {
     assert_eq!(series_after.body, series_before.body);
     let mut attempts = Vec::new();
     for id in &slow {
-        let r = http::get(bin.addr, &format!("/api/v1/simulations/{id}?wait=60"))
+        let r = http::get(bin.addr, &format!("/api/v1/simulations/{id}?wait=600"))
             .unwrap_or_else(|e| panic!("{e}"));
         let doc = r.json();
         assert_eq!(doc["status"], "done", "{doc}");
@@ -239,7 +239,7 @@ fn sigterm_stops_the_binary_gracefully_and_the_stopped_job_runs_again() {
     let attempts: Vec<i64> = ids
         .iter()
         .map(|id| {
-            let doc = http::get(bin.addr, &format!("/api/v1/simulations/{id}?wait=60"))
+            let doc = http::get(bin.addr, &format!("/api/v1/simulations/{id}?wait=600"))
                 .unwrap_or_else(|e| panic!("{e}"))
                 .json();
             assert_eq!(doc["status"], "done", "{doc}");

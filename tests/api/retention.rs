@@ -15,7 +15,7 @@ fn finished_jobs_past_retention_are_deleted_and_unfinished_ones_kept() {
         c.workers = 1;
     });
     let done = s.post(
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube")}),
     );
     assert_eq!(done.status, 200);
@@ -68,7 +68,7 @@ fn finished_jobs_past_retention_are_deleted_and_unfinished_ones_kept() {
     );
     let keep = Server::start(|c| c.retention_days = 0.0);
     let done = keep.post(
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube")}),
     );
     std::thread::sleep(Duration::from_millis(300));

@@ -135,11 +135,11 @@ fn damaged_then_recomputed(s: &Server, job: &str, path: &str, what: &str, want: 
 fn a_changed_byte_in_a_stored_document_is_a_clear_500_and_the_job_runs_again() {
     let s = Server::start(|_| {});
     let sim = s.post(
-        "/api/v1/simulations?wait=60",
+        "/api/v1/simulations?wait=600",
         &json!({"design": example_json("family-tube")}),
     );
     let check = s.post(
-        "/api/v1/checks?wait=60",
+        "/api/v1/checks?wait=600",
         &json!({"design": example_json("family-short")}),
     );
     assert_eq!((sim.status, check.status), (200, 200));
@@ -242,7 +242,7 @@ fn a_damaged_stored_input_fails_its_job_alone_and_the_list_still_answers() {
     let s = Server::start(|_| {});
     let post = |design: &str| {
         s.post(
-            "/api/v1/simulations?wait=60",
+            "/api/v1/simulations?wait=600",
             &json!({"design": example_json(design)}),
         )
     };

@@ -18,7 +18,6 @@ async fn choose_logger_file(c: &Client, path: &str) {
     wait_js(
         c,
         "document.getElementById('measured-info').textContent.includes('lines read')",
-        20,
     )
     .await;
 }
@@ -36,12 +35,7 @@ async fn a_logger_file_is_compared_and_drawn_on_the_simulation() {
     );
     choose_logger_file(c, &bad).await;
     compare(c).await;
-    let err = wait_js(
-        c,
-        "document.getElementById('measured-errors').textContent",
-        30,
-    )
-    .await;
+    let err = wait_js(c, "document.getElementById('measured-errors').textContent").await;
     let err = err.as_str().unwrap_or("");
     assert!(
         err.contains("measured[0].csv") && err.contains("line 3, column ay_g"),
@@ -54,7 +48,6 @@ async fn a_logger_file_is_compared_and_drawn_on_the_simulation() {
     let id = wait_js(
         c,
         "document.getElementById('measured-result').dataset.comparison",
-        120,
     )
     .await;
     let id = id.as_str().expect("the comparison's id").to_string();

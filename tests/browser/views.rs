@@ -15,9 +15,7 @@ async fn paste_design(c: &Client, path: &str) -> Value {
     js(c, &format!("const t = document.getElementById('design-text'); t.value = {}; t.dispatchEvent(new Event('input'));", json!(text))).await;
     wait_js(
         c,
-        "document.querySelectorAll('#top-view .axis-layer line').length > 20 && !document.querySelector('#top-view .failure-marker')",
-        20,
-    )
+        "document.querySelectorAll('#top-view .axis-layer line').length > 20 && !document.querySelector('#top-view .failure-marker')")
     .await;
     serde_json::from_str(&text).expect("design JSON")
 }
@@ -277,7 +275,7 @@ async fn a_phone_reads_the_verdict_the_zones_and_the_views() {
         .click()
         .await
         .expect("click");
-    wait_js(c, "(() => { const r = document.querySelector('.views').getBoundingClientRect(); return r.top >= -1 && r.top < window.innerHeight - 100; })()", 5).await;
+    wait_js(c, "(() => { const r = document.querySelector('.views').getBoundingClientRect(); return r.top >= -1 && r.top < window.innerHeight - 100; })()").await;
     assert!(
         js(
             c,
