@@ -1131,9 +1131,10 @@ components:
     ComparisonResult:
       type: object
       description: docs/contract.md, "Comparisons"; docs/measured.md.
-      required: [verdict, design, rule_set, runs]
+      required: [verdict, design, rule_set, model_revision, runs]
       additionalProperties: false
       properties:
+        model_revision: {type: integer, minimum: 1, description: 'The model revision that computed it: raised whenever a build would compute a different result for the same request; the service reuses a stored result only of the same revision (docs/contract.md, "Model revision").'}
         verdict:
           type: object
           required: [pass, runs, runs_failed, reasons]
@@ -1326,10 +1327,11 @@ components:
               confidence: {type: string}
         software:
           type: object
-          required: [name, version]
+          required: [name, version, model_revision]
           properties:
             name: {type: string}
             version: {type: string}
+            model_revision: {type: integer, minimum: 1, description: 'The model revision that computed it: raised whenever a build would compute a different result for the same request; the service reuses a stored result only of the same revision (docs/contract.md, "Model revision").'}
         rule_set: {$ref: '#/components/schemas/RuleSetInfo'}
         verdict:
           type: object
@@ -1565,8 +1567,9 @@ components:
     SimulationResult:
       type: object
       description: docs/contract.md, "The result (JSON)", without the series (read it from `/series`).
-      required: [summary, verdict, rule_set, danger_zones]
+      required: [summary, verdict, rule_set, danger_zones, model_revision]
       properties:
+        model_revision: {type: integer, minimum: 1, description: 'The model revision that computed it: raised whenever a build would compute a different result for the same request; the service reuses a stored result only of the same revision (docs/contract.md, "Model revision").'}
         summary: {$ref: '#/components/schemas/Summary'}
         verdict: {$ref: '#/components/schemas/Verdict'}
         rule_set: {$ref: '#/components/schemas/RuleSetInfo'}

@@ -20,12 +20,16 @@
 pub mod check;
 /// Pure geometry: design document, axis, frames, projection, audit.
 pub mod geometry;
+/// Hashes and hex: SHA-256, hex of bytes, random hex.
+pub mod hash;
 /// Reading user JSON with the path of every field in every error.
 pub mod input;
 /// Shared numerics: g, a fast atan2, four-lane arithmetic.
 pub mod math;
 /// Measured runs: logger files read, aligned, compared and calibrated against.
 pub mod measured;
+/// The model revision every result carries and the service's reuse is keyed on.
+pub mod revision;
 /// One ride: the request, the run judged by its rule set, the result document.
 pub mod ride;
 /// Rider presets and custom riders.

@@ -5,20 +5,12 @@
 
 use crate::geometry::Section;
 use crate::geometry::design::{AxisSpec, Design, ElementKind};
+use crate::hash::sha256_hex;
 use serde_json::{Value, json};
-use sha2::{Digest, Sha256};
 
 /// The environment variable that pins the check's time (seconds since the
 /// Unix epoch), the reproducible-builds convention; the golden set sets it.
 pub const SOURCE_DATE_EPOCH: &str = "SOURCE_DATE_EPOCH";
-
-/// SHA-256 of `bytes`, as 64 lower-case hex digits.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
 
 /// The design's two hashes (docs/contract.md, "The check").
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

@@ -32,6 +32,8 @@ pub struct DesignInfo {
 pub struct Software {
     pub name: &'static str,
     pub version: &'static str,
+    /// The model revision that computed the result ([`crate::revision`]).
+    pub model_revision: u32,
 }
 
 impl Software {
@@ -39,6 +41,7 @@ impl Software {
         Software {
             name: env!("CARGO_PKG_NAME"),
             version: env!("CARGO_PKG_VERSION"),
+            model_revision: crate::revision::MODEL_REVISION,
         }
     }
 }

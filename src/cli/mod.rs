@@ -169,7 +169,7 @@ impl Common {
     /// the SHA-256 of its bytes as read (the file, or standard input).
     pub fn design_hashed(&self) -> Result<(Value, String), Invalid> {
         let text = read_text(&self.design)?;
-        let sha256 = slidecheck::check::identity::sha256_hex(text.as_bytes());
+        let sha256 = slidecheck::hash::sha256_hex(text.as_bytes());
         self.design_from_text(&text).map(|d| (d, sha256))
     }
 

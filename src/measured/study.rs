@@ -75,6 +75,8 @@ pub struct ComparisonResult {
     pub verdict: StudyVerdict,
     pub design: DesignRef,
     pub rule_set: RuleSetInfo,
+    /// The model revision that computed it ([`crate::revision`]).
+    pub model_revision: u32,
     pub runs: Vec<RunResult>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub calibration: Option<Calibration>,
@@ -274,6 +276,7 @@ pub fn run_on(
     };
     obs.progress(1.0);
     Ok(ComparisonResult {
+        model_revision: crate::revision::MODEL_REVISION,
         verdict,
         design: DesignRef {
             name: req.design.name.clone(),

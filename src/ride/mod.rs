@@ -28,6 +28,7 @@ pub fn run(
     let judged = options.rules.book.judge(&ride, opts);
     fill_filtered(&mut ride.series, &judged.g_filtered, ride.dt_s);
     let result = SimulationResult {
+        model_revision: crate::revision::MODEL_REVISION,
         summary: result::summarise(&ride, &judged.g_filtered, opts),
         verdict: judged.verdict,
         rule_set: options.rules.book.info(options.rules.overrides.clone()),

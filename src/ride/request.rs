@@ -12,7 +12,6 @@ use crate::safety::choice::{self, RuleChoice};
 use crate::sim::SimOptions;
 use crate::sim::options::OPTION_FIELDS as SIM_FIELDS;
 use serde_json::{Map, Value};
-use sha2::{Digest, Sha256};
 
 /// Everything a ride needs besides the design.
 #[derive(Debug, Clone, PartialEq)]
@@ -163,10 +162,7 @@ pub fn design_of(
 /// sorted, so `to_string` is canonical for a given value.
 pub fn content_hash(v: &Value) -> String {
     let text = serde_json::to_string(v).unwrap_or_default();
-    Sha256::digest(text.as_bytes())
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    crate::hash::sha256_hex(text.as_bytes())
 }
 
 #[cfg(test)]

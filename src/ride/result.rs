@@ -84,6 +84,8 @@ pub struct SimulationResult {
     /// The rule set the ride was judged by, with its limits (as a check names it).
     pub rule_set: RuleSetInfo,
     pub danger_zones: Vec<ZoneOut>,
+    /// The model revision that computed it ([`crate::revision`]).
+    pub model_revision: u32,
     /// For a points design: how the axis was fitted to the points
     /// (docs/cad.md); absent for an element design.
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -84,14 +84,12 @@ const ID_BYTES: usize = 6;
 const SECRET_BYTES: usize = 32;
 
 fn random_hex(n: usize) -> Result<String, KeyError> {
-    let mut buf = vec![0u8; n];
-    getrandom::fill(&mut buf).map_err(|e| KeyError::Random(e.to_string()))?;
-    Ok(buf.iter().map(|b| format!("{b:02x}")).collect())
+    crate::hash::random_hex(n).map_err(|e| KeyError::Random(e.to_string()))
 }
 
 /// SHA-256 of the whole key, hex: what the table keeps.
 pub fn hash(key: &str) -> String {
-    crate::check::identity::sha256_hex(key.as_bytes())
+    crate::hash::sha256_hex(key.as_bytes())
 }
 
 /// The id inside `sck_<id>_<secret>`, when `key` has that shape.

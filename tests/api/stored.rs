@@ -110,6 +110,24 @@ impl Db {
     }
 }
 
+impl Db {
+    /// Sets the key job `id` is reused by, as another build would have
+    /// stored it.
+    fn set_content_hash(&self, id: &str, hash: &str) {
+        let sql = "UPDATE jobs SET content_hash = $2 WHERE id = $1";
+        let n = match self {
+            Db::Sqlite(c) => c
+                .execute(&sql.replace('$', "?"), [id, hash])
+                .unwrap_or_else(|e| panic!("{e}")),
+            Db::Pg(c) => c
+                .borrow_mut()
+                .execute(sql, &[&id, &hash])
+                .map_or_else(|e| panic!("{e}"), |n| n as usize),
+        };
+        assert_eq!(n, 1, "jobs.content_hash of {id}");
+    }
+}
+
 /// The answer to a damaged read: a 500 problem naming the job and what is
 /// damaged, then the job queued again and done, with `want` at `path` (when
 /// given: a job document itself carries times that change).
@@ -305,5 +323,54 @@ fn a_damaged_stored_input_fails_its_job_alone_and_the_list_still_answers() {
         s.get(&format!("/api/v1/simulations/{other_id}/design"))
             .status,
         200
+    );
+}
+
+#[test]
+fn a_design_resubmitted_after_a_model_change_is_computed_anew() {
+    use slidecheck::revision::MODEL_REVISION;
+    use slidecheck::service::jobs::{Limits, kind::JobKind};
+    let s = Server::start(|_| {});
+    let body = json!({"design": example_json("family-short"), "options": {"rider": "child"}});
+    let post = || s.post("/api/v1/simulations?wait=600", &body);
+    let first = post();
+    assert_eq!(first.status, 200, "{}", first.text());
+    assert_eq!(first.json()["result"]["model_revision"], MODEL_REVISION);
+    let id = id_of(&first);
+    // The same request of the same model is answered with the stored job.
+    let again = post();
+    assert_eq!(
+        (id_of(&again), again.json()["reused"].clone()),
+        (id.clone(), json!(true))
+    );
+
+    // The stored job as a build of the previous model revision left it:
+    // keyed by that build's key for the same request.
+    let limits = Limits {
+        job_wall_time_s: 120.0,
+        check_wall_time_s: 300.0,
+        max_sim_time_s: 600.0,
+        max_check_rides: 10_000,
+    };
+    let resolved = JobKind::Simulation
+        .resolved(&body, &limits)
+        .unwrap_or_else(|e| panic!("{e:?}"));
+    let old_key = JobKind::Simulation.content_hash_at(MODEL_REVISION - 1, &resolved);
+    assert_ne!(old_key, JobKind::Simulation.content_hash(&resolved));
+    db(s.dir.path()).set_content_hash(&id, &old_key);
+
+    // Resubmitted to this build: computed anew, by this model.
+    let after = post();
+    assert_eq!(after.status, 200, "{}", after.text());
+    let new_id = id_of(&after);
+    assert_ne!(new_id, id, "the old model's result was reused");
+    assert_eq!(after.json()["reused"], false);
+    assert_eq!(after.json()["result"]["model_revision"], MODEL_REVISION);
+    // The old job stays readable by its id; the new one is what is reused now.
+    assert_eq!(s.get(&format!("/api/v1/simulations/{id}")).status, 200);
+    let third = post();
+    assert_eq!(
+        (id_of(&third), third.json()["reused"].clone()),
+        (new_id, json!(true))
     );
 }

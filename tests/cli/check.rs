@@ -177,7 +177,7 @@ fn csv_and_json_of_one_geometry_have_one_resolved_hash() {
         a["design_sha256"]["resolved"],
         b["design_sha256"]["resolved"]
     );
-    let sha = |p: &str| slidecheck::check::identity::sha256_hex(&std::fs::read(p).unwrap());
+    let sha = |p: &str| slidecheck::hash::sha256_hex(&std::fs::read(p).unwrap());
     assert_eq!(a["design_sha256"]["submitted"], sha(&csv_path).as_str());
     assert_eq!(b["design_sha256"]["submitted"], sha(&json_path).as_str());
     assert_ne!(

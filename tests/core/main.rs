@@ -14,6 +14,8 @@ mod physics;
 mod projection;
 /// The validation set: real slides against their published figures.
 mod real_slides;
+/// The model revision raised whenever results change.
+mod revision;
 /// The test helpers every binary shares.
 #[path = "../support/mod.rs"]
 mod support;

@@ -7,7 +7,6 @@ use crate::input::InputError;
 use crate::service::queue::Lane;
 use crate::sim::Observer;
 use serde_json::Value;
-use sha2::{Digest, Sha256};
 
 /// What a job computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -121,24 +120,26 @@ impl JobKind {
         }
     }
 
-    /// SHA-256 of the kind, this build's version and the request resolved
+    /// The key a stored result is reused by: SHA-256 of this build's model
+    /// revision ([`crate::revision`]), the kind and the request resolved
     /// ([`JobKind::resolved`]; serde_json's map is sorted, so equal designs
-    /// print equally): the same work asked of the same build may reuse a
-    /// stored result, however its options were spelt.
+    /// print equally). The same work asked of the same model may reuse a
+    /// stored result however its options were spelt; after a model change
+    /// it is computed anew.
     pub fn content_hash(self, resolved: &str) -> String {
-        let mut h = Sha256::new();
-        h.update(env!("CARGO_PKG_VERSION").as_bytes());
-        h.update(b"\n");
-        h.update(self.as_str().as_bytes());
-        h.update(b"\n");
-        h.update(resolved.as_bytes());
-        hex(&h.finalize())
+        self.content_hash_at(crate::revision::MODEL_REVISION, resolved)
     }
-}
 
-/// Lower-case hex of bytes.
-pub fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
+    /// [`JobKind::content_hash`] as the build of model revision `revision`
+    /// computes it.
+    pub fn content_hash_at(self, revision: u32, resolved: &str) -> String {
+        let revision = format!("model revision {revision}");
+        crate::hash::sha256_hex_lines(&[
+            revision.as_bytes(),
+            self.as_str().as_bytes(),
+            resolved.as_bytes(),
+        ])
+    }
 }
 
 /// What one finished run leaves, each document as the exact text served.
@@ -218,5 +219,15 @@ mod tests {
             )
         );
         assert_eq!(bare.len(), 64);
+        // Another model revision keys the same request apart.
+        let resolved = sim.resolved(&body(design, ""), &limits).expect("valid");
+        assert_eq!(
+            sim.content_hash_at(crate::revision::MODEL_REVISION, &resolved),
+            bare
+        );
+        assert_ne!(
+            sim.content_hash_at(crate::revision::MODEL_REVISION + 1, &resolved),
+            bare
+        );
     }
 }

@@ -155,7 +155,7 @@ fn new_id(hash: &str) -> String {
     h.update(ID_COUNTER.fetch_add(1, Ordering::Relaxed).to_le_bytes());
     h.update(std::process::id().to_le_bytes());
     h.update(hash.as_bytes());
-    kind::hex(&h.finalize()[..12])
+    crate::hash::hex(&h.finalize()[..12])
 }
 
 /// The queue lane of a stored job (a single ride's when it cannot be read).

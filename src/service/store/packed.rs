@@ -2,10 +2,10 @@
 //! text, so that a changed byte is found when it is read instead of being
 //! served.
 
+use crate::hash::sha256_hex;
 use flate2::Compression;
 use flate2::read::GzDecoder;
 use flate2::write::GzEncoder;
-use sha2::{Digest, Sha256};
 use std::io::{Read, Write};
 
 /// The `codec` of a compressed row. Plain rows from before SQLite's schema
@@ -23,13 +23,6 @@ pub struct Packed {
     pub bytes: Vec<u8>,
     /// SHA-256 of the text, lower-case hex.
     pub sha256: String,
-}
-
-pub fn sha256_hex(text: &[u8]) -> String {
-    Sha256::digest(text)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
 }
 
 /// Compresses `text`. Gzip level 6, measured on the family-tube series

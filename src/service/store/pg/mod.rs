@@ -154,10 +154,8 @@ pub fn describe(cfg: &postgres::Config) -> String {
 
 /// A fresh instance id: the host's name and 8 random bytes in hex.
 fn new_instance_id() -> String {
-    let mut b = [0u8; 8];
-    let _ = getrandom::fill(&mut b);
     let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
-    let hex: String = b.iter().map(|x| format!("{x:02x}")).collect();
+    let hex = crate::hash::random_hex(8).unwrap_or_default();
     format!("{}-{}-{hex}", host.trim(), std::process::id())
 }
 
@@ -396,7 +394,7 @@ impl PgStore {
                     &job.id,
                     &job.input,
                     &job.design_name,
-                    &packed::sha256_hex(job.input.as_bytes()),
+                    &crate::hash::sha256_hex(job.input.as_bytes()),
                 ],
             )?;
             tx.execute("SELECT pg_notify($1, $2)", &[&QUEUED_CHANNEL, &job.kind])?;

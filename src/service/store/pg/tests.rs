@@ -20,12 +20,7 @@ fn fresh() -> Option<String> {
         eprintln!("skipped: {ENV} is not set (bash .ci/postgres cargo test runs these)");
         return None;
     };
-    let mut b = [0u8; 6];
-    getrandom::fill(&mut b).ok()?;
-    let name = format!(
-        "u_{}",
-        b.iter().map(|x| format!("{x:02x}")).collect::<String>()
-    );
+    let name = format!("u_{}", crate::hash::random_hex(6).ok()?);
     Some(create_database(&admin, &name).unwrap_or_else(|e| panic!("create {name}: {e}")))
 }
 

@@ -79,7 +79,7 @@ fn pack_old_rows(tx: &rusqlite::Transaction<'_>) -> rusqlite_migration::HookResu
                 "UPDATE inputs SET sha256 = ?2, design_name = ?3 WHERE job_id = ?1",
                 params![
                     id,
-                    packed::sha256_hex(body.as_bytes()),
+                    crate::hash::sha256_hex(body.as_bytes()),
                     packed::design_name(&v)
                 ],
             )?;
@@ -435,7 +435,7 @@ impl SqliteStore {
         design_name: Option<&str>,
     ) -> Result<JobRow, StoreError> {
         let now = now_unix_ms();
-        let sha256 = packed::sha256_hex(input.as_bytes());
+        let sha256 = crate::hash::sha256_hex(input.as_bytes());
         self.write(|c| {
             let tx = c.transaction()?;
             tx.execute(

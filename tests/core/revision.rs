@@ -1,0 +1,138 @@
+//! The model revision is raised whenever results change: the digest of a
+//! fixed set of result documents, made as the service makes what it stores
+//! (`JobKind::run` on the request's text), is recorded here beside the
+//! revision it belongs to. A change that moves any byte of any of them
+//! (physics, riders, rule sets, filtering, a field added, the report's
+//! markup) fails this test until `MODEL_REVISION` in `src/revision.rs` is
+//! raised and the new digest recorded; raising the revision alone fails it
+//! too, until its digest is recorded.
+//!
+//! The digest is of this machine's floating point: the release build on
+//! x86-64 Linux that CI runs. Another platform's libm may round a last digit
+//! differently; there the test says so by failing, and the per-document
+//! digests it prints show which results moved.
+
+use crate::support::example_text;
+use slidecheck::check::Rides;
+use slidecheck::revision::MODEL_REVISION;
+use slidecheck::service::jobs::Limits;
+use slidecheck::service::jobs::kind::JobKind;
+use slidecheck::sim::NoObserver;
+
+/// The revision and the digest of its results, as the last raise recorded it.
+const RECORDED: (u32, &str) = (
+    1,
+    "301d3114b5b95fb0b82495f36d527796f6da17f69975834501b8a4fa9f7fcc48",
+);
+
+const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");
+
+/// The requests: every example in both models with the default rider, every
+/// rider preset down the family tube, a check and a comparison.
+fn requests() -> Vec<(String, JobKind, String)> {
+    let mut out = Vec::new();
+    for name in [
+        "family-short",
+        "family-tube",
+        "half-pipe",
+        "helix-points",
+        "speed-slide",
+    ] {
+        for model in ["seed", "full"] {
+            out.push((
+                format!("simulation {name} {model}"),
+                JobKind::Simulation,
+                format!(
+                    r#"{{"design": {}, "options": {{"model": "{model}"}}}}"#,
+                    example_text(name)
+                ),
+            ));
+        }
+    }
+    for rider in slidecheck::rider::PRESETS {
+        out.push((
+            format!("simulation family-tube {rider}"),
+            JobKind::Simulation,
+            format!(
+                r#"{{"design": {}, "options": {{"rider": "{rider}"}}}}"#,
+                example_text("family-tube")
+            ),
+        ));
+    }
+    let short = example_text("family-short");
+    out.push((
+        "check family-short".into(),
+        JobKind::Check,
+        format!(r#"{{"design": {short}}}"#),
+    ));
+    out.push((
+        "comparison family-short phyphox".into(),
+        JobKind::Comparison,
+        format!(
+            r#"{{"design": {short}, "measured": [{{"csv": {}, "name": "phyphox"}}]}}"#,
+            serde_json::Value::String(MEASURED.into())
+        ),
+    ));
+    out
+}
+
+/// Every document a run stores, with the check's time (the one field that
+/// is not the computation's) taken out; a failed run by its error.
+fn documents(kind: JobKind, input: &str) -> Vec<String> {
+    let limits = Limits {
+        job_wall_time_s: 600.0,
+        check_wall_time_s: 600.0,
+        max_sim_time_s: 600.0,
+        max_check_rides: 10_000,
+    };
+    match kind.run(input, &limits, Rides::Pool(None), &mut NoObserver) {
+        Ok(f) => {
+            let result: serde_json::Value =
+                serde_json::from_str(&f.result_json).unwrap_or_else(|e| panic!("{e}"));
+            let at = result["checked_at"].as_str().map(String::from);
+            // As written in the text, and in the report's CSS page header
+            // (`-` and `:` escaped there).
+            let untimed = |text: &str| match &at {
+                Some(at) => {
+                    let css = at.replace('-', "\\2d ").replace(':', "\\3a ");
+                    text.replace(at, "CHECKED_AT").replace(&css, "CHECKED_AT")
+                }
+                None => text.to_string(),
+            };
+            let mut docs = vec![untimed(&f.result_json)];
+            docs.extend(f.series_json);
+            docs.extend(f.report_html.as_deref().map(untimed));
+            docs
+        }
+        Err(e) => vec![format!("failed: {e:?}")],
+    }
+}
+
+#[test]
+fn the_results_of_this_model_revision_are_the_ones_recorded_for_it() {
+    let mut lines = Vec::new();
+    let mut report = Vec::new();
+    for (name, kind, input) in requests() {
+        let docs = documents(kind, &input);
+        for (i, d) in docs.iter().enumerate() {
+            let h = slidecheck::hash::sha256_hex(d.as_bytes());
+            report.push(format!("{h}  {name} #{i}"));
+            lines.push(format!("{name} #{i} {h}"));
+        }
+    }
+    let digest = slidecheck::hash::sha256_hex(lines.join("\n").as_bytes());
+    let listing = report.join("\n");
+    assert_eq!(
+        MODEL_REVISION, RECORDED.0,
+        "MODEL_REVISION is {MODEL_REVISION}, this test records revision {}: record the new \
+         revision's digest, RECORDED = ({MODEL_REVISION}, \"{digest}\")\n{listing}",
+        RECORDED.0
+    );
+    assert_eq!(
+        digest,
+        RECORDED.1,
+        "the results of model revision {MODEL_REVISION} changed: raise MODEL_REVISION in \
+         src/revision.rs and record RECORDED = ({}, \"{digest}\") here\n{listing}",
+        MODEL_REVISION + 1
+    );
+}
