@@ -24,7 +24,8 @@ info:
     `max_body_bytes`), sent within 30 s of their headers (`408`,
     `body_read_timeout_s`), headers within 10 s (the connection is
     closed), at most 4 bodies read and parsed at once (then a wait, `503`
-    after the body timeout), 1,024 open connections; a design of at most
+    after the body timeout), 8,192 open connections, 64 from one address
+    (then its quietest is closed to make room); a design of at most
     100 000 elements or points and 10 000 sections, an axis of at most
     5 000 m; per ride at most 600 s of simulated time, 2 000 000 steps and
     100 000 series samples (`422` at the option); a check of at most

@@ -90,6 +90,18 @@ pub fn default_friction(model: Model) -> &'static [f64] {
     }
 }
 pub const DEFAULT_START_SPEEDS_MPS: &[f64] = &[0.0, 1.0, 2.0];
+/// A random sample's default spans: the presets' masses (kg), push-off
+/// speeds over the grid's span (m/s), friction over the model's grid, and
+/// the seed.
+pub const DEFAULT_SAMPLE_MASS_KG: (f64, f64) = (25.0, 120.0);
+pub const DEFAULT_SAMPLE_START_SPEED_MPS: (f64, f64) = (0.0, 2.0);
+pub const DEFAULT_SAMPLE_SEED: u64 = 0;
+
+/// A random sample's default friction span in `model`: its grid's ends.
+pub fn default_sample_friction(model: Model) -> (f64, f64) {
+    let grid = default_friction(model);
+    (grid[0], grid[grid.len() - 1])
+}
 /// Lightest and heaviest sampled rider (kg): the presets span 25-120 kg and
 /// riders are extrapolated from them at most this far (see [`rider_of_mass`]).
 pub const SAMPLE_MASS_LIMITS_KG: (f64, f64) = (20.0, 150.0);

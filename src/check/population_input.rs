@@ -1,7 +1,10 @@
 //! The population part of a check's options: the riders/friction/push-off
 //! grid (each a list or a range) or a `sample` of a count, a seed and ranges.
 
-use super::population::{Population, Range, SAMPLE_MASS_LIMITS_KG};
+use super::population::{
+    DEFAULT_SAMPLE_MASS_KG, DEFAULT_SAMPLE_SEED, DEFAULT_SAMPLE_START_SPEED_MPS, Population, Range,
+    SAMPLE_MASS_LIMITS_KG, default_sample_friction,
+};
 use super::request::MAX_CASES;
 use super::values::{range, values};
 use crate::input::{Num, Reader, index, join};
@@ -139,13 +142,12 @@ fn read_sample(
         }),
         Some(v) => range(r, v, &join("sample", key), rule),
     };
-    let mass_kg = get(r, "mass_kg", mass_rule, (25.0, 120.0));
-    let grid = super::population::default_friction(model);
-    let fr = get(r, "friction", friction, (grid[0], grid[grid.len() - 1]));
-    let sp = get(r, "start_speed_mps", speed, (0.0, 2.0));
+    let mass_kg = get(r, "mass_kg", mass_rule, DEFAULT_SAMPLE_MASS_KG);
+    let fr = get(r, "friction", friction, default_sample_friction(model));
+    let sp = get(r, "start_speed_mps", speed, DEFAULT_SAMPLE_START_SPEED_MPS);
     Some(Population::Sample {
         count: count? as usize,
-        seed: seed.unwrap_or(0.0) as u64,
+        seed: seed.map_or(DEFAULT_SAMPLE_SEED, |s| s as u64),
         mass_kg: mass_kg?,
         friction: fr?,
         start_speed_mps: sp?,

@@ -6,7 +6,16 @@
 use super::{Invalid, read_text};
 use clap::{Arg, ArgAction, ArgMatches, Command};
 use serde_json::{Map, Value, json};
+use slidecheck::check::population::{
+    DEFAULT_RIDERS, DEFAULT_SAMPLE_MASS_KG, DEFAULT_SAMPLE_SEED, DEFAULT_SAMPLE_START_SPEED_MPS,
+    DEFAULT_START_SPEEDS_MPS, default_friction, default_sample_friction,
+};
+use slidecheck::check::request::{DEFAULT_BIN_M, DEFAULT_DISPATCH_GAP_M};
+use slidecheck::geometry::audit::DEFAULT_WALL_MARGIN_M;
 use slidecheck::rider::PRESETS;
+use slidecheck::safety::rulebook::{DEFAULT_ID, RuleBook};
+use slidecheck::sim::SimOptions;
+use slidecheck::sim::options::Model;
 use std::path::Path;
 
 /// The commands that take option flags.
@@ -49,60 +58,117 @@ struct Flag {
     cmds: &'static [Cmd],
     value_name: &'static str,
     help: &'static str,
+    /// The value the field takes when neither the flag nor `--options`
+    /// gives it, written from the library's own defaults (so the help
+    /// cannot state another): shown as `[default: ..]`.
+    default: Option<fn() -> String>,
 }
 
 const SIM: &[Cmd] = &[Cmd::Simulate];
 const CHECK: &[Cmd] = &[Cmd::Check];
 const BOTH: &[Cmd] = &[Cmd::Simulate, Cmd::Check];
 
+/// Numbers as a list flag takes them: `0.05,0.08,0.12`.
+fn numbers(v: &[f64]) -> String {
+    v.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
+}
+
+fn sim() -> SimOptions {
+    SimOptions::default()
+}
+
+/// A default that differs between the models: the default model's, then the
+/// other's.
+fn by_model(f: fn(Model) -> String) -> String {
+    let model = sim().model;
+    let other: Vec<String> = Model::ALL
+        .iter()
+        .filter(|&&m| m != model)
+        .map(|&m| format!("{} with --model {}", f(m), m.as_str()))
+        .collect();
+    format!("{} ({})", f(model), other.join(", "))
+}
+
+/// The default rule set's G filter cut-off (Hz).
+fn rule_set_cutoff() -> String {
+    RuleBook::built_in_toml(DEFAULT_ID)
+        .and_then(|t| RuleBook::from_toml(t, &[]).ok())
+        .map_or_else(String::new, |(b, _)| {
+            format!("the rule set's, {} for {DEFAULT_ID}", b.filter_cutoff_hz())
+        })
+}
+
 #[rustfmt::skip]
 const FLAGS: &[Flag] = &[
     Flag { long: "model", field: "model", kind: Kind::Text, cmds: BOTH, value_name: "MODEL",
-        help: "Ride model: `seed` (the seed paper's passive rider, no air; the default for now) or `full` (adds air drag)" },
+        help: "Ride model: `full` (the seed's contact and friction with air drag, the water's flow and bracing) or `seed` (the seed paper's passive rider, no air, no water)",
+        default: Some(|| sim().model.as_str().to_string()) },
     Flag { long: "rider", field: "rider", kind: Kind::Rider, cmds: SIM, value_name: "RIDER",
-        help: "`adult`, `child`, `heavy`, or a rider JSON file [default: adult]" },
+        help: "A rider preset or a rider JSON file",
+        default: Some(|| sim().rider.name) },
     Flag { long: "start-speed", field: "start_speed_mps", kind: Kind::Number, cmds: SIM, value_name: "MPS",
-        help: "Push-off speed along the tangent (m/s) [default: 1.0]" },
+        help: "Push-off speed along the tangent (m/s)",
+        default: Some(|| sim().start_speed_mps.to_string()) },
     Flag { long: "friction", field: "friction", kind: Kind::Number, cmds: SIM, value_name: "MU",
-        help: "Friction coefficient overriding the design's everywhere" },
+        help: "Friction coefficient overriding the design's everywhere",
+        default: None },
     Flag { long: "riders", field: "riders", kind: Kind::Riders, cmds: CHECK, value_name: "LIST",
-        help: "Riders: presets and rider JSON files, comma-separated [default: child,adult,heavy]" },
+        help: "Riders: presets and rider JSON files, comma-separated",
+        default: Some(|| DEFAULT_RIDERS.join(",")) },
     Flag { long: "friction", field: "friction", kind: Kind::List, cmds: CHECK, value_name: "LIST",
-        help: "Friction values: `0.05,0.08,0.12` or `FROM:TO:STEP` [default: 0.05,0.08,0.12]" },
+        help: "Friction values: `0.05,0.08,0.12` or `FROM:TO:STEP`",
+        default: Some(|| by_model(|m| numbers(default_friction(m)))) },
     Flag { long: "start-speeds", field: "start_speed_mps", kind: Kind::List, cmds: CHECK, value_name: "LIST",
-        help: "Push-off speeds (m/s): `0,1,2` or `FROM:TO:STEP` [default: 0,1,2]" },
+        help: "Push-off speeds (m/s): `0,1,2` or `FROM:TO:STEP`",
+        default: Some(|| numbers(DEFAULT_START_SPEEDS_MPS)) },
     Flag { long: "sample", field: "sample.count", kind: Kind::Count, cmds: CHECK, value_name: "N",
-        help: "Instead of the grid, a random sample of N riders (mass, friction, push-off)" },
+        help: "Instead of the grid, a random sample of N riders (mass, friction, push-off)",
+        default: None },
     Flag { long: "seed", field: "sample.seed", kind: Kind::Count, cmds: CHECK, value_name: "SEED",
-        help: "Seed of the random sample [default: 0]" },
+        help: "Seed of the random sample",
+        default: Some(|| DEFAULT_SAMPLE_SEED.to_string()) },
     Flag { long: "mass-range", field: "sample.mass_kg", kind: Kind::Span, cmds: CHECK, value_name: "FROM:TO",
-        help: "Sampled rider mass (kg), `FROM:TO` [default: 25:120]" },
+        help: "Sampled rider mass (kg), `FROM:TO`",
+        default: Some(|| { let (a, b) = DEFAULT_SAMPLE_MASS_KG; format!("{a}:{b}") }) },
     Flag { long: "friction-range", field: "sample.friction", kind: Kind::Span, cmds: CHECK, value_name: "FROM:TO",
-        help: "Sampled friction, `FROM:TO` [default: 0.05:0.12]" },
+        help: "Sampled friction, `FROM:TO`",
+        default: Some(|| by_model(|m| { let (a, b) = default_sample_friction(m); format!("{a}:{b}") })) },
     Flag { long: "speed-range", field: "sample.start_speed_mps", kind: Kind::Span, cmds: CHECK, value_name: "FROM:TO",
-        help: "Sampled push-off speed (m/s), `FROM:TO` [default: 0:2]" },
+        help: "Sampled push-off speed (m/s), `FROM:TO`",
+        default: Some(|| { let (a, b) = DEFAULT_SAMPLE_START_SPEED_MPS; format!("{a}:{b}") }) },
     Flag { long: "rule-set", field: "rule_set", kind: Kind::Text, cmds: BOTH, value_name: "ID",
-        help: "Built-in rule set: en1069-1 (default) or astm-f2291 (informative)" },
+        help: "Built-in rule set: en1069-1 or astm-f2291 (informative)",
+        default: Some(|| DEFAULT_ID.to_string()) },
     Flag { long: "rules", field: "rules_toml", kind: Kind::FileText, cmds: BOTH, value_name: "FILE",
-        help: "A rule-set TOML file instead of a built-in one" },
+        help: "A rule-set TOML file instead of a built-in one",
+        default: None },
     Flag { long: "limit", field: "limits", kind: Kind::Limits, cmds: BOTH, value_name: "PATH=VALUE",
-        help: "Override one limit of the rule set, by its dotted path (repeatable)" },
+        help: "Override one limit of the rule set, by its dotted path (repeatable)",
+        default: None },
     Flag { long: "bin", field: "bin_m", kind: Kind::Number, cmds: CHECK, value_name: "M",
-        help: "Width of the envelope bins along the chute (m) [default: 0.5]" },
+        help: "Width of the envelope bins along the chute (m)",
+        default: Some(|| DEFAULT_BIN_M.to_string()) },
     Flag { long: "gap", field: "dispatch_gap_m", kind: Kind::Number, cmds: CHECK, value_name: "M",
-        help: "Safety gap between consecutive riders for the dispatch interval (m) [default: 5]" },
+        help: "Safety gap between consecutive riders for the dispatch interval (m)",
+        default: Some(|| DEFAULT_DISPATCH_GAP_M.to_string()) },
     Flag { long: "wall-margin", field: "wall_margin_m", kind: Kind::Number, cmds: CHECK, value_name: "M",
-        help: "The audit's clearance between parts of the tube beyond two radii (m) [default: 0.2]" },
+        help: "The audit's clearance between parts of the tube beyond two radii (m)",
+        default: Some(|| DEFAULT_WALL_MARGIN_M.to_string()) },
     Flag { long: "dt", field: "dt_s", kind: Kind::Number, cmds: BOTH, value_name: "S",
-        help: "Integration step (s) [default: 0.002]" },
+        help: "Integration step (s)",
+        default: Some(|| sim().dt_s.to_string()) },
     Flag { long: "g-filter", field: "g_filter_hz", kind: Kind::Number, cmds: BOTH, value_name: "HZ",
-        help: "G low-pass cut-off (Hz), 0 = none [default: the rule set's, 5]" },
+        help: "G low-pass cut-off (Hz), 0 = none",
+        default: Some(rule_set_cutoff) },
     Flag { long: "max-time", field: "max_time_s", kind: Kind::Number, cmds: BOTH, value_name: "S",
-        help: "Cap on simulated time per ride (s) [default: 120]" },
+        help: "Cap on simulated time per ride (s)",
+        default: Some(|| sim().max_time_s.to_string()) },
     Flag { long: "start-s", field: "start_s_m", kind: Kind::Number, cmds: BOTH, value_name: "M",
-        help: "Chute length where the rider's centre of mass starts (m) [default: 0]" },
+        help: "Chute length where the rider's centre of mass starts (m)",
+        default: Some(|| sim().start_s_m.to_string()) },
     Flag { long: "sample-interval", field: "sample_interval_s", kind: Kind::Number, cmds: BOTH, value_name: "S",
-        help: "Interval between series samples (s) [default: 0.01]" },
+        help: "Interval between series samples (s)",
+        default: Some(|| sim().sample_interval_s.to_string()) },
 ];
 
 fn flags(cmd: Cmd) -> impl Iterator<Item = &'static Flag> {
@@ -112,10 +178,17 @@ fn flags(cmd: Cmd) -> impl Iterator<Item = &'static Flag> {
 /// The flags of `cmd` added to its clap command.
 fn augment(mut c: Command, cmd: Cmd) -> Command {
     for f in flags(cmd) {
+        let mut help = f.help.to_string();
+        if matches!(f.kind, Kind::Rider | Kind::Riders) {
+            help.push_str(&format!(" (presets: {})", PRESETS.join(", ")));
+        }
+        if let Some(d) = f.default {
+            help.push_str(&format!(" [default: {}]", d()));
+        }
         let arg = Arg::new(f.long)
             .long(f.long)
             .value_name(f.value_name)
-            .help(f.help);
+            .help(help);
         c = c.arg(match f.kind {
             Kind::Number => arg.value_parser(clap::value_parser!(f64)),
             Kind::Count => arg.value_parser(clap::value_parser!(u64)),

@@ -26,7 +26,7 @@ fn is_rfc3339_utc(s: &str) -> bool {
 fn the_report_identifies_the_check_and_lists_every_rule() {
     let r = run_check(example_json("speed-slide"), json!({}));
     let h = html::report(&r);
-    // Point 14: when, which software, both hashes, description.
+    // When, which software, both hashes, description.
     assert!(is_rfc3339_utc(&r.checked_at), "{}", r.checked_at);
     assert!(h.contains(&r.checked_at));
     assert!(h.contains(&format!("slidecheck version {}", env!("CARGO_PKG_VERSION"))));
@@ -38,7 +38,7 @@ fn the_report_identifies_the_check_and_lists_every_rule() {
         .as_deref()
         .expect("the example has one");
     assert!(h.contains(&html::esc(desc)));
-    // Point 15: one row per rule of the set, the passed ones too.
+    // One row per rule of the set, the passed ones too.
     let rules: Vec<&str> = r.rule_table.iter().map(|x| x.rule.as_str()).collect();
     assert_eq!(
         rules,
@@ -74,7 +74,7 @@ fn the_report_identifies_the_check_and_lists_every_rule() {
     assert_eq!(run_out.status, "pass");
     assert!((run_out.margin.unwrap() - (10.0 - fastest)).abs() < 1e-6);
     assert_eq!(by("stall").worst, Some(0.0));
-    // Point 16: edition, clause (or that none was verified), confidence; the
+    // Edition, clause (or that none was verified), confidence; the
     // rule set's revision is not an edition.
     assert!(
         h.contains("EN 1069-1:2017 as applied by slidecheck rule set en1069-1, revision 2026.1")
@@ -83,7 +83,7 @@ fn the_report_identifies_the_check_and_lists_every_rule() {
     assert!(h.contains("EN 1069-1:2017, clause not verified"));
     assert!(h.contains("EN 1069-1:2017, clause 7.1"));
     assert!(h.contains("Confidence: from the seed only."));
-    // Point 18: print furniture.
+    // Print furniture.
     assert!(h.contains("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"));
     assert!(h.contains("@page{") && h.contains("counter(page)") && h.contains("counter(pages)"));
     assert!(h.contains("@top-left") && h.contains("@bottom-center"));
@@ -101,7 +101,7 @@ fn the_report_identifies_the_check_and_lists_every_rule() {
 fn cases_are_numbered_from_1_and_zones_read_cleanly() {
     let r = run_check(example_json("speed-slide"), json!({}));
     let h = html::report(&r);
-    // Point 17: cases from 1 in every text; the JSON's indices stay from 0.
+    // Cases from 1 in every text; the JSON's indices stay from 0.
     assert_eq!(r.cases[0].index, 0);
     assert!(h.contains("<tr><td>1</td><td>child</td>") && !h.contains("<tr><td>0</td>"));
     assert!(!h.contains("#0 "));
@@ -118,7 +118,7 @@ fn cases_are_numbered_from_1_and_zones_read_cleanly() {
             "{line}"
         );
     }
-    // No warning calls a peak above never-exceed allowed; point 12: no G or
+    // No warning calls a peak above never-exceed allowed; no G or
     // airborne warning shares a stretch with a failure of its family.
     for z in &r.danger_zones {
         if z.zone.peak_g > 4.0 {

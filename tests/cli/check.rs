@@ -130,7 +130,7 @@ fn the_same_check_gives_the_same_json_whatever_the_thread_count() {
     assert_eq!(one.stdout, three.stdout);
 }
 
-/// Issue 13, point 14: the same geometry as a CAD centreline CSV and as JSON
+/// The same geometry as a CAD centreline CSV and as JSON
 /// points has one resolved hash; each file's submitted hash is the SHA-256
 /// of its bytes; `SOURCE_DATE_EPOCH` pins the time the report prints.
 #[test]

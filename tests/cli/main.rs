@@ -8,6 +8,8 @@ mod cad;
 mod check;
 /// `slidecheck compare`: sample layouts, calibration, exit codes, bad files.
 mod compare;
+/// Docs that cannot drift: help, openapi.yaml and the contract's defaults.
+mod docs;
 /// `slidecheck keys`: create, list, revoke, beside a running service.
 mod keys;
 /// `slidecheck serve` from the environment, `healthcheck`, completions, man.

@@ -89,7 +89,7 @@ fn calibrated(
     .unwrap()
 }
 
-/// Issue 15, point 7: runs made at a known friction, resampled at a
+/// Runs made at a known friction, resampled at a
 /// logger's rate, with noise, a clock offset and a mount tilt; calibration
 /// recovers the friction within 5 % and the offset within 0.05 s. The
 /// recovered numbers are printed (`--nocapture`).

@@ -83,7 +83,7 @@ fn g_above_2_6_for_less_than_0_1_s_is_a_warning_and_longer_fails() {
     assert!(zones::find(&synthetic(g.clone(), vec![3; g.len()]), &g, &rules).is_empty());
 }
 
-/// Issue 13, point 12: over one stretch the speed slide listed `g_brief
+/// Over one stretch the speed slide listed `g_brief
 /// warning ... allowed` beside `g_limit fail 4.50 g`. A failing zone covers
 /// the warnings of its rule family over the same stretch; a warning beside it
 /// (another stretch) or of another family stays.

@@ -7,7 +7,7 @@ mod checks;
 /// `/api/v1/comparisons`: measured runs against a design, and the report.
 mod comparisons;
 /// `GET /api/v1/defaults`: defaults, rider presets and built-in rule sets.
-mod defaults;
+pub mod defaults;
 /// `/api/v1/examples`: the example designs, embedded.
 pub mod examples;
 /// `POST /api/v1/geometry`: the axis sampled for drawing.
