@@ -6,9 +6,13 @@
 //!   riding a [`rider`]) -> per-step records and series -> [`safety`] (G
 //!   filtered, danger zones, verdict, by a rule set of either kind). [`input`]
 //!   reads user JSON with a path in every error; [`math`] holds shared numerics.
+//!   [`hash`] writes hashes and hex once; [`revision`] numbers the model.
 //! - **The use cases**, each a request read once, a run and a result document:
-//!   one ride ([`ride`]) and the acceptance check over a rider population
-//!   ([`check`], which rides through the same core).
+//!   one ride ([`ride`]), the acceptance check over a rider population
+//!   ([`check`]) and measured runs against a design ([`measured`]), all riding
+//!   through the same core, many rides at a time through [`rides`]; a failed
+//!   run is one [`sim::RunError`]. [`report`] renders their results as
+//!   printable HTML and computes nothing of its own.
 //! - **The shells**: the HTTP service ([`service`], the only module using tokio
 //!   and axum), and the command line (`src/cli/`, in the binary). Both build the
 //!   same `{"design", "options"}` requests and call the same use cases.
@@ -16,7 +20,7 @@
 //! The core imports neither the use cases nor the shells. The user-facing
 //! contract is `docs/contract.md`; the physics and its sources `docs/model.md`.
 
-/// The acceptance check: the rider population, envelope, dispatch interval, report.
+/// The acceptance check: the rider population, envelope, dispatch interval.
 pub mod check;
 /// Pure geometry: design document, axis, frames, projection, audit.
 pub mod geometry;
@@ -28,12 +32,16 @@ pub mod input;
 pub mod math;
 /// Measured runs: logger files read, aligned, compared and calibrated against.
 pub mod measured;
+/// Presentation: the printable reports' markup, SVG, colour and print.
+pub mod report;
 /// The model revision every result carries and the service's reuse is keyed on.
 pub mod revision;
 /// One ride: the request, the run judged by its rule set, the result document.
 pub mod ride;
 /// Rider presets and custom riders.
 pub mod rider;
+/// Where a job's rides run and the turns they take.
+pub mod rides;
 /// Pure safety judgement: filtering, rule sets and their choice, zones, verdict.
 pub mod safety;
 /// The HTTP service: routes, jobs, storage.

@@ -11,21 +11,16 @@
 //!
 //! The HTTP service calls [`CheckRequest::from_json`] on the `POST
 //! /api/v1/checks` body and [`run`] in a blocking task with an [`Observer`] that
-//! reports progress (the fraction of rides done) and can cancel; [`html::report`]
-//! renders the result as the printable report.
+//! reports progress (the fraction of rides done) and can cancel;
+//! [`crate::report::check::report`] renders the result as the printable
+//! report.
 
-/// The one G colour scale of the report and the page.
-pub mod colour;
 /// The shortest safe dispatch interval.
 pub mod dispatch;
 /// The worst case per chute position.
 pub mod envelope;
-/// The printable HTML report.
-pub mod html;
 /// When a check ran and the design's hashes.
 pub mod identity;
-/// The report's identification, rule table, page furniture and approval.
-mod inspect;
 /// The rider population: grid or seeded sample.
 pub mod population;
 /// Reading the population from the options.
@@ -36,8 +31,6 @@ pub mod request;
 pub mod result;
 /// One row per rule: limit, worst value, where, margin, citation.
 pub mod rule_table;
-/// Inline SVG pictures for the report.
-mod svg;
 /// Value lists and ranges in the options.
 mod values;
 
@@ -47,7 +40,7 @@ pub use request::{CheckOptions, CheckRequest};
 pub use result::CheckResult;
 
 use crate::geometry::audit::{AuditOptions, Finding, audit_with};
-use crate::input::InputError;
+use crate::rides::Rides;
 use crate::safety::DangerZone;
 use crate::sim::{self, Observer, Outcome, RunError};
 use dispatch::{Arrivals, Dispatcher, Grid, Trace};
@@ -56,17 +49,6 @@ use rayon::prelude::*;
 use result::{CaseResult, CheckVerdict, DesignInfo, RunSettings, Software};
 use rule_table::Reached;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-
-/// Why a check produced no result.
-#[derive(Debug, thiserror::Error)]
-pub enum CheckError {
-    /// The options do not fit this design (paths relative to `options`).
-    #[error("{0}")]
-    Input(#[from] InputError),
-    /// The observer asked to stop.
-    #[error("the check was interrupted")]
-    Interrupted,
-}
 
 /// What one ride leaves behind.
 struct Digest {
@@ -125,59 +107,8 @@ fn ride_case(
 
 /// Runs the check on rayon's global pool; `obs` hears the fraction of rides
 /// done after each ride and may stop the check by answering `false`.
-pub fn run(req: &CheckRequest, obs: &mut dyn Observer) -> Result<CheckResult, CheckError> {
+pub fn run(req: &CheckRequest, obs: &mut dyn Observer) -> Result<CheckResult, RunError> {
     run_on(Rides::Pool(None), req, obs)
-}
-
-/// Takes turns at the CPU for a check's rides: the service's fair scheduler
-/// between clients and jobs (`src/service/gate.rs`).
-pub trait Gate: Sync {
-    /// Blocks until one more ride of this check may run; `alongside` is how
-    /// many of its rides may run side by side now (1 for a ride taken alone,
-    /// the thread count for a check's rides), so that a turn can be counted
-    /// as the share of the job's time it is.
-    fn acquire(&self, alongside: usize);
-    /// That ride has ended.
-    fn release(&self);
-}
-
-/// Where a check's rides run.
-#[derive(Clone, Copy)]
-pub enum Rides<'a> {
-    /// On rayon: this pool, or the global one.
-    Pool(Option<&'a rayon::ThreadPool>),
-    /// On `threads` threads of the check's own (inheriting the caller's
-    /// scheduling priority), each ride taken under a turn of `gate`: rides of
-    /// different checks interleave ride by ride however many run at once.
-    Gated { threads: usize, gate: &'a dyn Gate },
-}
-
-impl Rides<'_> {
-    /// Runs one ride, `f`, on the calling thread: under a turn of the gate
-    /// where there is one (a comparison's calibration rides one at a time).
-    pub fn one<T>(&self, f: impl FnOnce() -> T) -> T {
-        self.turn(1, f)
-    }
-
-    /// Runs `f` on the calling thread under a turn, one of `alongside`
-    /// rides of the job running side by side.
-    fn turn<T>(&self, alongside: usize, f: impl FnOnce() -> T) -> T {
-        /// Gives the turn back however `f` ends (a panic included).
-        struct Turn<'g>(&'g dyn Gate);
-        impl Drop for Turn<'_> {
-            fn drop(&mut self) {
-                self.0.release();
-            }
-        }
-        match self {
-            Rides::Pool(_) => f(),
-            Rides::Gated { gate, .. } => {
-                gate.acquire(alongside);
-                let _turn = Turn(*gate);
-                f()
-            }
-        }
-    }
 }
 
 /// [`run`] with the rides where `rides` says (the service runs them under its
@@ -186,7 +117,7 @@ pub fn run_on(
     rides: Rides<'_>,
     req: &CheckRequest,
     obs: &mut dyn Observer,
-) -> Result<CheckResult, CheckError> {
+) -> Result<CheckResult, RunError> {
     let o = &req.options;
     let axis = &req.design.axis;
     o.sim.validate_for(axis)?;
@@ -223,7 +154,7 @@ fn ride_all(
     bins: &Bins,
     grid: &Grid,
     obs: &mut dyn Observer,
-) -> Result<Tally, CheckError> {
+) -> Result<Tally, RunError> {
     let n = cases.len();
     let mut tally = Tally::new(n, *bins, *grid);
     let mut first_error: Option<(usize, RunError)> = None;
@@ -294,16 +225,16 @@ fn ride_all(
         }
     });
     if stopped {
-        return Err(CheckError::Interrupted);
+        return Err(RunError::Interrupted);
     }
     if let Some((_, e)) = first_error {
         return Err(match e {
-            RunError::Input(e) => CheckError::Input(e),
-            RunError::Interrupted => CheckError::Interrupted,
+            RunError::Input(e) => RunError::Input(e),
+            RunError::Interrupted => RunError::Interrupted,
         });
     }
     if tally.summaries.iter().any(Option::is_none) {
-        return Err(CheckError::Interrupted);
+        return Err(RunError::Interrupted);
     }
     Ok(tally)
 }

@@ -6,7 +6,8 @@ use super::{Common, Invalid, print_json};
 use clap::Args;
 use serde_json::{Map, Value};
 use slidecheck::check::result::case_number;
-use slidecheck::check::{self, CheckRequest, html};
+use slidecheck::check::{self, CheckRequest};
+use slidecheck::report::check as html;
 use slidecheck::sim::NoObserver;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -67,10 +68,10 @@ pub fn check(a: &CheckArgs) -> Result<ExitCode, Invalid> {
     req.submitted_sha256 = submitted;
     let result = match check::run(&req, &mut NoObserver) {
         Ok(r) => r,
-        Err(check::CheckError::Input(e)) => {
+        Err(slidecheck::sim::RunError::Input(e)) => {
             return Err(a.common.errors(flags, &e.prefixed("options")));
         }
-        Err(check::CheckError::Interrupted) => {
+        Err(slidecheck::sim::RunError::Interrupted) => {
             return Err(Invalid("the check was interrupted".into()));
         }
     };

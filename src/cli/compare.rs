@@ -9,8 +9,9 @@ use super::{Common, Invalid, print_json, read_text};
 use clap::Args;
 use serde_json::{Map, Value, json};
 use slidecheck::input::InputError;
-use slidecheck::measured::{ComparisonRequest, StudyError, study};
+use slidecheck::measured::{ComparisonRequest, study};
 use slidecheck::sim::NoObserver;
+use slidecheck::sim::RunError;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -244,8 +245,8 @@ pub fn compare(a: &CompareArgs) -> Result<ExitCode, Invalid> {
     let req = ComparisonRequest::from_json(&body).map_err(|e| a.errors(&e))?;
     let mut result = match study::run(&req, &mut NoObserver) {
         Ok(r) => r,
-        Err(StudyError::Input(e)) => return Err(a.errors(&e)),
-        Err(StudyError::Interrupted) => {
+        Err(RunError::Input(e)) => return Err(a.errors(&e)),
+        Err(RunError::Interrupted) => {
             return Err(Invalid("the comparison was interrupted".into()));
         }
     };
@@ -255,7 +256,7 @@ pub fn compare(a: &CompareArgs) -> Result<ExitCode, Invalid> {
         }
     }
     if let Some(p) = &a.report {
-        std::fs::write(p, slidecheck::measured::html::report(&result))
+        std::fs::write(p, slidecheck::report::measured::report(&result))
             .map_err(|e| Invalid(format!("cannot write the report {}: {e}", p.display())))?;
     }
     if a.summary {

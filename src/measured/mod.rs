@@ -21,8 +21,6 @@ pub mod filter;
 mod gates;
 /// The even time grid the samples are put on.
 mod grid;
-/// The report's "Measured against design" section.
-pub mod html;
 /// Reading logger CSV: the layouts, units, axes, gates.
 pub mod import;
 /// The measurement judged by the rule set.
@@ -49,7 +47,7 @@ pub use compare::{AlignChoice, CompareOptions, Comparison, TiltChoice, compare};
 pub use filter::{Filter, FilterKind};
 pub use import::{Gate, ImportError, ImportOptions, Layout, MeasuredRun, Unit};
 pub use request::ComparisonRequest;
-pub use study::{ComparisonResult, StudyError};
+pub use study::ComparisonResult;
 
 /// A share of an observer's progress: what it hears as `[0, 1]` is told to
 /// `obs` as `[from, from + span]` (a span of 0 holds the progress where it is

@@ -6,8 +6,10 @@
 
 use super::calibrate::{Calibration, Param};
 use super::rnd;
-use crate::check::{self, CheckError, CheckRequest, CheckResult, Population, Rides};
+use crate::check::{self, CheckRequest, CheckResult, Population};
+use crate::rides::Rides;
 use crate::sim::Observer;
+use crate::sim::RunError;
 use serde::Serialize;
 
 /// A check's verdict in brief.
@@ -143,7 +145,7 @@ pub fn recheck(
     cal: &Calibration,
     rides: Rides<'_>,
     obs: &mut dyn Observer,
-) -> Result<(Recheck, CheckResult, CheckResult), CheckError> {
+) -> Result<(Recheck, CheckResult, CheckResult), RunError> {
     let before = check::run_on(rides, req, obs)?;
     let (calibrated, applied) = calibrated_request(req, cal);
     let after = check::run_on(rides, &calibrated, obs)?;

@@ -9,23 +9,13 @@ use super::compare::{CompareError, Comparison, Overlay, SignalMisfit, compare_ob
 use super::judge::MeasuredVerdict;
 use super::recheck::{self, Recheck};
 use super::request::ComparisonRequest;
-use crate::check::{CheckError, CheckRequest, Rides};
+use crate::check::CheckRequest;
 use crate::input::InputError;
 use crate::ride::RideOptions;
+use crate::rides::Rides;
 use crate::safety::rulebook::RuleSetInfo;
 use crate::sim::{Observer, RunError};
 use serde::Serialize;
-
-/// Why a comparison produced no result.
-#[derive(Debug, thiserror::Error)]
-pub enum StudyError {
-    /// Something in the request does not fit (paths from the body).
-    #[error("{0}")]
-    Input(#[from] InputError),
-    /// The observer asked to stop.
-    #[error("the comparison was interrupted")]
-    Interrupted,
-}
 
 /// One run compared again with the calibrated model.
 #[derive(Debug, Clone, Serialize)]
@@ -87,24 +77,19 @@ pub struct ComparisonResult {
     pub calibrated_check: Option<crate::check::CheckResult>,
 }
 
-fn compare_error(e: CompareError, run: usize) -> StudyError {
+fn compare_error(e: CompareError, run: usize) -> RunError {
     match e {
-        CompareError::Run(RunError::Input(e)) => StudyError::Input(e.prefixed("options")),
+        CompareError::Run(RunError::Input(e)) => RunError::Input(e.prefixed("options")),
         CompareError::Run(RunError::Interrupted) | CompareError::Interrupted => {
-            StudyError::Interrupted
+            RunError::Interrupted
         }
-        CompareError::Align(a) => {
-            StudyError::Input(InputError::one(format!("measured[{run}]"), a.0))
-        }
+        CompareError::Align(a) => RunError::Input(InputError::one(format!("measured[{run}]"), a.0)),
     }
 }
 
 /// Runs the comparison on rayon's global pool; `obs` hears the fraction
 /// done and may stop it.
-pub fn run(
-    req: &ComparisonRequest,
-    obs: &mut dyn Observer,
-) -> Result<ComparisonResult, StudyError> {
+pub fn run(req: &ComparisonRequest, obs: &mut dyn Observer) -> Result<ComparisonResult, RunError> {
     run_on(Rides::Pool(None), req, obs)
 }
 
@@ -115,7 +100,7 @@ pub fn run_on(
     rides: Rides<'_>,
     req: &ComparisonRequest,
     obs: &mut dyn Observer,
-) -> Result<ComparisonResult, StudyError> {
+) -> Result<ComparisonResult, RunError> {
     let mut compared = Vec::new();
     let share = 0.05 / req.runs.len() as f64;
     for (i, r) in req.runs.iter().enumerate() {
@@ -139,7 +124,7 @@ pub fn run_on(
             .map_err(|e| compare_error(e, i))?;
         compared.push(c);
         if !obs.progress(share * (i + 1) as f64) {
-            return Err(StudyError::Interrupted);
+            return Err(RunError::Interrupted);
         }
     }
     let (calibration, recompared) = if req.calibrate.is_empty() {
@@ -172,11 +157,11 @@ pub fn run_on(
             &mut part,
         )
         .map_err(|e| match e {
-            CalibrateError::Interrupted => StudyError::Interrupted,
-            CalibrateError::Run(RunError::Interrupted) => StudyError::Interrupted,
-            CalibrateError::Run(RunError::Input(e)) => StudyError::Input(e.prefixed("options")),
+            CalibrateError::Interrupted => RunError::Interrupted,
+            CalibrateError::Run(RunError::Interrupted) => RunError::Interrupted,
+            CalibrateError::Run(RunError::Input(e)) => RunError::Input(e.prefixed("options")),
             CalibrateError::Solver(m) => {
-                StudyError::Input(InputError::one("comparison.calibrate", m))
+                RunError::Input(InputError::one("comparison.calibrate", m))
             }
         })?;
         let options = RideOptions {
@@ -218,7 +203,7 @@ pub fn run_on(
         (Some(cal), true) => {
             let body = req.check_body();
             let creq = CheckRequest::from_json(&body).map_err(|e| {
-                StudyError::Input(InputError {
+                RunError::Input(InputError {
                     errors: e
                         .errors
                         .into_iter()
@@ -236,8 +221,8 @@ pub fn run_on(
             };
             let (r, _, after) =
                 recheck::recheck(&creq, cal, rides, &mut part).map_err(|e| match e {
-                    CheckError::Input(e) => StudyError::Input(e.prefixed("comparison.check")),
-                    CheckError::Interrupted => StudyError::Interrupted,
+                    RunError::Input(e) => RunError::Input(e.prefixed("comparison.check")),
+                    RunError::Interrupted => RunError::Interrupted,
                 })?;
             (Some(r), Some(after))
         }

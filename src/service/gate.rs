@@ -138,7 +138,7 @@ pub struct JobGate<'a> {
     ctl: &'a JobCtl,
 }
 
-impl crate::check::Gate for JobGate<'_> {
+impl crate::rides::Gate for JobGate<'_> {
     fn acquire(&self, alongside: usize) {
         self.gate.acquire(self.client);
         self.ctl.turn_began(alongside);

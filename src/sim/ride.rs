@@ -89,14 +89,16 @@ impl Observer for NoObserver {
     }
 }
 
-/// Why a ride did not produce a result.
+/// Why a run (a ride, a check, a comparison) did not produce a result: the
+/// one error of every use case that rides.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// The options do not fit this design.
+    /// The options do not fit this design (paths from where the caller
+    /// read them).
     #[error("{0}")]
     Input(#[from] InputError),
     /// The observer asked to stop.
-    #[error("the ride was interrupted")]
+    #[error("the run was interrupted")]
     Interrupted,
 }
 

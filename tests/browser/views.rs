@@ -338,7 +338,7 @@ async fn a_check_charts_its_limits_from_zero() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_page_and_the_report_share_one_colour_scale() {
-    use slidecheck::check::colour;
+    use slidecheck::report::colour;
     let sess = session().await;
     let c = &sess.c;
     defaults_read(c).await;

@@ -6,7 +6,7 @@
 
 use crate::support::*;
 use serde_json::json;
-use slidecheck::check::html;
+use slidecheck::report::check as html;
 
 fn is_rfc3339_utc(s: &str) -> bool {
     let b = s.as_bytes();

@@ -175,6 +175,6 @@ fn progress_rises_to_one_and_an_observer_can_stop_the_check() {
     };
     assert!(matches!(
         check::run(&req, &mut stop),
-        Err(check::CheckError::Interrupted)
+        Err(slidecheck::sim::RunError::Interrupted)
     ));
 }

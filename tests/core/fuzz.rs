@@ -364,7 +364,7 @@ fn check_checks(d: &Value, o: &Value) -> Result<(), TestCaseError> {
         return Ok(());
     };
     CHECKED.fetch_add(1, Ordering::Relaxed);
-    let html = slidecheck::check::html::report(&result);
+    let html = slidecheck::report::check::report(&result);
     prop_assert!(html.starts_with("<!DOCTYPE html>"));
     let v: Value = serde_json::to_value(&result).expect("serialises");
     prop_assert_eq!(

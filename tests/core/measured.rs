@@ -3,10 +3,10 @@
 //! and a mount tilt, then read, aligned, compared and calibrated against.
 
 use super::support::example;
-use slidecheck::check::Rides;
 use slidecheck::measured::synth::{self, Spec};
 use slidecheck::measured::{self, CompareOptions, ImportOptions};
 use slidecheck::ride::RideOptions;
+use slidecheck::rides::Rides;
 use slidecheck::sim::{NoObserver, SimOptions};
 
 /// The design every synthetic run here rides: the family tube, short.

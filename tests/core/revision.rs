@@ -13,8 +13,8 @@
 //! digests it prints show which results moved.
 
 use crate::support::example_text;
-use slidecheck::check::Rides;
 use slidecheck::revision::MODEL_REVISION;
+use slidecheck::rides::Rides;
 use slidecheck::service::jobs::Limits;
 use slidecheck::service::jobs::kind::JobKind;
 use slidecheck::sim::NoObserver;

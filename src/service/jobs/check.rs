@@ -4,9 +4,12 @@
 
 use super::Limits;
 use super::kind::{Failure, Finished};
-use crate::check::{self, CheckError, CheckRequest, Rides, html};
+use crate::check::{self, CheckRequest};
 use crate::input::{FieldError, InputError};
+use crate::report::check as html;
+use crate::rides::Rides;
 use crate::sim::Observer;
+use crate::sim::RunError;
 use serde_json::Value;
 
 /// Reads `{"design": {..}, "options"?: {..}}`; every problem is reported with
@@ -47,8 +50,8 @@ pub fn run(
 ) -> Result<Finished, Failure> {
     let req = parse_request(body, limits).map_err(Failure::Input)?;
     let result = check::run_on(rides, &req, obs).map_err(|e| match e {
-        CheckError::Input(e) => Failure::Input(e.prefixed("options")),
-        CheckError::Interrupted => Failure::Interrupted,
+        RunError::Input(e) => Failure::Input(e.prefixed("options")),
+        RunError::Interrupted => Failure::Interrupted,
     })?;
     Ok(Finished {
         result_json: serde_json::to_string(&result).map_err(|e| Failure::Output(e.to_string()))?,

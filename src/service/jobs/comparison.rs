@@ -5,10 +5,12 @@
 
 use super::Limits;
 use super::kind::{Failure, Finished};
-use crate::check::Rides;
 use crate::input::InputError;
-use crate::measured::{ComparisonRequest, StudyError, html, study};
+use crate::measured::{ComparisonRequest, study};
+use crate::report::measured as html;
+use crate::rides::Rides;
 use crate::sim::Observer;
+use crate::sim::RunError;
 use serde_json::Value;
 
 /// Reads the request; every problem with its path from the body
@@ -29,8 +31,8 @@ pub fn run(
 ) -> Result<Finished, Failure> {
     let req = parse_request(body, limits).map_err(Failure::Input)?;
     let result = study::run_on(rides, &req, obs).map_err(|e| match e {
-        StudyError::Input(e) => Failure::Input(e),
-        StudyError::Interrupted => Failure::Interrupted,
+        RunError::Input(e) => Failure::Input(e),
+        RunError::Interrupted => Failure::Interrupted,
     })?;
     Ok(Finished {
         result_json: serde_json::to_string(&result).map_err(|e| Failure::Output(e.to_string()))?,

@@ -2,8 +2,8 @@
 //! the content hash that deduplicates them, and what a run leaves behind.
 
 use super::{Limits, check, comparison, simulation};
-use crate::check::Rides;
 use crate::input::InputError;
+use crate::rides::Rides;
 use crate::service::queue::Lane;
 use crate::sim::Observer;
 use serde_json::Value;

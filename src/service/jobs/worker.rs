@@ -4,7 +4,7 @@
 
 use super::Shared;
 use super::kind::{Failure, JobKind};
-use crate::check::{Gate, Rides};
+use crate::rides::{Gate, Rides};
 use crate::service::problem::Problem;
 use crate::service::queue::Lane;
 use crate::service::store::{JobRow, JobStatus, StoreError, now_unix_ms};

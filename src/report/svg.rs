@@ -2,9 +2,9 @@
 //! worst-case G, and line charts of the envelope against chute length. Plain
 //! strings, no scripts, so the report prints and archives as it is.
 
+use super::check::esc;
 use super::colour::{self, AIRBORNE, g_colour};
-use super::envelope::EnvelopeOut;
-use super::html::esc;
+use crate::check::envelope::EnvelopeOut;
 use std::fmt::Write;
 
 /// A marked stretch of the chute (a failing zone), for the top view.

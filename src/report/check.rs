@@ -3,8 +3,8 @@
 //! what `--json` gives, for people.
 
 use super::inspect;
-use super::result::{CaseResult, CheckResult, CheckZone, case_number};
 use super::svg::{self, Mark};
+use crate::check::result::{CaseResult, CheckResult, CheckZone, case_number};
 use crate::geometry::audit::FindingSeverity;
 use crate::safety::{RuleSet, Severity, ZoneKind};
 use std::fmt::Write;
@@ -357,7 +357,7 @@ fn audit_section(h: &mut String, r: &CheckResult) {
 
 fn cases_section(h: &mut String, cases: &[CaseResult]) {
     let _ = write!(h, "<h2>The cases run ({})</h2>", cases.len());
-    let rep = super::representative(cases.len());
+    let rep = crate::check::representative(cases.len());
     if let Some(c) = cases.get(rep) {
         let (lo, hi) = cases.iter().fold((f64::INFINITY, 0.0f64), |(a, b), c| {
             (a.min(c.mean_speed_mps), b.max(c.max_speed_mps))

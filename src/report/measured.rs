@@ -4,9 +4,9 @@
 //! calibration and how the population check changed. Inside the calibrated
 //! check's report, or as a page of its own when no check was rerun.
 
-use super::compare::Overlay;
-use super::study::ComparisonResult;
-use crate::check::html::{STYLE, esc, report_with};
+use super::check::{STYLE, esc, report_with};
+use crate::measured::compare::Overlay;
+use crate::measured::study::ComparisonResult;
 use std::fmt::Write as _;
 
 /// A table row of `cells` (already escaped where text).
@@ -54,8 +54,8 @@ pub fn section(r: &ComparisonResult) -> String {
             c.measurement.rows,
             c.measurement.duration_s,
             match c.measurement.unit {
-                super::Unit::G => "g",
-                super::Unit::Mps2 => "m/s²",
+                crate::measured::Unit::G => "g",
+                crate::measured::Unit::Mps2 => "m/s²",
             },
             c.measurement.unit_from,
             esc(&c.measurement.axes),

@@ -3,9 +3,9 @@
 //! with its citations, the print furniture (page headers and footers) and the
 //! approval block.
 
-use super::html::esc;
-use super::result::{CheckResult, case_number};
-use super::rule_table::RuleRow;
+use super::check::esc;
+use crate::check::result::{CheckResult, case_number};
+use crate::check::rule_table::RuleRow;
 use std::fmt::Write;
 
 /// `s` as a CSS string literal: everything but letters, digits and spaces
