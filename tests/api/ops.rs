@@ -21,7 +21,18 @@ fn health_metrics_and_the_openapi_document() {
     // Unknown routes, in the API and out of it, are answered and counted.
     assert_eq!(s.get("/api/v1/nothing-here").status, 404);
     assert_eq!(s.get("/no/such/page").status, 404);
-    let m = s.get("/metrics");
+    // The job's end is counted just after it is stored: a waiter woken by
+    // the store (PostgreSQL's notice, on another connection) can read the
+    // metrics a moment before the worker has counted it.
+    let finished = "slidecheck_jobs_finished_total{kind=\"simulation\",status=\"done\"} 1";
+    let start = std::time::Instant::now();
+    let m = loop {
+        let m = s.get("/metrics");
+        if m.text().lines().any(|l| l == finished) || start.elapsed() > crate::harness::EVENTUALLY {
+            break m;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
     assert_eq!(m.status, 200);
     assert!(
         m.header("content-type")
