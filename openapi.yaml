@@ -1771,7 +1771,7 @@ components:
               href: {type: string}
     Defaults:
       type: object
-      required: [version, design, options, riders, check, default_rule_set, rule_sets]
+      required: [version, design, options, riders, check, default_rule_set, rule_sets, zone_kinds]
       additionalProperties: false
       properties:
         version: {type: string, description: The service's version.}
@@ -1847,6 +1847,22 @@ components:
               g_safe_g: {type: [number, 'null'], description: Null for a body-axis set.}
               g_never_g: {type: [number, 'null'], description: Null for a body-axis set.}
               filter_cutoff_hz: {type: number, description: The low-pass cut-off the set judges G after.}
+        zone_kinds:
+          type: array
+          description: Every kind of danger zone, so that a client shows a zone as the report does.
+          items:
+            type: object
+            required: [kind, label, family, g_level, measure]
+            additionalProperties: false
+            properties:
+              kind: {type: string, description: 'The `kind` of a danger zone (`g_limit`, `exit_speed`, ...).'}
+              label: {type: string, description: 'The name a person reads (`exit speed`, `time limit`).'}
+              family: {type: [string, 'null'], enum: [g, airborne, null], description: 'The rule family a milder or stricter form belongs to: a failing zone covers the warnings of its family over the same stretch.'}
+              g_level: {type: boolean, description: 'A G level: the axis colour shows it; the markers show the others.'}
+              measure:
+                type: string
+                enum: [peak_g, no_contact, exit_speed, duration, nothing]
+                description: 'What its figures mean: `peak_g` (peak G and duration), `no_contact` (the flight''s duration), `exit_speed` (the exit speed; no G, no duration), `duration` (no G), `nothing` (the ride''s end: neither).'
     Health:
       type: object
       required: [status, version, workers, workers_busy, queue_depth, queue_capacity, storage]

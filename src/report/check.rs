@@ -6,6 +6,7 @@ use super::inspect;
 use super::svg::{self, Mark};
 use crate::check::result::{CaseResult, CheckResult, CheckZone, case_number};
 use crate::geometry::audit::FindingSeverity;
+use crate::safety::zones::Measure;
 use crate::safety::{RuleSet, Severity, ZoneKind};
 use std::fmt::Write;
 
@@ -253,18 +254,19 @@ fn zones_section(h: &mut String, r: &CheckResult) {
 /// the G zones; and its duration, blank for what happens at one point.
 fn zone_measure(r: &CheckResult, z: &CheckZone) -> (String, String) {
     let duration = format!("{:.3}", z.zone.duration_s);
-    match z.zone.kind {
-        "exit_speed" => (
+    let measure = ZoneKind::parse(z.zone.kind).map_or(Measure::PeakG, ZoneKind::measure);
+    match measure {
+        Measure::ExitSpeed => (
             r.cases
                 .get(z.case)
                 .and_then(|c| c.exit_speed_mps)
                 .map_or("-".into(), |v| format!("exit speed {v:.2} m/s")),
             "-".into(),
         ),
-        "time_limit" | "diverged" => ("-".into(), "-".into()),
-        "airborne" => (format!("no contact {duration} s"), duration),
-        "stall" | "ejection" | "rollover" => ("-".into(), duration),
-        _ => (format!("peak {:.2} g", z.zone.peak_g), duration),
+        Measure::Nothing => ("-".into(), "-".into()),
+        Measure::NoContact => (format!("no contact {duration} s"), duration),
+        Measure::Duration => ("-".into(), duration),
+        Measure::PeakG => (format!("peak {:.2} g", z.zone.peak_g), duration),
     }
 }
 

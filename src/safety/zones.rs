@@ -34,7 +34,116 @@ pub enum ZoneKind {
     GEnvelope,
 }
 
+/// What a zone's figures mean, so that every view shows the same: the
+/// report's table, the page's table and markers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Measure {
+    /// A G level: its peak G and how long it lasted.
+    PeakG,
+    /// A flight: how long there was no contact.
+    NoContact,
+    /// Judged at one place on speed: the exit speed, no G, no duration.
+    ExitSpeed,
+    /// An event over a stretch (a stall, an ejection, a rollover): its
+    /// duration, no G.
+    Duration,
+    /// The ride's end (out of time, or the model out of its range): neither.
+    Nothing,
+}
+
+/// A zone kind as `GET /api/v1/defaults` publishes it for the page.
+#[derive(Debug, Clone, Serialize)]
+pub struct ZoneKindInfo {
+    pub kind: &'static str,
+    /// The name a person reads (`exit speed`, `time limit`).
+    pub label: &'static str,
+    /// The rule family a milder or stricter form of it belongs to (`g`,
+    /// `airborne`), null where it stands alone.
+    pub family: Option<&'static str>,
+    /// Whether it is a G level: the axis colour shows those, the markers
+    /// the others.
+    pub g_level: bool,
+    pub measure: Measure,
+}
+
 impl ZoneKind {
+    pub const ALL: [ZoneKind; 11] = [
+        ZoneKind::GLimit,
+        ZoneKind::GDuration,
+        ZoneKind::GBrief,
+        ZoneKind::Airborne,
+        ZoneKind::Ejection,
+        ZoneKind::Stall,
+        ZoneKind::Rollover,
+        ZoneKind::ExitSpeed,
+        ZoneKind::TimeLimit,
+        ZoneKind::Diverged,
+        ZoneKind::GEnvelope,
+    ];
+
+    /// The kind named `s` (its `as_str`).
+    pub fn parse(s: &str) -> Option<ZoneKind> {
+        ZoneKind::ALL.into_iter().find(|k| k.as_str() == s)
+    }
+
+    /// The name a person reads.
+    pub fn label(self) -> &'static str {
+        match self {
+            ZoneKind::GLimit => "G above never-exceed",
+            ZoneKind::GDuration => "G too long",
+            ZoneKind::GBrief => "G brief",
+            ZoneKind::Airborne => "airborne",
+            ZoneKind::Ejection => "ejection",
+            ZoneKind::Stall => "stall",
+            ZoneKind::Rollover => "rollover",
+            ZoneKind::ExitSpeed => "exit speed",
+            ZoneKind::TimeLimit => "time limit",
+            ZoneKind::Diverged => "diverged",
+            ZoneKind::GEnvelope => "G envelope",
+        }
+    }
+
+    /// The rule a zone kind is a milder or stricter form of: the G limits
+    /// (`g_brief`, `g_duration`, `g_limit`) are one family, `airborne`
+    /// warnings and failures another; other kinds stand alone.
+    pub fn family(self) -> Option<&'static str> {
+        match self {
+            ZoneKind::GBrief | ZoneKind::GDuration | ZoneKind::GLimit => Some("g"),
+            ZoneKind::Airborne => Some("airborne"),
+            _ => None,
+        }
+    }
+
+    /// Whether it judges a G level (the axis colour shows those).
+    pub fn g_level(self) -> bool {
+        self.measure() == Measure::PeakG
+    }
+
+    /// What its figures mean.
+    pub fn measure(self) -> Measure {
+        match self {
+            ZoneKind::GLimit | ZoneKind::GDuration | ZoneKind::GBrief | ZoneKind::GEnvelope => {
+                Measure::PeakG
+            }
+            ZoneKind::Airborne => Measure::NoContact,
+            ZoneKind::ExitSpeed => Measure::ExitSpeed,
+            ZoneKind::Ejection | ZoneKind::Stall | ZoneKind::Rollover => Measure::Duration,
+            ZoneKind::TimeLimit | ZoneKind::Diverged => Measure::Nothing,
+        }
+    }
+
+    /// As published for the page.
+    pub fn info(self) -> ZoneKindInfo {
+        ZoneKindInfo {
+            kind: self.as_str(),
+            label: self.label(),
+            family: self.family(),
+            g_level: self.g_level(),
+            measure: self.measure(),
+        }
+    }
+
     pub fn as_str(self) -> &'static str {
         match self {
             ZoneKind::GLimit => "g_limit",
@@ -106,15 +215,9 @@ pub fn find(ride: &Ride, g_filtered: &[f64], rules: &RuleSet) -> Vec<DangerZone>
     zones
 }
 
-/// The rule a zone kind is a milder or stricter form of: the G limits
-/// (`g_brief`, `g_duration`, `g_limit`) are one family, `airborne` warnings
-/// and failures another; other kinds stand alone.
+/// The family of the kind named `kind` ([`ZoneKind::family`]).
 fn family(kind: &str) -> Option<&'static str> {
-    match kind {
-        "g_brief" | "g_duration" | "g_limit" => Some("g"),
-        "airborne" => Some("airborne"),
-        _ => None,
-    }
+    ZoneKind::parse(kind).and_then(ZoneKind::family)
 }
 
 /// Which of `zones` (kind, severity, from_m, to_m) are warnings that a failing
@@ -538,4 +641,26 @@ fn runs_above(g: &[f64], limit: f64, dt: f64, s: &[f64], end_t: f64) -> Vec<Run>
         i = j + 1;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_zone_kind_reads_back_and_the_g_levels_are_the_g_family_and_envelopes() {
+        for k in ZoneKind::ALL {
+            assert_eq!(ZoneKind::parse(k.as_str()), Some(k));
+            let serde = serde_json::to_value(k).unwrap_or_default();
+            assert_eq!(serde, k.as_str());
+            assert_eq!(
+                k.g_level(),
+                k.family() == Some("g") || k == ZoneKind::GEnvelope,
+                "{k:?}"
+            );
+        }
+        assert_eq!(ZoneKind::parse("other"), None);
+        assert_eq!(ZoneKind::TimeLimit.measure(), Measure::Nothing);
+        assert_eq!(ZoneKind::ExitSpeed.measure(), Measure::ExitSpeed);
+    }
 }

@@ -15,6 +15,7 @@ import { designText, isJsonText, readFile } from './input.js';
 import { colourOf, legendHtml, limitsFor, setName } from './rules.js';
 import { gAlongAxis, thinIndices } from './thin.js';
 import { airborneStretches, failureMarkers } from './markers.js';
+import { setZoneKinds } from './kinds.js';
 import { initMeasured } from './measured.js';
 
 const $ = (id) => document.getElementById(id);
@@ -586,6 +587,7 @@ async function init() {
   const examples = api.examples().then((list) => ({ list }), (error) => ({ error }));
   try {
     defaults = await api.defaults();
+    setZoneKinds(defaults.zone_kinds);
     applyDefaults(defaults);
   } catch (e) {
     // Without them the service's own defaults still apply to every request;

@@ -4,34 +4,25 @@
 // stretches where the rider flew (no contact), which the G colour would show
 // as calm.
 
-// The zone kinds that are G levels: the axis colour shows them.
-const G_KINDS = new Set(['g_limit', 'g_duration', 'g_brief', 'g_envelope']);
-
-const NAMES = {
-  exit_speed: 'exit speed',
-  stall: 'stall',
-  airborne: 'airborne',
-  ejection: 'ejection',
-  rollover: 'rollover',
-  time_limit: 'time limit',
-  diverged: 'diverged',
-};
+// Which kinds are G levels (the axis colour shows them) and their names
+// come from the service (kinds.js).
+import { zoneKind } from './kinds.js';
 
 // Where along the zone its marker sits: the exit speed at the exit, the
 // others where they begin.
 function markerAt(z) {
-  return z.kind === 'exit_speed' ? z.to_m : z.from_m;
+  return zoneKind(z.kind).measure === 'exit_speed' ? z.to_m : z.from_m;
 }
 
 // One marker per zone that is not a G level: { kind, severity, s, label, reason }.
 export function failureMarkers(zones) {
   return (zones || [])
-    .filter((z) => !G_KINDS.has(z.kind))
+    .filter((z) => !zoneKind(z.kind).g_level)
     .map((z) => ({
       kind: z.kind,
       severity: z.severity,
       s: markerAt(z),
-      label: NAMES[z.kind] || z.kind,
+      label: zoneKind(z.kind).label,
       reason: z.reason || '',
     }));
 }

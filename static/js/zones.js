@@ -1,6 +1,8 @@
 // The danger-zone table: one row per zone, with data-zone-kind and
 // data-zone-severity for scripts; clicking (or Enter on) a row highlights its
 // stretch in every view and brings the views into sight.
+import { zoneFigures, zoneKind } from './kinds.js';
+
 export function drawZones(tbody, zones, bus) {
   tbody.innerHTML = '';
   if (!zones.length) {
@@ -17,13 +19,14 @@ export function drawZones(tbody, zones, bus) {
     tr.dataset.fromM = z.from_m;
     tr.dataset.toM = z.to_m;
     tr.tabIndex = 0;
+    // Peak G and duration as the printed report shows them (kinds.js).
+    const [peak, duration] = zoneFigures(z);
     const cells = [
-      ['kind', z.kind],
+      ['kind', zoneKind(z.kind).label],
       ['severity', z.severity],
       ['from-to (m)', `${z.from_m.toFixed(1)}–${z.to_m.toFixed(1)}`],
-      // An exit speed is judged at one place, on speed: no G, no duration.
-      ['peak G', z.kind === 'exit_speed' ? '—' : z.peak_g.toFixed(2)],
-      ['duration (s)', z.kind === 'exit_speed' ? '—' : z.duration_s.toFixed(3)],
+      ['peak G', peak],
+      ['duration (s)', duration],
       ['reason', z.reason || ''],
     ];
     for (const [label, c] of cells) {

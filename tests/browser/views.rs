@@ -261,6 +261,29 @@ async fn a_phone_reads_the_verdict_the_zones_and_the_views() {
         labelled.as_str().unwrap_or("").contains("reason"),
         "{labelled}"
     );
+    // Each zone is named and its figures shown as the printed report shows
+    // them, by the kinds the service publishes: a dash for the peak G of
+    // what is not a G level, and for the duration of an exit speed or of
+    // the end of a ride.
+    let kinds = fetch_json(c, "/api/v1/defaults").await["zone_kinds"].clone();
+    let rows = js(c, "return [...document.querySelectorAll('#zones tr[data-zone-kind]')].map(r => [r.dataset.zoneKind, ...['kind', 'peak G', 'duration (s)'].map(l => r.querySelector(`td[data-label=\"${l}\"]`).textContent)]);").await;
+    let rows = rows.as_array().cloned().unwrap_or_default();
+    assert!(rows.len() >= 2, "{rows:?}");
+    for row in &rows {
+        let kind = kinds
+            .as_array()
+            .and_then(|ks| ks.iter().find(|k| k["kind"] == row[0]))
+            .unwrap_or_else(|| panic!("{} is not a published kind", row[0]));
+        let measure = kind["measure"].as_str().unwrap_or_default();
+        assert_eq!(row[1], kind["label"], "{row}");
+        assert_eq!(row[2] == "—", measure != "peak_g", "{row} ({measure})");
+        assert_eq!(
+            row[3] == "—",
+            matches!(measure, "exit_speed" | "nothing"),
+            "{row} ({measure})"
+        );
+    }
+    println!("zone rows as the report shows them: {rows:?}");
     // Clicking a zone, far below, brings the views into sight.
     js(c, "document.querySelector('#zones tr[data-zone-kind=exit_speed]').scrollIntoView({block: 'end'});").await;
     let views_off = js(c, "const r = document.querySelector('.views').getBoundingClientRect(); return r.bottom < 0 || r.top > window.innerHeight;").await;

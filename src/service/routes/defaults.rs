@@ -15,6 +15,7 @@ use crate::geometry::design::{
 };
 use crate::rider::{PRESETS, Rider};
 use crate::safety::rulebook::{BUILT_IN, DEFAULT_ID, RuleBook};
+use crate::safety::zones::{ZoneKind, ZoneKindInfo};
 use crate::service::problem::Problem;
 use crate::sim::SimOptions;
 use crate::sim::options::Model;
@@ -50,6 +51,9 @@ pub struct Defaults {
     pub default_rule_set: &'static str,
     /// The built-in rule sets.
     pub rule_sets: Vec<BuiltInRuleSet>,
+    /// Every kind of danger zone: its name, family, whether it is a G level
+    /// and what its figures mean (the page shows them as the report does).
+    pub zone_kinds: Vec<ZoneKindInfo>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -191,6 +195,7 @@ pub fn build() -> Result<Defaults, String> {
         },
         default_rule_set: DEFAULT_ID,
         rule_sets,
+        zone_kinds: ZoneKind::ALL.into_iter().map(ZoneKind::info).collect(),
     })
 }
 
