@@ -39,40 +39,29 @@ pub(crate) fn start_frame(start: &Start) -> (Vec3, Vec3) {
     (t.normalize(), l)
 }
 
+/// The elements laid end to end from `start`, each with its section; errors
+/// for a bend no wider than its tube and for an axis over the length limit.
 fn from_elements(
     start: &Start,
     elements: &[Element],
     defaults: &Section,
 ) -> Result<Axis, InputError> {
     let mut r = Reader::new();
-    let (mut t, mut carry) = start_frame(start);
-    let mut p = start.position_m;
-    let mut s0 = 0.0;
+    let (t, carry) = start_frame(start);
+    let mut at = Cursor {
+        p: start.position_m,
+        t,
+        carry,
+        s0: 0.0,
+    };
     let mut segs = Vec::with_capacity(elements.len());
     let mut starts = Vec::with_capacity(elements.len());
     for (i, el) in elements.iter().enumerate() {
-        // The contract's frame: l = normalize(z × t), carried where t is vertical.
-        let zx = Vec3::z().cross(&t);
-        let l = if zx.norm() > VERTICAL_EPS {
-            zx.normalize()
-        } else {
-            (carry - t * t.dot(&carry)).normalize()
-        };
-        let u = t.cross(&l);
+        let (l, u) = at.frame();
         let section = el.overrides.apply(defaults);
-        starts.push(s0);
+        starts.push(at.s0);
         match el.kind {
-            ElementKind::Straight { length_m } => {
-                segs.push(Segment {
-                    s0,
-                    len: length_m,
-                    shape: Shape::Line { p0: p, t },
-                    left0: l,
-                });
-                p += t * length_m;
-                carry = l;
-                s0 += length_m;
-            }
+            ElementKind::Straight { length_m } => segs.push(at.straight(length_m, l)),
             ElementKind::Bend {
                 bend_radius_m,
                 angle_deg,
@@ -87,33 +76,10 @@ fn from_elements(
                         ),
                     );
                 }
-                let turn = turn_deg.to_radians();
-                let n = l * turn.cos() + u * turn.sin();
-                let c = p + n * bend_radius_m;
-                let b = t.cross(&n);
-                let angle = angle_deg.to_radians();
-                let len = bend_radius_m * angle;
-                segs.push(Segment {
-                    s0,
-                    len,
-                    shape: Shape::Arc {
-                        c,
-                        r: bend_radius_m,
-                        n0: n,
-                        t0: t,
-                        b,
-                        angle,
-                        end_dir: (angle.cos(), angle.sin()),
-                    },
-                    left0: l,
-                });
-                p = c + (t * angle.sin() - n * angle.cos()) * bend_radius_m;
-                t = (t * angle.cos() + n * angle.sin()).normalize();
-                carry = rotate(&l, &b, angle);
-                s0 += len;
+                segs.push(at.bend(l, u, bend_radius_m, angle_deg, turn_deg));
             }
         }
-        if s0 > MAX_AXIS_LENGTH_M {
+        if at.s0 > MAX_AXIS_LENGTH_M {
             r.error(
                 "elements",
                 format!(
@@ -129,6 +95,86 @@ fn from_elements(
     }
     let spans = element_spans(elements, &starts, defaults);
     Ok(Axis::new(segs, spans))
+}
+
+/// Where the next element starts: its point, tangent, the left vector carried
+/// through vertical stretches, and the chute length so far.
+struct Cursor {
+    p: Vec3,
+    t: Vec3,
+    carry: Vec3,
+    s0: f64,
+}
+
+impl Cursor {
+    /// The contract's frame at the cursor, left and up: l = normalize(z × t),
+    /// carried where t is vertical, u = t × l.
+    fn frame(&self) -> (Vec3, Vec3) {
+        let t = self.t;
+        let zx = Vec3::z().cross(&t);
+        let l = if zx.norm() > VERTICAL_EPS {
+            zx.normalize()
+        } else {
+            (self.carry - t * t.dot(&self.carry)).normalize()
+        };
+        let u = t.cross(&l);
+        (l, u)
+    }
+
+    /// A straight of `length_m` along the tangent, the cursor moved to its end.
+    fn straight(&mut self, length_m: f64, l: Vec3) -> Segment {
+        let seg = Segment {
+            s0: self.s0,
+            len: length_m,
+            shape: Shape::Line {
+                p0: self.p,
+                t: self.t,
+            },
+            left0: l,
+        };
+        self.p += self.t * length_m;
+        self.carry = l;
+        self.s0 += length_m;
+        seg
+    }
+
+    /// A bend of `bend_radius_m` through `angle_deg`, bending towards
+    /// cos(turn)·l + sin(turn)·u, the cursor moved to its end.
+    fn bend(
+        &mut self,
+        l: Vec3,
+        u: Vec3,
+        bend_radius_m: f64,
+        angle_deg: f64,
+        turn_deg: f64,
+    ) -> Segment {
+        let (p, t) = (self.p, self.t);
+        let turn = turn_deg.to_radians();
+        let n = l * turn.cos() + u * turn.sin();
+        let c = p + n * bend_radius_m;
+        let b = t.cross(&n);
+        let angle = angle_deg.to_radians();
+        let len = bend_radius_m * angle;
+        let seg = Segment {
+            s0: self.s0,
+            len,
+            shape: Shape::Arc {
+                c,
+                r: bend_radius_m,
+                n0: n,
+                t0: t,
+                b,
+                angle,
+                end_dir: (angle.cos(), angle.sin()),
+            },
+            left0: l,
+        };
+        self.p = c + (t * angle.sin() - n * angle.cos()) * bend_radius_m;
+        self.t = (t * angle.cos() + n * angle.sin()).normalize();
+        self.carry = rotate(&l, &b, angle);
+        self.s0 += len;
+        seg
+    }
 }
 
 /// The spline through (`tol_m` = 0) or within `tol_m` of `points`: its

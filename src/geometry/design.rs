@@ -185,96 +185,11 @@ impl Design {
             return Err(r.into_error());
         };
         r.deny_unknown(obj, "", TOP_FIELDS);
-        let name = match r.opt_str(obj, "", "name") {
-            Some(s) if s.chars().count() > MAX_NAME_CHARS => {
-                r.error(
-                    "name",
-                    format!("must be at most {MAX_NAME_CHARS} characters"),
-                );
-                String::new()
-            }
-            Some(s) => s.to_string(),
-            None => UNNAMED.to_string(),
-        };
-        if let Some(d) = obj.get("description")
-            && !d.is_string()
-            && !d.is_null()
-        {
-            r.error("description", "must be a string");
-        }
-        let description = obj
-            .get("description")
-            .and_then(Value::as_str)
-            .map(str::to_string);
+        let name = read_name(&mut r, obj);
+        let description = read_description(&mut r, obj);
         let metadata = obj.get("metadata").filter(|m| !m.is_null()).cloned();
-        let ov = read_overrides(&mut r, obj, "");
-        let defaults = Overrides {
-            tube_radius_m: Some(ov.tube_radius_m.unwrap_or(DEFAULT_TUBE_RADIUS_M)),
-            open_angle_deg: Some(ov.open_angle_deg.unwrap_or(DEFAULT_OPEN_ANGLE_DEG)),
-            friction: ov.friction,
-            water_flow_lps: ov.water_flow_lps,
-        }
-        .apply(&Section {
-            tube_radius_m: DEFAULT_TUBE_RADIUS_M,
-            open_angle_rad: DEFAULT_OPEN_ANGLE_DEG.to_radians(),
-            friction: DEFAULT_FRICTION,
-            friction_is_default: true,
-            water_flow_lps: None,
-        });
-
-        let has = |k: &str| obj.get(k).is_some_and(|v| !v.is_null());
-        let spec = match (has("elements"), has("points")) {
-            (true, true) => {
-                r.error("", "give exactly one of `elements` or `points`, not both");
-                None
-            }
-            (false, false) => {
-                r.error(
-                    "",
-                    "give exactly one of `elements` or `points` to define the axis",
-                );
-                None
-            }
-            (true, false) => {
-                if has("sections") {
-                    r.error(
-                        "sections",
-                        "only with `points`; elements carry their own overrides",
-                    );
-                }
-                for k in POINTS_ONLY_FIELDS.into_iter().filter(|k| has(k)) {
-                    r.error(k, "only with `points`: it says how to read them");
-                }
-                let start = read_start(&mut r, obj.get("start"));
-                let elements = read_elements(&mut r, &obj["elements"]);
-                match (start, elements) {
-                    (Some(start), Some(elements)) => Some(AxisSpec::Elements { start, elements }),
-                    _ => None,
-                }
-            }
-            (false, true) => {
-                if has("start") {
-                    r.error(
-                        "start",
-                        "only with `elements`; `points` give the axis' position",
-                    );
-                }
-                let mut frame = CadFrame::read(&mut r, obj);
-                let points = read_points(&mut r, &obj["points"], &mut frame);
-                let sections = match obj.get("sections") {
-                    None | Some(Value::Null) => Some(Vec::new()),
-                    Some(v) => read_sections(&mut r, v),
-                };
-                match (points, sections) {
-                    (Some(points), Some(sections)) => Some(AxisSpec::Points {
-                        points,
-                        sections,
-                        frame,
-                    }),
-                    _ => None,
-                }
-            }
-        };
+        let defaults = design_defaults(&read_overrides(&mut r, obj, ""));
+        let spec = read_spec(&mut r, obj);
         if r.has_errors() {
             return Err(r.into_error());
         }
@@ -291,6 +206,121 @@ impl Design {
             axis,
             points_fit,
         })
+    }
+}
+
+/// The design's `name`, at most [`MAX_NAME_CHARS`] characters; [`UNNAMED`]
+/// when it has none.
+fn read_name(r: &mut Reader, obj: &Map<String, Value>) -> String {
+    match r.opt_str(obj, "", "name") {
+        Some(s) if s.chars().count() > MAX_NAME_CHARS => {
+            r.error(
+                "name",
+                format!("must be at most {MAX_NAME_CHARS} characters"),
+            );
+            String::new()
+        }
+        Some(s) => s.to_string(),
+        None => UNNAMED.to_string(),
+    }
+}
+
+/// The design's optional `description`, which must be a string.
+fn read_description(r: &mut Reader, obj: &Map<String, Value>) -> Option<String> {
+    if let Some(d) = obj.get("description")
+        && !d.is_string()
+        && !d.is_null()
+    {
+        r.error("description", "must be a string");
+    }
+    obj.get("description")
+        .and_then(Value::as_str)
+        .map(str::to_string)
+}
+
+/// The section every part of the axis has unless it says otherwise: the
+/// design's top-level overrides on the built-in defaults.
+fn design_defaults(ov: &Overrides) -> Section {
+    Overrides {
+        tube_radius_m: Some(ov.tube_radius_m.unwrap_or(DEFAULT_TUBE_RADIUS_M)),
+        open_angle_deg: Some(ov.open_angle_deg.unwrap_or(DEFAULT_OPEN_ANGLE_DEG)),
+        friction: ov.friction,
+        water_flow_lps: ov.water_flow_lps,
+    }
+    .apply(&Section {
+        tube_radius_m: DEFAULT_TUBE_RADIUS_M,
+        open_angle_rad: DEFAULT_OPEN_ANGLE_DEG.to_radians(),
+        friction: DEFAULT_FRICTION,
+        friction_is_default: true,
+        water_flow_lps: None,
+    })
+}
+
+/// The axis as the design gives it: exactly one of `elements` (with a
+/// `start`) or `points` (with `sections` and the CAD fields); `None` when it
+/// is missing or has errors.
+fn read_spec(r: &mut Reader, obj: &Map<String, Value>) -> Option<AxisSpec> {
+    let has = |k: &str| obj.get(k).is_some_and(|v| !v.is_null());
+    match (has("elements"), has("points")) {
+        (true, true) => {
+            r.error("", "give exactly one of `elements` or `points`, not both");
+            None
+        }
+        (false, false) => {
+            r.error(
+                "",
+                "give exactly one of `elements` or `points` to define the axis",
+            );
+            None
+        }
+        (true, false) => read_elements_spec(r, obj),
+        (false, true) => read_points_spec(r, obj),
+    }
+}
+
+/// An axis of `elements` from a `start`; the fields that belong to `points`
+/// are errors.
+fn read_elements_spec(r: &mut Reader, obj: &Map<String, Value>) -> Option<AxisSpec> {
+    let has = |k: &str| obj.get(k).is_some_and(|v| !v.is_null());
+    if has("sections") {
+        r.error(
+            "sections",
+            "only with `points`; elements carry their own overrides",
+        );
+    }
+    for k in POINTS_ONLY_FIELDS.into_iter().filter(|k| has(k)) {
+        r.error(k, "only with `points`: it says how to read them");
+    }
+    let start = read_start(r, obj.get("start"));
+    let elements = read_elements(r, &obj["elements"]);
+    match (start, elements) {
+        (Some(start), Some(elements)) => Some(AxisSpec::Elements { start, elements }),
+        _ => None,
+    }
+}
+
+/// An axis of CAD `points` in their frame, with optional `sections`; a
+/// `start` is an error (the points place the axis).
+fn read_points_spec(r: &mut Reader, obj: &Map<String, Value>) -> Option<AxisSpec> {
+    if obj.get("start").is_some_and(|v| !v.is_null()) {
+        r.error(
+            "start",
+            "only with `elements`; `points` give the axis' position",
+        );
+    }
+    let mut frame = CadFrame::read(r, obj);
+    let points = read_points(r, &obj["points"], &mut frame);
+    let sections = match obj.get("sections") {
+        None | Some(Value::Null) => Some(Vec::new()),
+        Some(v) => read_sections(r, v),
+    };
+    match (points, sections) {
+        (Some(points), Some(sections)) => Some(AxisSpec::Points {
+            points,
+            sections,
+            frame,
+        }),
+        _ => None,
     }
 }
 
@@ -377,6 +407,9 @@ fn read_start(r: &mut Reader, v: Option<&Value>) -> Option<Start> {
     Some(start)
 }
 
+/// The `elements` array: 1 to [`MAX_ELEMENTS`] straights and bends, each
+/// with its own overrides. An element with errors is left out (its errors
+/// reported).
 fn read_elements(r: &mut Reader, v: &Value) -> Option<Vec<Element>> {
     let Value::Array(items) = v else {
         r.error(
@@ -408,85 +441,95 @@ fn read_elements(r: &mut Reader, v: &Value) -> Option<Vec<Element>> {
         let Some(obj) = r.object(item, &path) else {
             continue;
         };
-        let kind = match obj.get("type") {
-            Some(Value::String(t)) if t == "straight" => {
-                r.deny_unknown(obj, &path, STRAIGHT_FIELDS);
-                r.num(
-                    obj,
-                    &path,
-                    "length_m",
-                    Num::Positive {
-                        max: MAX_AXIS_LENGTH_M,
-                    },
-                )
-                .map(|length_m| ElementKind::Straight { length_m })
-            }
-            Some(Value::String(t)) if t == "bend" => {
-                r.deny_unknown(obj, &path, BEND_FIELDS);
-                let radius = r.num(
-                    obj,
-                    &path,
-                    "bend_radius_m",
-                    Num::Positive {
-                        max: MAX_BEND_RADIUS_M,
-                    },
-                );
-                let angle = r.num(
-                    obj,
-                    &path,
-                    "angle_deg",
-                    Num::Positive {
-                        max: MAX_BEND_ANGLE_DEG,
-                    },
-                );
-                let turn = r.num(
-                    obj,
-                    &path,
-                    "turn_deg",
-                    Num::Range {
-                        min: -3600.0,
-                        max: 3600.0,
-                    },
-                );
-                match (radius, angle, turn) {
-                    (Some(bend_radius_m), Some(angle_deg), Some(turn_deg)) => {
-                        Some(ElementKind::Bend {
-                            bend_radius_m,
-                            angle_deg,
-                            turn_deg,
-                        })
-                    }
-                    _ => None,
-                }
-            }
-            Some(Value::String(t)) => {
-                r.error(
-                    join(&path, "type"),
-                    format!("unknown element type \"{t}\"; expected \"straight\" or \"bend\""),
-                );
-                None
-            }
-            None | Some(Value::Null) => {
-                r.error(join(&path, "type"), "is required: \"straight\" or \"bend\"");
-                None
-            }
-            Some(other) => {
-                r.error(
-                    join(&path, "type"),
-                    format!(
-                        "must be the string \"straight\" or \"bend\", got {}",
-                        crate::input::type_name(other)
-                    ),
-                );
-                None
-            }
-        };
+        let kind = read_element_kind(r, obj, &path);
         let overrides = read_overrides(r, obj, &path);
         if let Some(kind) = kind {
             out.push(Element { kind, overrides });
         }
     }
     Some(out)
+}
+
+/// What element `obj` at `path` is, by its `type`: a straight's length or a
+/// bend's radius, angle and turn.
+fn read_element_kind(r: &mut Reader, obj: &Map<String, Value>, path: &str) -> Option<ElementKind> {
+    match obj.get("type") {
+        Some(Value::String(t)) if t == "straight" => {
+            r.deny_unknown(obj, path, STRAIGHT_FIELDS);
+            r.num(
+                obj,
+                path,
+                "length_m",
+                Num::Positive {
+                    max: MAX_AXIS_LENGTH_M,
+                },
+            )
+            .map(|length_m| ElementKind::Straight { length_m })
+        }
+        Some(Value::String(t)) if t == "bend" => {
+            r.deny_unknown(obj, path, BEND_FIELDS);
+            read_bend(r, obj, path)
+        }
+        Some(Value::String(t)) => {
+            r.error(
+                join(path, "type"),
+                format!("unknown element type \"{t}\"; expected \"straight\" or \"bend\""),
+            );
+            None
+        }
+        None | Some(Value::Null) => {
+            r.error(join(path, "type"), "is required: \"straight\" or \"bend\"");
+            None
+        }
+        Some(other) => {
+            r.error(
+                join(path, "type"),
+                format!(
+                    "must be the string \"straight\" or \"bend\", got {}",
+                    crate::input::type_name(other)
+                ),
+            );
+            None
+        }
+    }
+}
+
+/// A bend's required radius, angle and `turn_deg` (which way it bends,
+/// about the current tangent).
+fn read_bend(r: &mut Reader, obj: &Map<String, Value>, path: &str) -> Option<ElementKind> {
+    let radius = r.num(
+        obj,
+        path,
+        "bend_radius_m",
+        Num::Positive {
+            max: MAX_BEND_RADIUS_M,
+        },
+    );
+    let angle = r.num(
+        obj,
+        path,
+        "angle_deg",
+        Num::Positive {
+            max: MAX_BEND_ANGLE_DEG,
+        },
+    );
+    let turn = r.num(
+        obj,
+        path,
+        "turn_deg",
+        Num::Range {
+            min: -3600.0,
+            max: 3600.0,
+        },
+    );
+    match (radius, angle, turn) {
+        (Some(bend_radius_m), Some(angle_deg), Some(turn_deg)) => Some(ElementKind::Bend {
+            bend_radius_m,
+            angle_deg,
+            turn_deg,
+        }),
+        _ => None,
+    }
 }
 
 /// The points in metres, z up; `frame` learns their rounding step.

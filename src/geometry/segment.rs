@@ -141,129 +141,142 @@ impl Segment {
     /// length along the segment is left out (NaN) where it costs something
     /// (inside an arc: an atan2; on a cubic: the arc-length quadrature), for
     /// the contact spheres, which need only the point and the distance.
+    ///
+    /// It runs for every contact sphere in every integration step: the
+    /// pieces per shape are `#[inline(always)]`, so they compile into it with
+    /// no call per shape.
     #[inline]
     pub fn project_with<const SIGMA: bool>(&self, q: &Vec3) -> Local {
         match &self.shape {
-            Shape::Line { p0, t } => {
-                let raw = (q - p0).dot(t);
-                let (sigma, clamped) = clamp(raw, self.len);
-                let point = p0 + t * sigma;
-                Local {
-                    sigma,
-                    point,
-                    dist2: (q - point).norm_squared(),
-                    clamped,
-                }
-            }
+            Shape::Line { p0, t } => self.project_line(q, p0, t),
             Shape::Arc {
                 c,
                 r,
                 n0,
                 t0,
                 angle,
-                end_dir: (ca, sa),
+                end_dir,
                 ..
-            } => {
-                let w = q - c;
-                // In-plane coordinates of q around the centre, from the start
-                // point's direction -n0 towards t0; theta, its angle from the
-                // start direction in [0, 2π), is inside the arc when
-                // theta <= angle: for angle <= π when q is on the start's side
-                // (y >= 0) and before the end direction (cross >= 0), for a
-                // longer arc when either holds.
-                let (x, y) = (-w.dot(n0), w.dot(t0));
-                let before_end = x * sa - y * ca >= 0.0;
-                let inside = if *angle <= std::f64::consts::PI {
-                    y >= 0.0 && before_end
-                } else {
-                    y >= 0.0 || before_end
+            } => self.project_arc::<SIGMA>(q, c, *r, (n0, t0), *angle, *end_dir),
+            Shape::Cubic { a, b, c, d, h } => self.project_cubic::<SIGMA>(q, a, b, c, d, *h),
+        }
+    }
+
+    /// [`Self::project_with`] on the line `p0 + t·sigma`: the foot of the
+    /// perpendicular, clamped to the segment's ends.
+    #[inline(always)]
+    fn project_line(&self, q: &Vec3, p0: &Vec3, t: &Vec3) -> Local {
+        let raw = (q - p0).dot(t);
+        let (sigma, clamped) = clamp(raw, self.len);
+        let point = p0 + t * sigma;
+        Local {
+            sigma,
+            point,
+            dist2: (q - point).norm_squared(),
+            clamped,
+        }
+    }
+
+    /// [`Self::project_with`] on the arc around `c` of radius `r` that
+    /// starts at `c - r·n0` heading `t0` and turns through `angle`, its end
+    /// in the in-plane direction `(ca, sa)` = `(cos angle, sin angle)`.
+    #[inline(always)]
+    fn project_arc<const SIGMA: bool>(
+        &self,
+        q: &Vec3,
+        c: &Vec3,
+        r: f64,
+        (n0, t0): (&Vec3, &Vec3),
+        angle: f64,
+        (ca, sa): (f64, f64),
+    ) -> Local {
+        let w = q - c;
+        // In-plane coordinates of q around the centre, from the start
+        // point's direction -n0 towards t0; theta, its angle from the
+        // start direction in [0, 2π), is inside the arc when
+        // theta <= angle: for angle <= π when q is on the start's side
+        // (y >= 0) and before the end direction (cross >= 0), for a
+        // longer arc when either holds.
+        let (x, y) = (-w.dot(n0), w.dot(t0));
+        let before_end = x * sa - y * ca >= 0.0;
+        let inside = if angle <= std::f64::consts::PI {
+            y >= 0.0 && before_end
+        } else {
+            y >= 0.0 || before_end
+        };
+        let rho = (x * x + y * y).sqrt();
+        let (point, sigma, clamped) = if inside {
+            // The nearest point is the in-plane direction scaled to
+            // the radius.
+            let point = if rho > 1e-12 {
+                c + (t0 * y - n0 * x) * (r / rho)
+            } else {
+                c - n0 * r
+            };
+            let sigma = if SIGMA {
+                arc_sigma(x, y, angle, r)
+            } else {
+                f64::NAN
+            };
+            (point, sigma, 0)
+        } else if x * ca + y * sa > x {
+            // Outside: the nearer end, the one whose direction is
+            // nearer q's.
+            (c + (t0 * sa - n0 * ca) * r, self.len, 1)
+        } else {
+            (c - n0 * r, 0.0, -1)
+        };
+        Local {
+            sigma,
+            point,
+            dist2: (q - point).norm_squared(),
+            clamped,
+        }
+    }
+
+    /// [`Self::project_with`] on the cubic `a + b u + c u² + d u³`, `u` in
+    /// `[0, h]`: Newton's nearest parameter ([`cubic_nearest_u`]), or an end
+    /// where that is nearer.
+    #[inline(always)]
+    fn project_cubic<const SIGMA: bool>(
+        &self,
+        q: &Vec3,
+        a: &Vec3,
+        b: &Vec3,
+        c: &Vec3,
+        d: &Vec3,
+        h: f64,
+    ) -> Local {
+        let u = cubic_nearest_u(q, a, b, c, d, h);
+        let clamped = if u <= 0.0 {
+            -1
+        } else if u >= h {
+            1
+        } else {
+            0
+        };
+        let point = a + (b + (c + d * u) * u) * u;
+        let mut best = Local {
+            sigma: if SIGMA { self.arclen_u(u) } else { f64::NAN },
+            point,
+            dist2: (q - point).norm_squared(),
+            clamped,
+        };
+        // Newton may settle on a clamped end when the interior is nearer or
+        // the other way round; the ends are cheap to compare.
+        for (uu, cl) in [(0.0, -1i8), (h, 1i8)] {
+            let p = a + (b + (c + d * uu) * uu) * uu;
+            let d2 = (q - p).norm_squared();
+            if d2 < best.dist2 - 1e-15 {
+                best = Local {
+                    sigma: if cl < 0 { 0.0 } else { self.len },
+                    point: p,
+                    dist2: d2,
+                    clamped: cl,
                 };
-                let rho = (x * x + y * y).sqrt();
-                let (point, sigma, clamped) = if inside {
-                    // The nearest point is the in-plane direction scaled to
-                    // the radius.
-                    let point = if rho > 1e-12 {
-                        c + (t0 * y - n0 * x) * (r / rho)
-                    } else {
-                        c - n0 * *r
-                    };
-                    let sigma = if SIGMA {
-                        arc_sigma(x, y, *angle, *r)
-                    } else {
-                        f64::NAN
-                    };
-                    (point, sigma, 0)
-                } else if x * ca + y * sa > x {
-                    // Outside: the nearer end, the one whose direction is
-                    // nearer q's.
-                    (c + (t0 * *sa - n0 * *ca) * *r, self.len, 1)
-                } else {
-                    (c - n0 * *r, 0.0, -1)
-                };
-                Local {
-                    sigma,
-                    point,
-                    dist2: (q - point).norm_squared(),
-                    clamped,
-                }
-            }
-            Shape::Cubic { a, b, c, d, h } => {
-                let p_end = a + (b + (c + d * *h) * *h) * *h;
-                let chord = p_end - a;
-                let mut u = ((q - a).dot(&chord) / chord.norm_squared() * h).clamp(0.0, *h);
-                // Newton on D(u) = |P(u) - q|²/2: D' = (P-q)·P', D'' = P'·P' + (P-q)·P''.
-                // D'' > 0 whenever q is nearer the axis than the radius of curvature,
-                // which validation guarantees for points inside the tube.
-                for _ in 0..12 {
-                    let p = a + (b + (c + d * u) * u) * u;
-                    let d1 = b + (c * 2.0 + d * (3.0 * u)) * u;
-                    let d2 = c * 2.0 + d * (6.0 * u);
-                    let e = p - q;
-                    let g = e.dot(&d1);
-                    let hess = d1.norm_squared() + e.dot(&d2);
-                    let step = if hess > 1e-12 {
-                        g / hess
-                    } else {
-                        g / d1.norm_squared().max(1e-12)
-                    };
-                    let nu = (u - step).clamp(0.0, *h);
-                    let done = (nu - u).abs() < 1e-12 * h.max(1.0);
-                    u = nu;
-                    if done {
-                        break;
-                    }
-                }
-                let clamped = if u <= 0.0 {
-                    -1
-                } else if u >= *h {
-                    1
-                } else {
-                    0
-                };
-                let point = a + (b + (c + d * u) * u) * u;
-                let mut best = Local {
-                    sigma: if SIGMA { self.arclen_u(u) } else { f64::NAN },
-                    point,
-                    dist2: (q - point).norm_squared(),
-                    clamped,
-                };
-                // Newton may settle on a clamped end when the interior is nearer or
-                // the other way round; the ends are cheap to compare.
-                for (uu, cl) in [(0.0, -1i8), (*h, 1i8)] {
-                    let p = a + (b + (c + d * uu) * uu) * uu;
-                    let d2 = (q - p).norm_squared();
-                    if d2 < best.dist2 - 1e-15 {
-                        best = Local {
-                            sigma: if cl < 0 { 0.0 } else { self.len },
-                            point: p,
-                            dist2: d2,
-                            clamped: cl,
-                        };
-                    }
-                }
-                best
             }
         }
+        best
     }
 
     /// Arc length from the start to parameter `u` of a cubic.
@@ -300,6 +313,39 @@ impl Segment {
             _ => sigma,
         }
     }
+}
+
+/// The parameter in `[0, h]` of the cubic `a + b u + c u² + d u³` nearest
+/// `q`: Newton on D(u) = |P(u) - q|²/2 from the projection on the chord, at
+/// most 12 steps, each clamped to `[0, h]`.
+#[inline(always)]
+fn cubic_nearest_u(q: &Vec3, a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3, h: f64) -> f64 {
+    let p_end = a + (b + (c + d * h) * h) * h;
+    let chord = p_end - a;
+    let mut u = ((q - a).dot(&chord) / chord.norm_squared() * h).clamp(0.0, h);
+    // Newton on D(u) = |P(u) - q|²/2: D' = (P-q)·P', D'' = P'·P' + (P-q)·P''.
+    // D'' > 0 whenever q is nearer the axis than the radius of curvature,
+    // which validation guarantees for points inside the tube.
+    for _ in 0..12 {
+        let p = a + (b + (c + d * u) * u) * u;
+        let d1 = b + (c * 2.0 + d * (3.0 * u)) * u;
+        let d2 = c * 2.0 + d * (6.0 * u);
+        let e = p - q;
+        let g = e.dot(&d1);
+        let hess = d1.norm_squared() + e.dot(&d2);
+        let step = if hess > 1e-12 {
+            g / hess
+        } else {
+            g / d1.norm_squared().max(1e-12)
+        };
+        let nu = (u - step).clamp(0.0, h);
+        let done = (nu - u).abs() < 1e-12 * h.max(1.0);
+        u = nu;
+        if done {
+            break;
+        }
+    }
+    u
 }
 
 /// Arc length along an arc of radius `r` through `angle` to the in-plane

@@ -131,8 +131,27 @@ impl<'a> System<'a> {
 
     /// The smoothing spline for `alpha` (0: the interpolating one).
     fn solve(&self, alpha: f64) -> Smoothed {
+        let ldl = self.factor(alpha);
+        let gamma = self.second_derivatives(&ldl);
+        let (values, worst, at) = self.values(&gamma, alpha);
+        let n = self.y.len();
+        let mut second = Vec::with_capacity(n);
+        second.push(Vec3::zeros());
+        second.extend(gamma);
+        second.push(Vec3::zeros());
+        Smoothed {
+            values,
+            second,
+            h: self.h.clone(),
+            max_deviation_m: worst,
+            max_deviation_at: at,
+        }
+    }
+
+    /// LDLᵀ of the pentadiagonal R + α QᵀQ: its diagonal d and the two
+    /// subdiagonals of L, l1 = L[j+1][j] and l2 = L[j+2][j].
+    fn factor(&self, alpha: f64) -> Ldl {
         let m = self.q.len();
-        // LDLᵀ of the pentadiagonal R + α QᵀQ: l1 = L[j+1][j], l2 = L[j+2][j].
         let mut d = vec![0.0; m];
         let mut l1 = vec![0.0; m];
         let mut l2 = vec![0.0; m];
@@ -156,6 +175,14 @@ impl<'a> System<'a> {
             l1[j] = (a1 - carry) / dj;
             l2[j] = a2 / dj;
         }
+        Ldl { d, l1, l2 }
+    }
+
+    /// γ, the spline's second derivatives at the inner knots: (R + α QᵀQ) γ
+    /// = Qᵀy solved with the factors, forward then back.
+    fn second_derivatives(&self, f: &Ldl) -> Vec<Vec3> {
+        let (d, l1, l2) = (&f.d, &f.l1, &f.l2);
+        let m = self.q.len();
         let mut z = self.qty.clone();
         for j in 0..m {
             if j >= 1 {
@@ -178,7 +205,14 @@ impl<'a> System<'a> {
             }
             gamma[j] = x;
         }
-        // g = y - α Q γ; row i of Q γ gathers columns i - 2, i - 1 and i.
+        gamma
+    }
+
+    /// The spline's values at the knots, g = y - α Q γ, with the largest
+    /// deviation from a point and that point's index.
+    fn values(&self, gamma: &[Vec3], alpha: f64) -> (Vec<Vec3>, f64, usize) {
+        let m = self.q.len();
+        // Row i of Q γ gathers columns i - 2, i - 1 and i.
         let n = self.y.len();
         let mut values = Vec::with_capacity(n);
         let (mut worst, mut at) = (0.0f64, 0);
@@ -203,18 +237,16 @@ impl<'a> System<'a> {
             }
             values.push(g);
         }
-        let mut second = Vec::with_capacity(n);
-        second.push(Vec3::zeros());
-        second.extend(gamma);
-        second.push(Vec3::zeros());
-        Smoothed {
-            values,
-            second,
-            h: self.h.clone(),
-            max_deviation_m: worst,
-            max_deviation_at: at,
-        }
+        (values, worst, at)
     }
+}
+
+/// The factors of [`System::factor`]: LDLᵀ with L unit lower triangular and
+/// two subdiagonals wide.
+struct Ldl {
+    d: Vec<f64>,
+    l1: Vec<f64>,
+    l2: Vec<f64>,
 }
 
 #[cfg(test)]

@@ -5,8 +5,9 @@
 
 use super::body::{Body, RiderConsts};
 use super::water::{self, Water};
+use crate::geometry::lanes::Projections4;
 use crate::geometry::{Axis, AxisPoint, Hint, Vec3};
-use crate::math::{F4, G, LANES, Points4, atan2};
+use crate::math::{F4, G, LANES, M4, Points4, atan2};
 use crate::rider::MAX_SPHERES;
 
 /// Friction regularisation speed (m/s): below it the Coulomb force fades
@@ -146,6 +147,9 @@ fn evaluate_one_by_one(
 /// one when the batch holds it).
 /// Lanes whose section has a boundary inside the segment or a rim take the
 /// one-sphere [`contact_force`].
+///
+/// It runs for every batch of every force evaluation: its pieces are
+/// `#[inline(always)]`, so they compile into it with no calls between them.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn batch(
@@ -160,59 +164,156 @@ fn batch(
     sum: &mut Sum,
 ) -> AxisPoint {
     const LAST: usize = LANES - 1;
-    // The arms `rm * p` and centres lane by lane, in nalgebra's order of terms.
-    let m = rm.matrix();
-    let (p, pos) = (&b.p, &body.pos);
-    let row = |i: usize| (p.x * m[(i, 0)] + p.y * m[(i, 1)]) + p.z * m[(i, 2)];
-    let arm = Points4 {
-        x: row(0),
-        y: row(1),
-        z: row(2),
+    let cx = Ctx {
+        axis,
+        rc,
+        friction,
+        body,
+        w: angvel_world,
     };
-    let q = Points4 {
-        x: arm.x + pos.x,
-        y: arm.y + pos.y,
-        z: arm.z + pos.z,
-    };
-    let radius = b.radius;
+    let centres = Centres::of(rm, b, &body.pos);
+    let ap = project_lanes(axis, &centres.q, b, hints);
+    let walls = Walls::of(axis, rc, friction, &ap);
+    let forces = lane_forces(&cx, b, &centres, &ap, &walls);
+    let com = ap.get(LAST);
+    if !walls.alone.iter().any(|&a| a) {
+        // Every lane computed above (nearly always). Kept apart from the loop
+        // below: one loop for both ran 3.7 % more instructions per ride.
+        for k in 0..LANES {
+            if b.used[k] && forces.touch.lane(k) {
+                sum.add(forces.f.get(k), forces.lever.get(k));
+            }
+        }
+        return com;
+    }
+    add_mixed(&cx, b, &centres.arm, &ap, &walls, &forces, sum);
+    com
+}
+
+/// What one force evaluation's batches share: the axis, the rider, the
+/// friction override and the body's state, its angular velocity in the
+/// world frame.
+struct Ctx<'a> {
+    axis: &'a Axis,
+    rc: &'a RiderConsts,
+    friction: Option<f64>,
+    body: &'a Body,
+    w: &'a Vec3,
+}
+
+/// A batch's contact zones in the world frame, lane by lane: the arms from
+/// the centre of mass and the centres.
+struct Centres {
+    arm: Points4,
+    q: Points4,
+}
+
+impl Centres {
+    /// The arms `rm * p` and centres `pos + arm` of batch `b`, in
+    /// nalgebra's order of terms.
+    #[inline(always)]
+    fn of(rm: &nalgebra::Rotation3<f64>, b: &super::body::Batch, pos: &Vec3) -> Centres {
+        let m = rm.matrix();
+        let p = &b.p;
+        let row = |i: usize| (p.x * m[(i, 0)] + p.y * m[(i, 1)]) + p.z * m[(i, 2)];
+        let arm = Points4 {
+            x: row(0),
+            y: row(1),
+            z: row(2),
+        };
+        let q = Points4 {
+            x: arm.x + pos.x,
+            y: arm.y + pos.y,
+            z: arm.z + pos.z,
+        };
+        Centres { arm, q }
+    }
+}
+
+/// The centres `q` of batch `b` projected onto the axis, each lane from its
+/// hint; the lanes that own a hint write their segment back.
+#[inline(always)]
+fn project_lanes(
+    axis: &Axis,
+    q: &Points4,
+    b: &super::body::Batch,
+    hints: &mut Hints,
+) -> Projections4 {
     // Fixed-length copies (a slice would call memcpy); the slots are below
     // MAX_SPHERES, a power of two, so the mask takes the bounds checks away.
     const MASK: usize = MAX_SPHERES - 1;
     let lane_hints: [Hint; LANES] = std::array::from_fn(|k| hints.0[b.slot[k] & MASK]);
-    let ap = axis.project4(&q, &lane_hints);
+    let ap = axis.project4(q, &lane_hints);
     for k in 0..LANES {
         if b.writes[k] {
             hints.0[b.slot[k] & MASK] = Hint(ap.seg[k]);
         }
     }
+    ap
+}
 
-    // Per lane: the section's radius and friction, or the one-sphere path.
-    let mut tube = F4::default();
-    let mut mu = F4::default();
-    let mut alone = [false; LANES];
-    let mut sec0 = None;
-    if ap.seg.iter().all(|&g| g == ap.seg[0]) {
-        sec0 = axis.section_of_segment(ap.seg[0]).filter(|s| !s.is_open());
-    }
-    if let Some(sec) = sec0 {
-        tube = F4::splat(sec.tube_radius_m);
-        mu = F4::splat(friction.unwrap_or(sec.friction) * rc.friction_factor);
-    } else {
-        for k in 0..LANES {
-            match axis.section_of_segment(ap.seg[k]) {
-                Some(sec) if !sec.is_open() => {
-                    tube[k] = sec.tube_radius_m;
-                    mu[k] = friction.unwrap_or(sec.friction) * rc.friction_factor;
+/// Per lane, the wall at its projection: the section's tube radius and
+/// friction (the override, or the section's, times the rider's factor), or
+/// `alone` where the section is open and the lane takes the one-sphere path.
+struct Walls {
+    tube: F4,
+    mu: F4,
+    alone: [bool; LANES],
+}
+
+impl Walls {
+    /// The walls at projections `ap`: one section's, splatted, when every
+    /// lane is on one closed segment (nearly always), else lane by lane.
+    #[inline(always)]
+    fn of(axis: &Axis, rc: &RiderConsts, friction: Option<f64>, ap: &Projections4) -> Walls {
+        let mut tube = F4::default();
+        let mut mu = F4::default();
+        let mut alone = [false; LANES];
+        let mut sec0 = None;
+        if ap.seg.iter().all(|&g| g == ap.seg[0]) {
+            sec0 = axis.section_of_segment(ap.seg[0]).filter(|s| !s.is_open());
+        }
+        if let Some(sec) = sec0 {
+            tube = F4::splat(sec.tube_radius_m);
+            mu = F4::splat(friction.unwrap_or(sec.friction) * rc.friction_factor);
+        } else {
+            for k in 0..LANES {
+                match axis.section_of_segment(ap.seg[k]) {
+                    Some(sec) if !sec.is_open() => {
+                        tube[k] = sec.tube_radius_m;
+                        mu[k] = friction.unwrap_or(sec.friction) * rc.friction_factor;
+                    }
+                    _ => alone[k] = true,
                 }
-                _ => alone[k] = true,
             }
         }
+        Walls { tube, mu, alone }
     }
+}
 
-    // Seed eq. 1-2 in every lane, in `contact_force`'s order of operations.
-    let (w, v0) = (angvel_world, body.linvel);
+/// Every lane's contact force, its lever from the centre of mass, and
+/// whether the lane touches (penetrating, off the axis, pushing outwards).
+struct LaneForces {
+    f: Points4,
+    lever: Points4,
+    touch: M4,
+}
+
+/// Seed eq. 1-2 in every lane, in [`contact_force`]'s order of operations:
+/// the penetration, the normal force with its damping, and the regularised
+/// friction against the sliding velocity.
+#[inline(always)]
+fn lane_forces(
+    cx: &Ctx<'_>,
+    b: &super::body::Batch,
+    c: &Centres,
+    ap: &Projections4,
+    walls: &Walls,
+) -> LaneForces {
+    let (arm, q, radius, rc) = (&c.arm, &c.q, b.radius, cx.rc);
+    let (w, v0) = (cx.w, cx.body.linvel);
     let dist = ap.dist;
-    let u = (dist + radius) - tube;
+    let u = (dist + radius) - walls.tube;
     let inv = F4::splat(1.0) / dist;
     let (ox, oy, oz) = (
         (q.x - ap.point.x) * inv,
@@ -231,7 +332,7 @@ fn batch(
     let v_out = (ox * vx + oy * vy) + oz * vz;
     let normal = u * rc.k + (u * rc.c) * v_out;
     let (tx, ty, tz) = (vx - ox * v_out, vy - oy * v_out, vz - oz * v_out);
-    let coef = (-mu * normal)
+    let coef = (-walls.mu * normal)
         / (((tx * tx + ty * ty) + tz * tz) + FRICTION_REG_MPS * FRICTION_REG_MPS).sqrt();
     let f = Points4 {
         x: tx * coef - ox * normal,
@@ -240,29 +341,42 @@ fn batch(
     };
     let zero = F4::splat(0.0);
     let touch = u.gt(zero) & dist.gt(zero) & normal.gt(zero);
+    LaneForces { f, lever, touch }
+}
 
-    let com = ap.get(LAST);
-    if !alone.iter().any(|&a| a) {
-        // Every lane computed above (nearly always). Kept apart from the loop
-        // below: one loop for both ran 3.7 % more instructions per ride.
-        for k in 0..LANES {
-            if b.used[k] && touch.lane(k) {
-                sum.add(f.get(k), lever.get(k));
-            }
-        }
-        return com;
-    }
+/// The used lanes' forces added to `sum` in lane order when some lanes are
+/// alone on their `walls`: those by the one-sphere [`contact_force`], the
+/// rest as computed in `forces`.
+#[inline(always)]
+fn add_mixed(
+    cx: &Ctx<'_>,
+    b: &super::body::Batch,
+    arm: &Points4,
+    ap: &Projections4,
+    walls: &Walls,
+    forces: &LaneForces,
+    sum: &mut Sum,
+) {
     for k in 0..LANES {
         if !b.used[k] {
             continue;
         }
-        let c = if alone[k] {
+        let c = if walls.alone[k] {
             let a = ap.get(k);
-            contact_force(axis, rc, friction, body, w, &arm.get(k), radius[k], &a)
-        } else if touch.lane(k) {
+            contact_force(
+                cx.axis,
+                cx.rc,
+                cx.friction,
+                cx.body,
+                cx.w,
+                &arm.get(k),
+                b.radius[k],
+                &a,
+            )
+        } else if forces.touch.lane(k) {
             Some(Contact {
-                force: f.get(k),
-                lever: lever.get(k),
+                force: forces.f.get(k),
+                lever: forces.lever.get(k),
             })
         } else {
             None
@@ -271,7 +385,6 @@ fn batch(
             sum.add(c.force, c.lever);
         }
     }
-    com
 }
 
 /// The accelerations from the summed contact force and torque.

@@ -196,6 +196,16 @@ impl SimOptions {
     /// Checks ranges and the documented limits (README.md, "Limits").
     pub fn validate(&self) -> Result<(), InputError> {
         let mut r = Reader::new();
+        self.check_ranges(&mut r);
+        if r.has_errors() {
+            return Err(r.into_error());
+        }
+        self.check_combinations(&mut r);
+        r.finish(())
+    }
+
+    /// Each option within its own range, errors into `r`.
+    fn check_ranges(&self, r: &mut Reader) {
         let mut check = |field: &str, x: f64, rule: Num| {
             r.num_value(&serde_json::json!(x), field, rule);
         };
@@ -246,9 +256,13 @@ impl SimOptions {
                 },
             );
         }
-        if r.has_errors() {
-            return Err(r.into_error());
-        }
+    }
+
+    /// The options that limit one another, errors into `r`: the steps and
+    /// samples a ride may take, the samples no finer than the steps, the G
+    /// filter well below the step rate. Only meaningful once every option is
+    /// in range.
+    fn check_combinations(&self, r: &mut Reader) {
         if self.max_time_s / self.dt_s > MAX_STEPS {
             r.error(
                 "dt_s",
@@ -288,7 +302,6 @@ impl SimOptions {
                 ),
             );
         }
-        r.finish(())
     }
 
     /// Checks what depends on the axis: the start lies on it.
