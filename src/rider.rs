@@ -73,7 +73,7 @@ use crate::geometry::Vec3;
 use crate::input::{InputError, Num, Reader, index};
 use crate::math::G;
 use serde::Serialize;
-use serde_json::Value;
+use serde_json::{Map, Value};
 
 /// Adult contact stiffness per contact (N/m); see the module docs.
 pub const ADULT_STIFFNESS_N_PER_M: f64 = 2.0e4;
@@ -265,95 +265,150 @@ impl Rider {
                 ),
             ));
         };
-        r.deny_unknown(
-            obj,
-            path,
-            &[
-                "name",
-                "mass_kg",
-                "inertia_kgm2",
-                "spheres_m",
-                "sphere_radius_m",
-                "hull_radius_m",
-                "stiffness_n_per_m",
-                "damping_ns_per_m2",
-                "drag_area_m2",
-                "vehicle",
-                "wetted_width_m",
-                "body_depth_m",
-                "hold_torque_nm",
-                "friction_factor",
-            ],
-        );
+        r.deny_unknown(obj, path, RIDER_FIELDS);
         let name = r.opt_str(obj, path, "name").unwrap_or("custom").to_string();
         let mass = r.num(obj, path, "mass_kg", Num::Positive { max: 500.0 });
-        let inertia = match obj.get("inertia_kgm2") {
-            None | Some(Value::Null) => {
-                r.error(
-                    crate::input::join(path, "inertia_kgm2"),
-                    "is required: [Ix, Iy, Iz] in kg·m²",
-                );
-                None
-            }
-            Some(v) => {
-                let p = crate::input::join(path, "inertia_kgm2");
-                r.vec3(v, &p).and_then(|i| {
-                    if i.iter().all(|&x| x > 0.0 && x <= 1000.0) {
-                        Some(i)
-                    } else {
-                        r.error(
-                            p,
-                            "each principal moment must be greater than 0 and at most 1000 kg·m²",
-                        );
-                        None
-                    }
-                })
-            }
-        };
-        let spheres_path = crate::input::join(path, "spheres_m");
-        let spheres = match obj.get("spheres_m") {
-            Some(Value::Array(items)) if (1..=MAX_CONTACT_SPHERES).contains(&items.len()) => {
-                let mut out = Vec::with_capacity(items.len());
-                for (i, item) in items.iter().enumerate() {
-                    let p = index(&spheres_path, i);
-                    if let Some(c) = r.vec3(item, &p) {
-                        if c.iter().any(|x| x.abs() > 3.0) {
-                            r.error(p, "sphere centres must be within 3 m of the centre of mass");
-                        }
-                        out.push(c);
-                    }
-                }
-                Some(out)
-            }
-            Some(Value::Array(items)) => {
-                r.error(
-                    &spheres_path,
-                    format!(
-                        "needs 1 to {MAX_CONTACT_SPHERES} contact spheres, got {}",
-                        items.len()
-                    ),
-                );
-                None
-            }
-            None | Some(Value::Null) => {
-                r.error(
-                    &spheres_path,
-                    "is required: contact sphere centres [[x, y, z], ...] in m",
-                );
-                None
-            }
-            Some(other) => {
-                r.error(
-                    &spheres_path,
-                    format!(
-                        "must be an array of [x, y, z], got {}",
-                        crate::input::type_name(other)
-                    ),
-                );
-                None
-            }
-        };
+        let inertia = read_inertia(&mut r, obj, path);
+        let spheres = read_spheres(&mut r, obj, path);
         let radius = r.num(obj, path, "sphere_radius_m", Num::Positive { max: 0.5 });
+        let overrides = Overrides::read(&mut r, obj, path);
+        if r.has_errors() {
+            return Err(r.into_error());
+        }
+        let (Some(mass), Some(inertia), Some(spheres), Some(radius)) =
+            (mass, inertia, spheres, radius)
+        else {
+            return Err(InputError::one(path, "incomplete rider"));
+        };
+        let mut rider = Rider::with_default_contact(name, mass, inertia, spheres, radius);
+        overrides.apply(&mut rider);
+        Ok(rider)
+    }
+
+    /// Sphere centres as vectors.
+    pub fn spheres(&self) -> impl Iterator<Item = Vec3> + '_ {
+        self.spheres_m.iter().map(|p| Vec3::from(*p))
+    }
+
+    /// Static penetration under the full weight shared by every sphere (m).
+    pub fn static_penetration_m(&self) -> f64 {
+        self.mass_kg * G / (self.spheres_m.len() as f64 * self.stiffness_n_per_m)
+    }
+}
+
+/// The fields a custom rider object may have; any other is an error.
+const RIDER_FIELDS: &[&str] = &[
+    "name",
+    "mass_kg",
+    "inertia_kgm2",
+    "spheres_m",
+    "sphere_radius_m",
+    "hull_radius_m",
+    "stiffness_n_per_m",
+    "damping_ns_per_m2",
+    "drag_area_m2",
+    "vehicle",
+    "wetted_width_m",
+    "body_depth_m",
+    "hold_torque_nm",
+    "friction_factor",
+];
+
+/// A custom rider's required `inertia_kgm2`, `[Ix, Iy, Iz]`: each principal
+/// moment above 0 and at most 1000 kg·m². Errors go to `r`.
+fn read_inertia(r: &mut Reader, obj: &Map<String, Value>, path: &str) -> Option<[f64; 3]> {
+    match obj.get("inertia_kgm2") {
+        None | Some(Value::Null) => {
+            r.error(
+                crate::input::join(path, "inertia_kgm2"),
+                "is required: [Ix, Iy, Iz] in kg·m²",
+            );
+            None
+        }
+        Some(v) => {
+            let p = crate::input::join(path, "inertia_kgm2");
+            r.vec3(v, &p).and_then(|i| {
+                if i.iter().all(|&x| x > 0.0 && x <= 1000.0) {
+                    Some(i)
+                } else {
+                    r.error(
+                        p,
+                        "each principal moment must be greater than 0 and at most 1000 kg·m²",
+                    );
+                    None
+                }
+            })
+        }
+    }
+}
+
+/// A custom rider's required `spheres_m`: 1 to [`MAX_CONTACT_SPHERES`]
+/// centres, each within 3 m of the centre of mass. Errors go to `r`; a
+/// centre that is not a vector is left out (its error reported).
+fn read_spheres(r: &mut Reader, obj: &Map<String, Value>, path: &str) -> Option<Vec<[f64; 3]>> {
+    let spheres_path = crate::input::join(path, "spheres_m");
+    match obj.get("spheres_m") {
+        Some(Value::Array(items)) if (1..=MAX_CONTACT_SPHERES).contains(&items.len()) => {
+            let mut out = Vec::with_capacity(items.len());
+            for (i, item) in items.iter().enumerate() {
+                let p = index(&spheres_path, i);
+                if let Some(c) = r.vec3(item, &p) {
+                    if c.iter().any(|x| x.abs() > 3.0) {
+                        r.error(p, "sphere centres must be within 3 m of the centre of mass");
+                    }
+                    out.push(c);
+                }
+            }
+            Some(out)
+        }
+        Some(Value::Array(items)) => {
+            r.error(
+                &spheres_path,
+                format!(
+                    "needs 1 to {MAX_CONTACT_SPHERES} contact spheres, got {}",
+                    items.len()
+                ),
+            );
+            None
+        }
+        None | Some(Value::Null) => {
+            r.error(
+                &spheres_path,
+                "is required: contact sphere centres [[x, y, z], ...] in m",
+            );
+            None
+        }
+        Some(other) => {
+            r.error(
+                &spheres_path,
+                format!(
+                    "must be an array of [x, y, z], got {}",
+                    crate::input::type_name(other)
+                ),
+            );
+            None
+        }
+    }
+}
+
+/// A custom rider's optional fields: each replaces what
+/// [`Rider::with_default_contact`] derived from the mass when given.
+struct Overrides {
+    hull: Option<f64>,
+    k: Option<f64>,
+    c: Option<f64>,
+    drag: Option<f64>,
+    /// `Some(Body)` when the field is absent, `None` when it was invalid.
+    vehicle: Option<Vehicle>,
+    width: Option<f64>,
+    depth: Option<f64>,
+    hold: Option<f64>,
+    friction_factor: Option<f64>,
+}
+
+impl Overrides {
+    /// Reads the optional fields, in the order their errors are reported.
+    fn read(r: &mut Reader, obj: &Map<String, Value>, path: &str) -> Overrides {
         let hull = r.opt_num(obj, path, "hull_radius_m", Num::NonNegative { max: 1.0 });
         let k = r.opt_num(obj, path, "stiffness_n_per_m", Num::Positive { max: 1e8 });
         let c = r.opt_num(
@@ -384,31 +439,41 @@ impl Rider {
         );
         let friction_factor =
             r.opt_num(obj, path, "friction_factor", Num::NonNegative { max: 5.0 });
-        if r.has_errors() {
-            return Err(r.into_error());
+        Overrides {
+            hull,
+            k,
+            c,
+            drag,
+            vehicle,
+            width,
+            depth,
+            hold,
+            friction_factor,
         }
-        let (Some(mass), Some(inertia), Some(spheres), Some(radius)) =
-            (mass, inertia, spheres, radius)
-        else {
-            return Err(InputError::one(path, "incomplete rider"));
-        };
-        let mut rider = Rider::with_default_contact(name, mass, inertia, spheres, radius);
-        if let Some(k) = k {
+    }
+
+    /// Puts the given fields into `rider`. A stiffness without a damping
+    /// recomputes the default damping from it; a vehicle other than the body
+    /// holds no torque and a tube slides on its own friction factor, unless
+    /// those fields are given too.
+    fn apply(self, rider: &mut Rider) {
+        let mass = rider.mass_kg;
+        if let Some(k) = self.k {
             rider.stiffness_n_per_m = k;
-            if c.is_none() {
+            if self.c.is_none() {
                 rider.damping_ns_per_m2 = default_damping(mass, k, rider.spheres_m.len() as f64);
             }
         }
-        if let Some(c) = c {
+        if let Some(c) = self.c {
             rider.damping_ns_per_m2 = c;
         }
-        if let Some(h) = hull {
+        if let Some(h) = self.hull {
             rider.hull_radius_m = h;
         }
-        if let Some(d) = drag {
+        if let Some(d) = self.drag {
             rider.drag_area_m2 = d;
         }
-        if let Some(v) = vehicle {
+        if let Some(v) = self.vehicle {
             rider.vehicle = v;
             if v != Vehicle::Body {
                 rider.hold_torque_nm = 0.0;
@@ -418,26 +483,15 @@ impl Rider {
             }
         }
         for (field, x) in [
-            (&mut rider.wetted_width_m, width),
-            (&mut rider.body_depth_m, depth),
-            (&mut rider.hold_torque_nm, hold),
-            (&mut rider.friction_factor, friction_factor),
+            (&mut rider.wetted_width_m, self.width),
+            (&mut rider.body_depth_m, self.depth),
+            (&mut rider.hold_torque_nm, self.hold),
+            (&mut rider.friction_factor, self.friction_factor),
         ] {
             if let Some(x) = x {
                 *field = x;
             }
         }
-        Ok(rider)
-    }
-
-    /// Sphere centres as vectors.
-    pub fn spheres(&self) -> impl Iterator<Item = Vec3> + '_ {
-        self.spheres_m.iter().map(|p| Vec3::from(*p))
-    }
-
-    /// Static penetration under the full weight shared by every sphere (m).
-    pub fn static_penetration_m(&self) -> f64 {
-        self.mass_kg * G / (self.spheres_m.len() as f64 * self.stiffness_n_per_m)
     }
 }
 

@@ -194,71 +194,87 @@ pub fn calibrate(
     let prior_friction = base
         .friction
         .unwrap_or_else(|| axis.section_at(base.start_s_m).friction);
-    // The filter's settling time kept off both ends: the recording runs on
-    // from rest into the ride and out into the pool, the simulation starts
-    // and stops there, and a filter smears the two differently.
+    let ctx = Ctx {
+        axis,
+        base,
+        filter,
+        runs,
+        grid: fit_grid(filter, design_end_t_s),
+        prior_friction,
+        rides,
+    };
+    let mut ridden = 0usize;
+    // Forward selection: the friction (where asked) always; then each other
+    // parameter only where adding it improves the fit significantly.
+    let active: Vec<Param> = params
+        .iter()
+        .copied()
+        .filter(|p| *p == Param::Friction)
+        .collect();
+    let best = fit_with(&ctx, &active, None, obs, &mut ridden)?;
+    let mut sel = Selection {
+        active,
+        best,
+        notes: Vec::new(),
+        ridden,
+    };
+    let candidates: Vec<Param> = params
+        .iter()
+        .copied()
+        .filter(|p| *p != Param::Friction)
+        .collect();
+    add_significant(&ctx, &mut sel, candidates, obs)?;
+    prune_and_report(&ctx, sel, params, obs)
+}
+
+/// The times the residuals are taken at: the design's ride on
+/// [`super::reference::GRID_S`], the filter's settling time kept off both
+/// ends. The recording runs on from rest into the ride and out into the
+/// pool, the simulation starts and stops there, and a filter smears the two
+/// differently.
+fn fit_grid(filter: &Filter, design_end_t_s: f64) -> Vec<f64> {
     let settle = if filter.cutoff_hz > 0.0 {
         (SETTLE_PERIODS / filter.cutoff_hz).min(0.25 * design_end_t_s)
     } else {
         0.0
     };
     let step = super::reference::GRID_S;
-    let grid: Vec<f64> = (0..)
+    (0..)
         .map(|k| settle + k as f64 * step)
         .take_while(|t| *t <= design_end_t_s - settle)
-        .collect();
-    let ctx = Ctx {
-        axis,
-        base,
-        filter,
-        runs,
-        grid,
-        prior_friction,
-        rides,
-    };
-    let mut ridden = 0usize;
-    let mut notes: Vec<(Param, String)> = Vec::new();
-    // Forward selection: the friction (where asked) always; then each other
-    // parameter only where adding it improves the fit significantly.
-    let mut active: Vec<Param> = params
-        .iter()
-        .copied()
-        .filter(|p| *p == Param::Friction)
-        .collect();
-    let mut best = fit_with(&ctx, &active, None, obs, &mut ridden)?;
-    let n_eff = ctx.effective_residuals(&best.residuals);
-    let mut candidates: Vec<Param> = params
-        .iter()
-        .copied()
-        .filter(|p| *p != Param::Friction)
-        .collect();
+        .collect()
+}
+
+/// Where the parameter selection stands: the parameters fitted, the best
+/// fit with them, why others were left out, and the rides so far.
+struct Selection {
+    active: Vec<Param>,
+    best: Fit,
+    notes: Vec<(Param, String)>,
+    ridden: usize,
+}
+
+/// Forward selection: adds, one at a time, the candidate that improves the
+/// fit most, while that improvement is significant (above [`CHI2_ONE`]);
+/// the candidates left get a note saying by how little each would have
+/// improved it.
+fn add_significant(
+    ctx: &Ctx<'_>,
+    sel: &mut Selection,
+    mut candidates: Vec<Param>,
+    obs: &mut dyn Observer,
+) -> Result<(), CalibrateError> {
+    let n_eff = ctx.effective_residuals(&sel.best.residuals);
     loop {
-        let mut chosen: Option<(usize, Fit, f64)> = None;
-        let mut stats = Vec::new();
-        for (i, c) in candidates.iter().enumerate() {
-            let mut with: Vec<Param> = active.clone();
-            with.push(*c);
-            // From the best fit so far, the new parameter at its prior: the
-            // fit with it can only be as good or better.
-            let np = active.len();
-            let mut start = best.x[..np].to_vec();
-            start.push(1.0);
-            start.extend_from_slice(&best.x[np..]);
-            let f = fit_with(&ctx, &with, Some(start), obs, &mut ridden)?;
-            let stat = n_eff * (sum2(&best.residuals) / sum2(&f.residuals).max(1e-300)).ln();
-            stats.push((*c, stat));
-            if stat > CHI2_ONE && chosen.as_ref().is_none_or(|(_, _, s)| stat > *s) {
-                chosen = Some((i, f, stat));
-            }
-        }
+        let Tried { chosen, stats } = try_each(ctx, sel, &candidates, n_eff, obs)?;
         match chosen {
             Some((i, f, _)) => {
-                active.push(candidates.remove(i));
-                best = f;
+                sel.active.push(candidates.remove(i));
+                sel.best = f;
             }
             None => {
                 for (c, stat) in stats {
-                    notes.push((
+                    sel.notes.push((
                         c,
                         format!(
                             "fitting it improves the fit by {stat:.1} (χ², {n_eff:.0} independent residuals), \
@@ -266,24 +282,73 @@ pub fn calibrate(
                         ),
                     ));
                 }
-                break;
+                return Ok(());
             }
         }
     }
-    // Then drop what is too uncertain or too correlated, worst first.
+}
+
+/// What adding each candidate to the selection did: the candidate that
+/// improves the fit most significantly (its index, fit and statistic), if
+/// any does, and every candidate's statistic.
+struct Tried {
+    chosen: Option<(usize, Fit, f64)>,
+    stats: Vec<(Param, f64)>,
+}
+
+/// The selection's best fit with each candidate added in turn.
+fn try_each(
+    ctx: &Ctx<'_>,
+    sel: &mut Selection,
+    candidates: &[Param],
+    n_eff: f64,
+    obs: &mut dyn Observer,
+) -> Result<Tried, CalibrateError> {
+    let mut chosen: Option<(usize, Fit, f64)> = None;
+    let mut stats = Vec::new();
+    for (i, c) in candidates.iter().enumerate() {
+        let mut with: Vec<Param> = sel.active.clone();
+        with.push(*c);
+        // From the best fit so far, the new parameter at its prior: the
+        // fit with it can only be as good or better.
+        let np = sel.active.len();
+        let mut start = sel.best.x[..np].to_vec();
+        start.push(1.0);
+        start.extend_from_slice(&sel.best.x[np..]);
+        let f = fit_with(ctx, &with, Some(start), obs, &mut sel.ridden)?;
+        let stat = n_eff * (sum2(&sel.best.residuals) / sum2(&f.residuals).max(1e-300)).ln();
+        stats.push((*c, stat));
+        if stat > CHI2_ONE && chosen.as_ref().is_none_or(|(_, _, s)| stat > *s) {
+            chosen = Some((i, f, stat));
+        }
+    }
+    Ok(Tried { chosen, stats })
+}
+
+/// Drops, worst first, each parameter too uncertain or too correlated to
+/// be told from the data (with a note why), fitting again without it; then
+/// the calibration of what is left.
+fn prune_and_report(
+    ctx: &Ctx<'_>,
+    mut sel: Selection,
+    params: &[Param],
+    obs: &mut dyn Observer,
+) -> Result<Calibration, CalibrateError> {
     loop {
-        let problem = ctx.problem(&active, obs, ridden);
-        if let Some((i, why)) = unidentifiable(&problem, &best) {
+        let problem = ctx.problem(&sel.active, obs, sel.ridden);
+        if let Some((i, why)) = unidentifiable(&problem, &sel.best) {
             drop(problem);
-            notes.push((active[i], why));
-            active.remove(i);
-            let mut start = best.x.clone();
+            sel.notes.push((sel.active[i], why));
+            sel.active.remove(i);
+            let mut start = sel.best.x.clone();
             start.remove(i);
-            best = fit_with(&ctx, &active, Some(start), obs, &mut ridden)?;
+            sel.best = fit_with(ctx, &sel.active, Some(start), obs, &mut sel.ridden)?;
             continue;
         }
         let prior = |p: Param| ctx.prior(p);
-        return Ok(report(&problem, &best, params, &notes, &prior, ridden));
+        return Ok(report(
+            &problem, &sel.best, params, &sel.notes, &prior, sel.ridden,
+        ));
     }
 }
 

@@ -11,7 +11,7 @@ use super::columns::{Col, generic_columns, phyphox_columns};
 use super::gates::gates_of;
 pub use super::gates::read_gates;
 use super::grid::{Grid, speed_series};
-use super::table::{number, split};
+use super::table::{Table, number, split};
 use crate::math::G;
 use serde::Serialize;
 use std::fmt;
@@ -192,164 +192,24 @@ pub(super) struct Row {
 pub fn read(text: &str, opts: &ImportOptions) -> Result<MeasuredRun, ImportError> {
     let table = split(text)?;
     let (hl, names) = &table.header;
-    let layout = if names.first().is_some_and(|n| n == "t_s") {
-        Layout::Generic
-    } else if names
-        .first()
-        .is_some_and(|n| n.eq_ignore_ascii_case("time (s)"))
-    {
-        Layout::Phyphox
-    } else {
-        return Err(ImportError::at(
-            *hl,
-            None,
-            format!(
-                "unknown header \"{}\": expected the generic layout (t_s,ax_g,ay_g,az_g[,speed_mps]) \
-                 or phyphox's export (\"Time (s)\",\"Acceleration x (m/s^2)\",..)",
-                names.join(",")
-            ),
-        ));
-    };
+    let layout = layout_of(*hl, names)?;
     let cols = match layout {
         Layout::Generic => generic_columns(*hl, names)?,
         Layout::Phyphox => phyphox_columns(*hl, names)?,
     };
     let mut warnings = Vec::new();
-    // Each acceleration axis once, one unit for the three.
-    let mut acc_unit: [Option<Option<Unit>>; 3] = [None; 3];
-    for (c, n) in cols.iter().zip(names) {
-        if let Col::Acc(k, u) = c {
-            if acc_unit[*k].is_some() {
-                return Err(ImportError::at(*hl, Some(n), "the axis is given twice"));
-            }
-            acc_unit[*k] = Some(*u);
-        }
-    }
-    for (k, u) in acc_unit.iter().enumerate() {
-        if u.is_none() {
-            let name = ["x", "y", "z"][k];
-            return Err(ImportError::at(
-                *hl,
-                None,
-                format!("no acceleration column for axis {name} (a{name}_g or a{name}_mps2)"),
-            ));
-        }
-    }
-    let header_units: Vec<Option<Unit>> = acc_unit.iter().map(|u| u.flatten()).collect();
-    if header_units.iter().any(Option::is_some)
-        && header_units.iter().any(|u| *u != header_units[0])
-    {
-        return Err(ImportError::at(
-            *hl,
-            None,
-            "the three accelerations must be in one unit (all _g or all _mps2)",
-        ));
-    }
+    let unit_of_header = header_unit(*hl, &cols, names)?;
     let has = |f: fn(&Col) -> bool| cols.iter().any(f);
     let has_gyro = has(|c| matches!(c, Col::Gyro(..)));
     let has_speed = has(|c| *c == Col::Speed);
 
-    let mut rows: Vec<Row> = Vec::with_capacity(table.rows.len());
-    for (line, fields) in &table.rows {
-        if fields.len() != names.len() {
-            return Err(ImportError::at(
-                *line,
-                None,
-                format!(
-                    "{} fields, but the header has {}",
-                    fields.len(),
-                    names.len()
-                ),
-            ));
-        }
-        let mut row = Row {
-            line: *line,
-            t: 0.0,
-            acc: [0.0; 3],
-            gyro: [0.0; 3],
-            speed: None,
-            gate: None,
-        };
-        for ((c, f), n) in cols.iter().zip(fields).zip(names) {
-            let x = number(f, table.decimal_comma, *line, n)?;
-            let required = |x: Option<f64>| {
-                x.ok_or_else(|| ImportError::at(*line, Some(n), "is empty; a value is required"))
-            };
-            match *c {
-                Col::Time => row.t = required(x)?,
-                Col::Acc(k, _) => row.acc[k] = required(x)?,
-                Col::Gyro(k, scale) => row.gyro[k] = required(x)? * scale,
-                Col::Speed => {
-                    if let Some(v) = x
-                        && !(0.0..=50.0).contains(&v)
-                    {
-                        return Err(ImportError::at(
-                            *line,
-                            Some(n),
-                            format!("{v} m/s is outside 0-50 m/s"),
-                        ));
-                    }
-                    row.speed = x;
-                }
-                Col::Gate => row.gate = x,
-                Col::Ignored => {}
-            }
-        }
-        if let Some(prev) = rows.last()
-            && row.t <= prev.t
-        {
-            return Err(ImportError::at(
-                *line,
-                Some(&names[0]),
-                format!(
-                    "time {} s is not after the previous line's {} s: the time must increase",
-                    row.t, prev.t
-                ),
-            ));
-        }
-        rows.push(row);
-    }
-    if rows.len() < 2 {
-        return Err(ImportError::whole(format!(
-            "the file holds {} data line(s); a run needs at least {MIN_DURATION_S} s of samples",
-            rows.len()
-        )));
-    }
+    let rows = read_rows(&table, &cols)?;
     let rate_hz = check_timing(&rows)?;
 
-    let unit_of_header = header_units[0];
-    let (unit, unit_from) = match (opts.units, unit_of_header) {
-        (Some(u), _) => (u, "declared"),
-        (None, Some(u)) => (u, "header"),
-        (None, None) => {
-            let u = detect_unit(&rows, rate_hz)?;
-            warnings.push(format!(
-                "the acceleration's unit was detected as {} from the resting magnitude; declare it (--units) to be sure",
-                match u {
-                    Unit::G => "g",
-                    Unit::Mps2 => "m/s²",
-                }
-            ));
-            (u, "detected")
-        }
-    };
+    let (unit, unit_from) =
+        resolve_unit(opts.units, unit_of_header, &rows, rate_hz, &mut warnings)?;
     let scale = unit.to_g();
-    let sensor: Vec<[f64; 3]> = rows.iter().map(|r| r.acc.map(|a| a * scale)).collect();
-    let (axes, axes_from) = match (opts.axes, layout) {
-        (Some(m), _) => (m, "declared"),
-        (None, Layout::Generic) => (AxisMap::IDENTITY, "body frame"),
-        (None, Layout::Phyphox) => {
-            let n_rest = ((REST_WINDOW_S * rate_hz) as usize).clamp(1, sensor.len());
-            let rest = mean3(&sensor[..n_rest]);
-            let m = AxisMap::detect(rest, &sensor);
-            warnings.push(format!(
-                "the sensor's axes were detected as {} (body = phone) from gravity at rest and the ride's side load; \
-                 declare them (--axes) to be sure",
-                m.text()
-            ));
-            (m, "detected")
-        }
-    };
+    let (axes, axes_from) = resolve_axes(opts.axes, layout, &rows, scale, rate_hz, &mut warnings);
     let gates = gates_of(&rows)?;
     let grid = Grid::new(rows[0].t, rows[rows.len() - 1].t, rate_hz);
     let acc_g = grid.resample3(&rows, |r| axes.apply(r.acc.map(|a| a * scale)));
@@ -374,6 +234,204 @@ pub fn read(text: &str, opts: &ImportOptions) -> Result<MeasuredRun, ImportError
         rows: rows.len(),
         warnings,
     })
+}
+
+/// The layout the header on line `hl` is in, told by its first column's name.
+fn layout_of(hl: usize, names: &[String]) -> Result<Layout, ImportError> {
+    if names.first().is_some_and(|n| n == "t_s") {
+        Ok(Layout::Generic)
+    } else if names
+        .first()
+        .is_some_and(|n| n.eq_ignore_ascii_case("time (s)"))
+    {
+        Ok(Layout::Phyphox)
+    } else {
+        Err(ImportError::at(
+            hl,
+            None,
+            format!(
+                "unknown header \"{}\": expected the generic layout (t_s,ax_g,ay_g,az_g[,speed_mps]) \
+                 or phyphox's export (\"Time (s)\",\"Acceleration x (m/s^2)\",..)",
+                names.join(",")
+            ),
+        ))
+    }
+}
+
+/// The acceleration columns' unit as the header names it (`None` when the
+/// names do not say), checked: each axis once, the three in one unit.
+fn header_unit(hl: usize, cols: &[Col], names: &[String]) -> Result<Option<Unit>, ImportError> {
+    let mut acc_unit: [Option<Option<Unit>>; 3] = [None; 3];
+    for (c, n) in cols.iter().zip(names) {
+        if let Col::Acc(k, u) = c {
+            if acc_unit[*k].is_some() {
+                return Err(ImportError::at(hl, Some(n), "the axis is given twice"));
+            }
+            acc_unit[*k] = Some(*u);
+        }
+    }
+    for (k, u) in acc_unit.iter().enumerate() {
+        if u.is_none() {
+            let name = ["x", "y", "z"][k];
+            return Err(ImportError::at(
+                hl,
+                None,
+                format!("no acceleration column for axis {name} (a{name}_g or a{name}_mps2)"),
+            ));
+        }
+    }
+    let header_units: Vec<Option<Unit>> = acc_unit.iter().map(|u| u.flatten()).collect();
+    if header_units.iter().any(Option::is_some)
+        && header_units.iter().any(|u| *u != header_units[0])
+    {
+        return Err(ImportError::at(
+            hl,
+            None,
+            "the three accelerations must be in one unit (all _g or all _mps2)",
+        ));
+    }
+    Ok(header_units[0])
+}
+
+/// The table's data rows read by `cols`, the time increasing from row to row;
+/// at least two, so that the timing can be checked.
+fn read_rows(table: &Table, cols: &[Col]) -> Result<Vec<Row>, ImportError> {
+    let names = &table.header.1;
+    let mut rows: Vec<Row> = Vec::with_capacity(table.rows.len());
+    for (line, fields) in &table.rows {
+        let row = read_row(*line, fields, cols, names, table.decimal_comma)?;
+        if let Some(prev) = rows.last()
+            && row.t <= prev.t
+        {
+            return Err(ImportError::at(
+                *line,
+                Some(&names[0]),
+                format!(
+                    "time {} s is not after the previous line's {} s: the time must increase",
+                    row.t, prev.t
+                ),
+            ));
+        }
+        rows.push(row);
+    }
+    if rows.len() < 2 {
+        return Err(ImportError::whole(format!(
+            "the file holds {} data line(s); a run needs at least {MIN_DURATION_S} s of samples",
+            rows.len()
+        )));
+    }
+    Ok(rows)
+}
+
+/// One data row, on file line `line`: as many fields as the header has names,
+/// the time and accelerations given, a speed within 0-50 m/s.
+fn read_row(
+    line: usize,
+    fields: &[String],
+    cols: &[Col],
+    names: &[String],
+    decimal_comma: bool,
+) -> Result<Row, ImportError> {
+    if fields.len() != names.len() {
+        return Err(ImportError::at(
+            line,
+            None,
+            format!(
+                "{} fields, but the header has {}",
+                fields.len(),
+                names.len()
+            ),
+        ));
+    }
+    let mut row = Row {
+        line,
+        t: 0.0,
+        acc: [0.0; 3],
+        gyro: [0.0; 3],
+        speed: None,
+        gate: None,
+    };
+    for ((c, f), n) in cols.iter().zip(fields).zip(names) {
+        let x = number(f, decimal_comma, line, n)?;
+        let required = |x: Option<f64>| {
+            x.ok_or_else(|| ImportError::at(line, Some(n), "is empty; a value is required"))
+        };
+        match *c {
+            Col::Time => row.t = required(x)?,
+            Col::Acc(k, _) => row.acc[k] = required(x)?,
+            Col::Gyro(k, scale) => row.gyro[k] = required(x)? * scale,
+            Col::Speed => {
+                if let Some(v) = x
+                    && !(0.0..=50.0).contains(&v)
+                {
+                    return Err(ImportError::at(
+                        line,
+                        Some(n),
+                        format!("{v} m/s is outside 0-50 m/s"),
+                    ));
+                }
+                row.speed = x;
+            }
+            Col::Gate => row.gate = x,
+            Col::Ignored => {}
+        }
+    }
+    Ok(row)
+}
+
+/// The acceleration's unit and how it was known: declared, named by the
+/// header, or else detected from the resting magnitude (with a warning).
+fn resolve_unit(
+    declared: Option<Unit>,
+    of_header: Option<Unit>,
+    rows: &[Row],
+    rate_hz: f64,
+    warnings: &mut Vec<String>,
+) -> Result<(Unit, &'static str), ImportError> {
+    Ok(match (declared, of_header) {
+        (Some(u), _) => (u, "declared"),
+        (None, Some(u)) => (u, "header"),
+        (None, None) => {
+            let u = detect_unit(rows, rate_hz)?;
+            warnings.push(format!(
+                "the acceleration's unit was detected as {} from the resting magnitude; declare it (--units) to be sure",
+                match u {
+                    Unit::G => "g",
+                    Unit::Mps2 => "m/s²",
+                }
+            ));
+            (u, "detected")
+        }
+    })
+}
+
+/// The sensor's axes and how they were known: declared, the body frame of the
+/// generic layout, or else (phyphox) detected from gravity at rest and the
+/// ride's side load (with a warning). `scale` turns the rows' unit into g.
+fn resolve_axes(
+    declared: Option<AxisMap>,
+    layout: Layout,
+    rows: &[Row],
+    scale: f64,
+    rate_hz: f64,
+    warnings: &mut Vec<String>,
+) -> (AxisMap, &'static str) {
+    match (declared, layout) {
+        (Some(m), _) => (m, "declared"),
+        (None, Layout::Generic) => (AxisMap::IDENTITY, "body frame"),
+        (None, Layout::Phyphox) => {
+            let sensor: Vec<[f64; 3]> = rows.iter().map(|r| r.acc.map(|a| a * scale)).collect();
+            let n_rest = ((REST_WINDOW_S * rate_hz) as usize).clamp(1, sensor.len());
+            let rest = mean3(&sensor[..n_rest]);
+            let m = AxisMap::detect(rest, &sensor);
+            warnings.push(format!(
+                "the sensor's axes were detected as {} (body = phone) from gravity at rest and the ride's side load; \
+                 declare them (--axes) to be sure",
+                m.text()
+            ));
+            (m, "detected")
+        }
+    }
 }
 
 /// The median rate, checked: within [`RATE_RANGE_HZ`], no gap, long enough.

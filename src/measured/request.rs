@@ -177,6 +177,9 @@ struct Cmp {
     check: Map<String, Value>,
 }
 
+/// The optional `comparison` object: the filter, alignment and tilt
+/// methods, the parameters to calibrate, whether to recheck, and the
+/// check's options; the defaults where it is absent.
 fn read_comparison(r: &mut Reader, v: Option<&Value>) -> Option<Cmp> {
     let mut c = Cmp {
         filter: Filter::default(),
@@ -191,6 +194,26 @@ fn read_comparison(r: &mut Reader, v: Option<&Value>) -> Option<Cmp> {
     };
     let obj = r.object(v, "comparison")?;
     r.deny_unknown(obj, "comparison", COMPARISON_FIELDS);
+    read_methods(r, obj, &mut c);
+    c.calibrate = read_calibrate(r, obj);
+    read_recheck(r, obj, &mut c);
+    match obj.get("check") {
+        None | Some(Value::Null) => {}
+        Some(Value::Object(m)) => c.check = m.clone(),
+        Some(other) => r.error(
+            "comparison.check",
+            format!(
+                "must be the check's options object, not {}",
+                crate::input::type_name(other)
+            ),
+        ),
+    }
+    Some(c)
+}
+
+/// The comparison's `filter`, `cutoff_hz`, `align` and `tilt` into `c`,
+/// where given.
+fn read_methods(r: &mut Reader, obj: &Map<String, Value>, c: &mut Cmp) {
     if let Some(s) = r.opt_str(obj, "comparison", "filter") {
         match FilterKind::parse(s) {
             Some(k) => c.filter.kind = k,
@@ -226,13 +249,19 @@ fn read_comparison(r: &mut Reader, v: Option<&Value>) -> Option<Cmp> {
             ),
         }
     }
+}
+
+/// The parameters `calibrate` asks for: none, the friction for `true`, or
+/// the list given, each once.
+fn read_calibrate(r: &mut Reader, obj: &Map<String, Value>) -> Vec<Param> {
+    let mut calibrate = Vec::new();
     match obj.get("calibrate") {
         None | Some(Value::Null) | Some(Value::Bool(false)) => {}
-        Some(Value::Bool(true)) => c.calibrate = vec![Param::Friction],
+        Some(Value::Bool(true)) => calibrate = vec![Param::Friction],
         Some(Value::Array(a)) => {
             for (i, p) in a.iter().enumerate() {
                 match p.as_str().and_then(Param::parse) {
-                    Some(p) if !c.calibrate.contains(&p) => c.calibrate.push(p),
+                    Some(p) if !calibrate.contains(&p) => calibrate.push(p),
                     Some(_) => r.error(format!("comparison.calibrate[{i}]"), "is given twice"),
                     None => r.error(
                         format!("comparison.calibrate[{i}]"),
@@ -249,6 +278,12 @@ fn read_comparison(r: &mut Reader, v: Option<&Value>) -> Option<Cmp> {
             ),
         ),
     }
+    calibrate
+}
+
+/// The comparison's `recheck` into `c`: by default whenever it calibrates,
+/// and an error when asked for without a calibration.
+fn read_recheck(r: &mut Reader, obj: &Map<String, Value>, c: &mut Cmp) {
     match obj.get("recheck") {
         None | Some(Value::Null) => c.recheck = !c.calibrate.is_empty(),
         Some(Value::Bool(b)) => c.recheck = *b,
@@ -266,20 +301,9 @@ fn read_comparison(r: &mut Reader, v: Option<&Value>) -> Option<Cmp> {
             "reruns the check with calibrated parameters: ask for calibrate too",
         );
     }
-    match obj.get("check") {
-        None | Some(Value::Null) => {}
-        Some(Value::Object(m)) => c.check = m.clone(),
-        Some(other) => r.error(
-            "comparison.check",
-            format!(
-                "must be the check's options object, not {}",
-                crate::input::type_name(other)
-            ),
-        ),
-    }
-    Some(c)
 }
 
+/// The `measured` runs, 1 to [`MAX_RUNS`]; `None` unless every one reads.
 fn read_runs(
     r: &mut Reader,
     v: Option<&Value>,
@@ -305,83 +329,107 @@ fn read_runs(
         let Some(obj) = r.object(item, &path) else {
             continue;
         };
-        r.deny_unknown(obj, &path, RUN_FIELDS);
-        let mut opts = ImportOptions::default();
-        if let Some(u) = r.opt_str(obj, &path, "units") {
-            match Unit::parse(u) {
-                Some(u) => opts.units = Some(u),
-                None => r.error(
-                    format!("{path}.units"),
-                    format!("unknown unit \"{u}\"; expected g or mps2"),
-                ),
-            }
-        }
-        if let Some(a) = r.opt_str(obj, &path, "axes") {
-            match AxisMap::parse(a) {
-                Ok(m) => opts.axes = Some(m),
-                Err(e) => r.error(format!("{path}.axes"), e),
-            }
-        }
-        let big = Num::NonNegative { max: 1e9 };
-        let start_t_s = r.opt_num(obj, &path, "start_t_s", big);
-        let end_t_s = r.opt_num(obj, &path, "end_t_s", big);
-        let name = r
-            .opt_str(obj, &path, "name")
-            .map_or_else(|| format!("run {}", i + 1), str::to_string);
-        let gates = match obj.get("gates_csv") {
-            None | Some(Value::Null) => None,
-            Some(Value::String(t)) => match import::read_gates(t) {
-                Ok(g) => Some(g),
-                Err(e) => {
-                    r.error(format!("{path}.gates_csv"), e.to_string());
-                    None
-                }
-            },
-            Some(_) => {
-                r.error(format!("{path}.gates_csv"), "must be the gates file's text");
-                None
-            }
-        };
-        let run = match obj.get("csv") {
-            Some(Value::String(t)) => match import::read(t, &opts) {
-                Ok(run) => Some(run),
-                Err(e) => {
-                    r.error(format!("{path}.csv"), e.to_string());
-                    None
-                }
-            },
-            None | Some(Value::Null) => {
-                r.error(format!("{path}.csv"), "is required: the logger file's text");
-                None
-            }
-            Some(_) => {
-                r.error(
-                    format!("{path}.csv"),
-                    "must be the logger file's text (a string)",
-                );
-                None
-            }
-        };
-        if let Some(mut run) = run {
-            if let Some(g) = gates {
-                if !run.gates.is_empty() {
-                    r.error(
-                        format!("{path}.gates_csv"),
-                        "the csv has a gate_s_m column already; give the gates once",
-                    );
-                }
-                run.gates = g;
-            }
-            check_gates_in(r, &path, &run.gates, &run);
-            out.push(RunInput {
-                name,
-                run,
-                start_t_s,
-                end_t_s,
-            });
+        if let Some(run) = read_run(r, i, obj, &path) {
+            out.push(run);
         }
     }
     (out.len() == items.len()).then_some(out)
+}
+
+/// Measured run `i`, the object `obj` at `path`: its logger file read with
+/// the declared units and axes, its gates (from the file or `gates_csv`,
+/// not both) inside the recording, its triggers and name.
+fn read_run(r: &mut Reader, i: usize, obj: &Map<String, Value>, path: &str) -> Option<RunInput> {
+    r.deny_unknown(obj, path, RUN_FIELDS);
+    let opts = read_import_options(r, obj, path);
+    let big = Num::NonNegative { max: 1e9 };
+    let start_t_s = r.opt_num(obj, path, "start_t_s", big);
+    let end_t_s = r.opt_num(obj, path, "end_t_s", big);
+    let name = r
+        .opt_str(obj, path, "name")
+        .map_or_else(|| format!("run {}", i + 1), str::to_string);
+    let gates = match obj.get("gates_csv") {
+        None | Some(Value::Null) => None,
+        Some(Value::String(t)) => match import::read_gates(t) {
+            Ok(g) => Some(g),
+            Err(e) => {
+                r.error(format!("{path}.gates_csv"), e.to_string());
+                None
+            }
+        },
+        Some(_) => {
+            r.error(format!("{path}.gates_csv"), "must be the gates file's text");
+            None
+        }
+    };
+    let mut run = read_csv(r, obj, path, &opts)?;
+    if let Some(g) = gates {
+        if !run.gates.is_empty() {
+            r.error(
+                format!("{path}.gates_csv"),
+                "the csv has a gate_s_m column already; give the gates once",
+            );
+        }
+        run.gates = g;
+    }
+    check_gates_in(r, path, &run.gates, &run);
+    Some(RunInput {
+        name,
+        run,
+        start_t_s,
+        end_t_s,
+    })
+}
+
+/// What a run declares about its file: the acceleration's `units` and the
+/// sensor's `axes`.
+fn read_import_options(r: &mut Reader, obj: &Map<String, Value>, path: &str) -> ImportOptions {
+    let mut opts = ImportOptions::default();
+    if let Some(u) = r.opt_str(obj, path, "units") {
+        match Unit::parse(u) {
+            Some(u) => opts.units = Some(u),
+            None => r.error(
+                format!("{path}.units"),
+                format!("unknown unit \"{u}\"; expected g or mps2"),
+            ),
+        }
+    }
+    if let Some(a) = r.opt_str(obj, path, "axes") {
+        match AxisMap::parse(a) {
+            Ok(m) => opts.axes = Some(m),
+            Err(e) => r.error(format!("{path}.axes"), e),
+        }
+    }
+    opts
+}
+
+/// A run's required `csv`, the logger file's text, read with `opts`.
+fn read_csv(
+    r: &mut Reader,
+    obj: &Map<String, Value>,
+    path: &str,
+    opts: &ImportOptions,
+) -> Option<MeasuredRun> {
+    match obj.get("csv") {
+        Some(Value::String(t)) => match import::read(t, opts) {
+            Ok(run) => Some(run),
+            Err(e) => {
+                r.error(format!("{path}.csv"), e.to_string());
+                None
+            }
+        },
+        None | Some(Value::Null) => {
+            r.error(format!("{path}.csv"), "is required: the logger file's text");
+            None
+        }
+        Some(_) => {
+            r.error(
+                format!("{path}.csv"),
+                "must be the logger file's text (a string)",
+            );
+            None
+        }
+    }
 }
 
 fn check_gates_in(r: &mut Reader, path: &str, gates: &[Gate], run: &MeasuredRun) {

@@ -5,7 +5,7 @@
 
 use super::Part;
 use super::calibrate::{self, CalibrateError, Calibration};
-use super::compare::{CompareError, Comparison, Overlay, SignalMisfit, compare_observed};
+use super::compare::{CompareError, Compared, Comparison, Overlay, SignalMisfit, compare_observed};
 use super::judge::MeasuredVerdict;
 use super::recheck::{self, Recheck};
 use super::request::ComparisonRequest;
@@ -101,129 +101,17 @@ pub fn run_on(
     req: &ComparisonRequest,
     obs: &mut dyn Observer,
 ) -> Result<ComparisonResult, RunError> {
-    let mut compared = Vec::new();
-    let share = 0.05 / req.runs.len() as f64;
-    for (i, r) in req.runs.iter().enumerate() {
-        // The comparison's ride, alignment and misfit under one turn, each
-        // asking the observer as it goes.
-        let mut part = Part {
-            obs: &mut *obs,
-            from: share * i as f64,
-            span: share,
-        };
-        let c = rides
-            .one(|| {
-                compare_observed(
-                    &req.design,
-                    &req.options,
-                    &r.run,
-                    &req.compare_options(r),
-                    &mut part,
-                )
-            })
-            .map_err(|e| compare_error(e, i))?;
-        compared.push(c);
-        if !obs.progress(share * (i + 1) as f64) {
-            return Err(RunError::Interrupted);
-        }
-    }
+    let compared = compare_all(rides, req, obs)?;
     let (calibration, recompared) = if req.calibrate.is_empty() {
         (None, vec![None; req.runs.len()])
     } else {
-        let runs: Vec<calibrate::Run> = compared
-            .iter()
-            .map(|c| calibrate::Run {
-                meas: &c.prepared,
-                offset_s: c.comparison.alignment.offset_s,
-            })
-            .collect();
-        let axis = req
-            .design
-            .axis_for(req.options.sim.model == crate::sim::options::Model::Full);
-        let end = compared[0].reference.end_t_s;
-        let mut part = Part {
-            obs: &mut *obs,
-            from: 0.05,
-            span: 0.6,
-        };
-        let cal = calibrate::calibrate(
-            &axis,
-            &req.options.sim,
-            &req.filter,
-            &runs,
-            &req.calibrate,
-            end,
-            rides,
-            &mut part,
-        )
-        .map_err(|e| match e {
-            CalibrateError::Interrupted => RunError::Interrupted,
-            CalibrateError::Run(RunError::Interrupted) => RunError::Interrupted,
-            CalibrateError::Run(RunError::Input(e)) => RunError::Input(e.prefixed("options")),
-            CalibrateError::Solver(m) => {
-                RunError::Input(InputError::one("comparison.calibrate", m))
-            }
-        })?;
-        let options = RideOptions {
-            sim: cal.apply(&req.options.sim),
-            rules: req.options.rules.clone(),
-        };
-        let mut again = Vec::new();
-        let share = 0.05 / req.runs.len() as f64;
-        for (i, r) in req.runs.iter().enumerate() {
-            let mut part = Part {
-                obs: &mut *obs,
-                from: 0.65 + share * i as f64,
-                span: share,
-            };
-            let c = rides
-                .one(|| {
-                    compare_observed(
-                        &req.design,
-                        &options,
-                        &r.run,
-                        &req.compare_options(r),
-                        &mut part,
-                    )
-                })
-                .map_err(|e| compare_error(e, i))?
-                .comparison;
-            again.push(Some(Recompared {
-                offset_s: c.alignment.offset_s,
-                correlation: c.alignment.correlation,
-                misfit: c.misfit,
-                measured: c.measured,
-                overlay: c.overlay,
-                tilt: c.tilt,
-            }));
-        }
+        let cal = calibrate_runs(rides, req, &compared, obs)?;
+        let again = recompare_all(rides, req, &cal, obs)?;
         (Some(cal), again)
     };
     let (recheck, calibrated_check) = match (&calibration, req.recheck) {
         (Some(cal), true) => {
-            let body = req.check_body();
-            let creq = CheckRequest::from_json(&body).map_err(|e| {
-                RunError::Input(InputError {
-                    errors: e
-                        .errors
-                        .into_iter()
-                        .map(|mut fe| {
-                            fe.field = fe.field.replacen("options", "comparison.check", 1);
-                            fe
-                        })
-                        .collect(),
-                })
-            })?;
-            let mut part = Part {
-                obs: &mut *obs,
-                from: 0.7,
-                span: 0.3,
-            };
-            let (r, _, after) =
-                recheck::recheck(&creq, cal, rides, &mut part).map_err(|e| match e {
-                    RunError::Input(e) => RunError::Input(e.prefixed("comparison.check")),
-                    RunError::Interrupted => RunError::Interrupted,
-                })?;
+            let (r, after) = recheck_calibrated(rides, req, cal, obs)?;
             (Some(r), Some(after))
         }
         _ => (None, None),
@@ -239,26 +127,7 @@ pub fn run_on(
             calibrated: again,
         })
         .collect();
-    let failed: Vec<&RunResult> = runs
-        .iter()
-        .filter(|r| !r.comparison.measured.verdict.pass)
-        .collect();
-    let verdict = StudyVerdict {
-        pass: failed.is_empty(),
-        runs: runs.len(),
-        runs_failed: failed.len(),
-        reasons: failed
-            .iter()
-            .flat_map(|r| {
-                r.comparison
-                    .measured
-                    .verdict
-                    .reasons
-                    .iter()
-                    .map(move |x| format!("{}: {x}", r.name))
-            })
-            .collect(),
-    };
+    let verdict = study_verdict(&runs);
     obs.progress(1.0);
     Ok(ComparisonResult {
         model_revision: crate::revision::MODEL_REVISION,
@@ -278,4 +147,183 @@ pub fn run_on(
         recheck,
         calibrated_check,
     })
+}
+
+/// Run `i` of the request compared with the design ridden by `options`: the
+/// ride, alignment and misfit under one turn of `rides`, each asking the
+/// observer as it goes, heard as `[from, from + span]`.
+fn compare_one(
+    rides: Rides<'_>,
+    req: &ComparisonRequest,
+    options: &RideOptions,
+    i: usize,
+    (from, span): (f64, f64),
+    obs: &mut dyn Observer,
+) -> Result<Compared, RunError> {
+    let r = &req.runs[i];
+    let mut part = Part {
+        obs: &mut *obs,
+        from,
+        span,
+    };
+    rides
+        .one(|| {
+            compare_observed(
+                &req.design,
+                options,
+                &r.run,
+                &req.compare_options(r),
+                &mut part,
+            )
+        })
+        .map_err(|e| compare_error(e, i))
+}
+
+/// Every measured run compared with the design at the requested options: the
+/// first 5 % of the progress, stopped when the observer says so after a run.
+fn compare_all(
+    rides: Rides<'_>,
+    req: &ComparisonRequest,
+    obs: &mut dyn Observer,
+) -> Result<Vec<Compared>, RunError> {
+    let mut compared = Vec::new();
+    let share = 0.05 / req.runs.len() as f64;
+    for i in 0..req.runs.len() {
+        let c = compare_one(rides, req, &req.options, i, (share * i as f64, share), obs)?;
+        compared.push(c);
+        if !obs.progress(share * (i + 1) as f64) {
+            return Err(RunError::Interrupted);
+        }
+    }
+    Ok(compared)
+}
+
+/// The requested parameters fitted to all runs together, each run placed at
+/// the offset its comparison found: 5 % to 65 % of the progress.
+fn calibrate_runs(
+    rides: Rides<'_>,
+    req: &ComparisonRequest,
+    compared: &[Compared],
+    obs: &mut dyn Observer,
+) -> Result<Calibration, RunError> {
+    let runs: Vec<calibrate::Run> = compared
+        .iter()
+        .map(|c| calibrate::Run {
+            meas: &c.prepared,
+            offset_s: c.comparison.alignment.offset_s,
+        })
+        .collect();
+    let axis = req
+        .design
+        .axis_for(req.options.sim.model == crate::sim::options::Model::Full);
+    let end = compared[0].reference.end_t_s;
+    let mut part = Part {
+        obs: &mut *obs,
+        from: 0.05,
+        span: 0.6,
+    };
+    calibrate::calibrate(
+        &axis,
+        &req.options.sim,
+        &req.filter,
+        &runs,
+        &req.calibrate,
+        end,
+        rides,
+        &mut part,
+    )
+    .map_err(|e| match e {
+        CalibrateError::Interrupted => RunError::Interrupted,
+        CalibrateError::Run(RunError::Interrupted) => RunError::Interrupted,
+        CalibrateError::Run(RunError::Input(e)) => RunError::Input(e.prefixed("options")),
+        CalibrateError::Solver(m) => RunError::Input(InputError::one("comparison.calibrate", m)),
+    })
+}
+
+/// Every run compared again with the calibrated model: 65 % to 70 % of the
+/// progress.
+fn recompare_all(
+    rides: Rides<'_>,
+    req: &ComparisonRequest,
+    cal: &Calibration,
+    obs: &mut dyn Observer,
+) -> Result<Vec<Option<Recompared>>, RunError> {
+    let options = RideOptions {
+        sim: cal.apply(&req.options.sim),
+        rules: req.options.rules.clone(),
+    };
+    let mut again = Vec::new();
+    let share = 0.05 / req.runs.len() as f64;
+    for i in 0..req.runs.len() {
+        let from = 0.65 + share * i as f64;
+        let c = compare_one(rides, req, &options, i, (from, share), obs)?.comparison;
+        again.push(Some(Recompared {
+            offset_s: c.alignment.offset_s,
+            correlation: c.alignment.correlation,
+            misfit: c.misfit,
+            measured: c.measured,
+            overlay: c.overlay,
+            tilt: c.tilt,
+        }));
+    }
+    Ok(again)
+}
+
+/// The population check rerun with the calibrated model: its summary and its
+/// whole result, the last 30 % of the progress. Errors in the check's body
+/// are named under `comparison.check`.
+fn recheck_calibrated(
+    rides: Rides<'_>,
+    req: &ComparisonRequest,
+    cal: &Calibration,
+    obs: &mut dyn Observer,
+) -> Result<(Recheck, crate::check::CheckResult), RunError> {
+    let body = req.check_body();
+    let creq = CheckRequest::from_json(&body).map_err(|e| {
+        RunError::Input(InputError {
+            errors: e
+                .errors
+                .into_iter()
+                .map(|mut fe| {
+                    fe.field = fe.field.replacen("options", "comparison.check", 1);
+                    fe
+                })
+                .collect(),
+        })
+    })?;
+    let mut part = Part {
+        obs: &mut *obs,
+        from: 0.7,
+        span: 0.3,
+    };
+    let (r, _, after) = recheck::recheck(&creq, cal, rides, &mut part).map_err(|e| match e {
+        RunError::Input(e) => RunError::Input(e.prefixed("comparison.check")),
+        RunError::Interrupted => RunError::Interrupted,
+    })?;
+    Ok((r, after))
+}
+
+/// Pass when every run passes; the failed runs' reasons, each prefixed with
+/// the run's name.
+fn study_verdict(runs: &[RunResult]) -> StudyVerdict {
+    let failed: Vec<&RunResult> = runs
+        .iter()
+        .filter(|r| !r.comparison.measured.verdict.pass)
+        .collect();
+    StudyVerdict {
+        pass: failed.is_empty(),
+        runs: runs.len(),
+        runs_failed: failed.len(),
+        reasons: failed
+            .iter()
+            .flat_map(|r| {
+                r.comparison
+                    .measured
+                    .verdict
+                    .reasons
+                    .iter()
+                    .map(move |x| format!("{}: {x}", r.name))
+            })
+            .collect(),
+    }
 }
