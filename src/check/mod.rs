@@ -49,6 +49,7 @@ use rayon::prelude::*;
 use result::{CaseResult, CheckVerdict, DesignInfo, RunSettings, Software};
 use rule_table::Reached;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, Sender};
 
 /// What one ride leaves behind.
 struct Digest {
@@ -157,77 +158,27 @@ fn ride_all(
 ) -> Result<Tally, RunError> {
     let n = cases.len();
     let mut tally = Tally::new(n, *bins, *grid);
-    let mut first_error: Option<(usize, RunError)> = None;
-    let mut stopped = false;
+    let mut ended = Ended::default();
     let cancel = AtomicBool::new(false);
-    let (tx, rx) = std::sync::mpsc::channel::<(usize, Result<Digest, RunError>)>();
+    let work = Work {
+        req,
+        cases,
+        bins,
+        grid,
+        cancel: &cancel,
+    };
+    let (tx, rx) = std::sync::mpsc::channel::<Done>();
     std::thread::scope(|scope| {
-        let cancel = &cancel;
-        scope.spawn(move || {
-            match rides {
-                Rides::Pool(pool) => {
-                    let all = move || {
-                        cases.par_iter().for_each_with(tx, |tx, case| {
-                            if !cancel.load(Ordering::Relaxed) {
-                                let d = ride_case(req, case, bins, grid, cancel);
-                                // The receiver lives until every sender is gone.
-                                let _ = tx.send((case.index, d));
-                            }
-                        });
-                    };
-                    match pool {
-                        Some(p) => p.install(all),
-                        None => all(),
-                    }
-                }
-                Rides::Gated { threads, .. } => {
-                    let next = AtomicUsize::new(0);
-                    let alongside = threads.clamp(1, n.max(1));
-                    std::thread::scope(|s| {
-                        for _ in 0..alongside {
-                            let (tx, next) = (tx.clone(), &next);
-                            s.spawn(move || {
-                                // The next case is taken under the turn, so
-                                // cases start in order of the turns given.
-                                while !cancel.load(Ordering::Relaxed) {
-                                    let Some(d) = rides.turn(alongside, || {
-                                        let case =
-                                            cases.get(next.fetch_add(1, Ordering::Relaxed))?;
-                                        Some((case.index, ride_case(req, case, bins, grid, cancel)))
-                                    }) else {
-                                        break;
-                                    };
-                                    let _ = tx.send(d);
-                                }
-                            });
-                        }
-                        drop(tx);
-                    });
-                }
-            }
+        scope.spawn(move || match rides {
+            Rides::Pool(pool) => work.on_pool(pool, tx),
+            Rides::Gated { threads, .. } => work.gated(rides, threads, tx),
         });
-        let mut done = 0usize;
-        for (i, d) in rx {
-            done += 1;
-            match d {
-                Ok(d) => tally.add(i, d),
-                Err(e) => {
-                    if first_error.as_ref().is_none_or(|(j, _)| i < *j) {
-                        first_error = Some((i, e));
-                    }
-                    cancel.store(true, Ordering::Relaxed);
-                }
-            }
-            if !stopped && !obs.progress(done as f64 / n as f64) {
-                stopped = true;
-                cancel.store(true, Ordering::Relaxed);
-            }
-        }
+        ended = gather(rx, &mut tally, n, &cancel, obs);
     });
-    if stopped {
+    if ended.stopped {
         return Err(RunError::Interrupted);
     }
-    if let Some((_, e)) = first_error {
+    if let Some((_, e)) = ended.first_error {
         return Err(match e {
             RunError::Input(e) => RunError::Input(e),
             RunError::Interrupted => RunError::Interrupted,
@@ -237,6 +188,112 @@ fn ride_all(
         return Err(RunError::Interrupted);
     }
     Ok(tally)
+}
+
+/// One ride's end as sent to the check's thread: the case's index and its
+/// digest or error.
+type Done = (usize, Result<Digest, RunError>);
+
+/// The cases to ride and what each ride is boiled down against, shared by
+/// the threads that ride them; `cancel` set stops them taking more.
+#[derive(Clone, Copy)]
+struct Work<'a> {
+    req: &'a CheckRequest,
+    cases: &'a [Case],
+    bins: &'a Bins,
+    grid: &'a Grid,
+    cancel: &'a AtomicBool,
+}
+
+impl Work<'_> {
+    /// Case `case` ridden and boiled down.
+    fn ride(&self, case: &Case) -> Result<Digest, RunError> {
+        ride_case(self.req, case, self.bins, self.grid, self.cancel)
+    }
+
+    /// Every case on rayon (`pool`, or the global pool), each sent to `tx`
+    /// as it ends; none started once cancelled.
+    fn on_pool(self, pool: Option<&rayon::ThreadPool>, tx: Sender<Done>) {
+        let all = move || {
+            self.cases.par_iter().for_each_with(tx, |tx, case| {
+                if !self.cancel.load(Ordering::Relaxed) {
+                    let d = self.ride(case);
+                    // The receiver lives until every sender is gone.
+                    let _ = tx.send((case.index, d));
+                }
+            });
+        };
+        match pool {
+            Some(p) => p.install(all),
+            None => all(),
+        }
+    }
+
+    /// Every case on `threads` threads of the check's own, each ride under
+    /// a turn of `rides`' gate and sent to `tx` as it ends, until the cases
+    /// run out or the check is cancelled.
+    fn gated(self, rides: Rides<'_>, threads: usize, tx: Sender<Done>) {
+        let next = AtomicUsize::new(0);
+        let alongside = threads.clamp(1, self.cases.len().max(1));
+        std::thread::scope(|s| {
+            for _ in 0..alongside {
+                let (tx, next) = (tx.clone(), &next);
+                s.spawn(move || {
+                    // The next case is taken under the turn, so
+                    // cases start in order of the turns given.
+                    while !self.cancel.load(Ordering::Relaxed) {
+                        let Some(d) = rides.turn(alongside, || {
+                            let case = self.cases.get(next.fetch_add(1, Ordering::Relaxed))?;
+                            Some((case.index, self.ride(case)))
+                        }) else {
+                            break;
+                        };
+                        let _ = tx.send(d);
+                    }
+                });
+            }
+            drop(tx);
+        });
+    }
+}
+
+/// How the rides ended: the first failing case by index and its error, and
+/// whether the observer stopped the check.
+#[derive(Default)]
+struct Ended {
+    first_error: Option<(usize, RunError)>,
+    stopped: bool,
+}
+
+/// Adds each of the `n` rides to `tally` as it arrives on `rx`, telling
+/// `obs` the fraction done; a failed ride, or the observer's no, sets
+/// `cancel` so no more start.
+fn gather(
+    rx: Receiver<Done>,
+    tally: &mut Tally,
+    n: usize,
+    cancel: &AtomicBool,
+    obs: &mut dyn Observer,
+) -> Ended {
+    let mut ended = Ended::default();
+    let mut done = 0usize;
+    for (i, d) in rx {
+        done += 1;
+        match d {
+            Ok(d) => tally.add(i, d),
+            Err(e) => {
+                if ended.first_error.as_ref().is_none_or(|(j, _)| i < *j) {
+                    ended.first_error = Some((i, e));
+                }
+                cancel.store(true, Ordering::Relaxed);
+            }
+        }
+        if !ended.stopped && !obs.progress(done as f64 / n as f64) {
+            ended.stopped = true;
+            cancel.store(true, Ordering::Relaxed);
+        }
+    }
+    ended
 }
 
 /// What the rides leave, gathered as they finish (in any order: every

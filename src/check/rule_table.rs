@@ -270,7 +270,19 @@ fn filter_row(cutoff_hz: f64, applied_hz: f64, c: &Cited) -> RuleRow {
     }
 }
 
+/// The rows of a rule set of limits: the G rules and the filter they are
+/// judged after, then what the ride does (exit speed, flight, ejection,
+/// stops, rollover).
 fn limits_rows(r: &RuleSet, g_filter_hz: f64, row: &Row, reached: &[Reached]) -> Vec<RuleRow> {
+    g_rows(r, g_filter_hz, row, reached)
+        .into_iter()
+        .chain(ride_rows(r, row, reached))
+        .collect()
+}
+
+/// The G rules (safe level, brief excursions above it, never-exceed) and
+/// the filter the G is judged after.
+fn g_rows(r: &RuleSet, g_filter_hz: f64, row: &Row, reached: &[Reached]) -> [RuleRow; 4] {
     let (safe, never, brief) = (r.g_safe.limit_g, r.g_never.limit_g, r.g_brief_max_s());
     let max_g = worst(row.cases, |_, c| Some((c.max_g, c.max_g_at_m)));
     let mut g_safe = row.numeric(
@@ -284,11 +296,7 @@ fn limits_rows(r: &RuleSet, g_filter_hz: f64, row: &Row, reached: &[Reached]) ->
         g_safe.status = "exceeded";
     }
     let above = worst(row.cases, |i, _| reached.get(i).and_then(|r| r.above_safe));
-    let air = r.airborne.max_duration_s;
-    let tilt = r.rollover.max_tilt_deg;
-    let exit = worst(row.cases, |_, c| c.exit_speed_mps.map(|v| (v, c.end_s_m)));
-    let [ejected, stopped] = outcome_rows(row, &r.ejection, &r.stall);
-    vec![
+    [
         g_safe,
         row.numeric(
             (
@@ -312,6 +320,17 @@ fn limits_rows(r: &RuleSet, g_filter_hz: f64, row: &Row, reached: &[Reached]) ->
             cite(&r.g_never.cited),
         ),
         filter_row(r.filter.cutoff_hz, g_filter_hz, &r.filter.cited),
+    ]
+}
+
+/// The rules on what the ride does: the exit speed into the run-out, time
+/// without contact, ejections and stops, and the rider's tilt.
+fn ride_rows(r: &RuleSet, row: &Row, reached: &[Reached]) -> [RuleRow; 5] {
+    let air = r.airborne.max_duration_s;
+    let tilt = r.rollover.max_tilt_deg;
+    let exit = worst(row.cases, |_, c| c.exit_speed_mps.map(|v| (v, c.end_s_m)));
+    let [ejected, stopped] = outcome_rows(row, &r.ejection, &r.stall);
+    [
         row.numeric(
             (
                 "run_out",

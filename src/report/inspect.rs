@@ -83,16 +83,7 @@ pub fn identification(h: &mut String, r: &CheckResult) {
         row(h, "Description", &esc(d));
     }
     if let Some(m) = &r.design.metadata {
-        let text = match m.as_object() {
-            Some(obj) if obj.is_empty() => "(empty)".to_string(),
-            Some(obj) => obj
-                .iter()
-                .map(|(k, v)| format!("<b>{}</b>: {}", esc(k), esc(&meta_value(v))))
-                .collect::<Vec<_>>()
-                .join("<br>"),
-            None => esc(&meta_value(m)),
-        };
-        row(h, "Metadata", &text);
+        row(h, "Metadata", &metadata_text(m));
     }
     row(h, "Checked at (UTC)", &esc(&r.checked_at));
     row(
@@ -104,6 +95,45 @@ pub fn identification(h: &mut String, r: &CheckResult) {
             esc(r.software.version)
         ),
     );
+    hash_rows(h, r);
+    row(
+        h,
+        "Length, drop",
+        &format!(
+            "{:.2} m along the axis, {:.2} m drop",
+            r.design.slide_length_m, r.design.drop_m
+        ),
+    );
+    row(h, "Rule set", &rule_set_text(r));
+    row(h, "Population", &population_text(r));
+    row(
+        h,
+        "Ride settings",
+        &format!(
+            "{} model, step {} s, G low-pass {} Hz, time cap {} s, start at {} m, samples every {} s; envelope bins {} m",
+            s.model, s.dt_s, s.g_filter_hz, s.max_time_s, s.start_s_m, s.sample_interval_s, s.bin_m
+        ),
+    );
+    h.push_str("</table>");
+}
+
+/// The design's metadata as HTML: an object's fields one a line, anything
+/// else as one value.
+fn metadata_text(m: &serde_json::Value) -> String {
+    match m.as_object() {
+        Some(obj) if obj.is_empty() => "(empty)".to_string(),
+        Some(obj) => obj
+            .iter()
+            .map(|(k, v)| format!("<b>{}</b>: {}", esc(k), esc(&meta_value(v))))
+            .collect::<Vec<_>>()
+            .join("<br>"),
+        None => esc(&meta_value(m)),
+    }
+}
+
+/// The rows of the design's three hashes: as submitted, as resolved and of
+/// its canonical JSON.
+fn hash_rows(h: &mut String, r: &CheckResult) {
     row(
         h,
         "SHA-256 of the design as submitted",
@@ -119,14 +149,11 @@ pub fn identification(h: &mut String, r: &CheckResult) {
         "SHA-256 of the design's canonical JSON",
         &mono(&r.design.sha256),
     );
-    row(
-        h,
-        "Length, drop",
-        &format!(
-            "{:.2} m along the axis, {:.2} m drop",
-            r.design.slide_length_m, r.design.drop_m
-        ),
-    );
+}
+
+/// The rule set as HTML: what it applies and its title, whether it is
+/// informative only, and each limit overridden.
+fn rule_set_text(r: &CheckResult) -> String {
     let rs = &r.rule_set;
     let mut rules = format!("{}: {}", rule_set_line(r), esc(&rs.title));
     rules.push_str(" <span class=\"note\">(the revision is the rule file's own, not an edition of the standard)</span>");
@@ -144,24 +171,19 @@ pub fn identification(h: &mut String, r: &CheckResult) {
             o.was
         );
     }
-    row(h, "Rule set", &rules);
-    let pop = match (s.sample_count, s.sample_seed) {
+    rules
+}
+
+/// The population ridden: the seeded sample, or the grid of cases.
+fn population_text(r: &CheckResult) -> String {
+    let s = &r.settings;
+    match (s.sample_count, s.sample_seed) {
         (Some(n), Some(seed)) => format!("random sample of {n} riders (seed {seed})"),
         _ => format!(
             "grid of {} cases (numbered from 1): every rider at every friction and push-off speed",
             r.cases.len()
         ),
-    };
-    row(h, "Population", &pop);
-    row(
-        h,
-        "Ride settings",
-        &format!(
-            "{} model, step {} s, G low-pass {} Hz, time cap {} s, start at {} m, samples every {} s; envelope bins {} m",
-            s.model, s.dt_s, s.g_filter_hz, s.max_time_s, s.start_s_m, s.sample_interval_s, s.bin_m
-        ),
-    );
-    h.push_str("</table>");
+    }
 }
 
 /// A number of the table in its unit, with its sign when asked.

@@ -5,8 +5,10 @@
 //! check's report, or as a page of its own when no check was rerun.
 
 use super::check::{STYLE, esc, report_with};
-use crate::measured::compare::Overlay;
-use crate::measured::study::ComparisonResult;
+use crate::measured::calibrate::Calibration;
+use crate::measured::compare::{Comparison, Overlay, SignalMisfit};
+use crate::measured::recheck::Recheck;
+use crate::measured::study::{ComparisonResult, Recompared, RunResult};
 use std::fmt::Write as _;
 
 /// A table row of `cells` (already escaped where text).
@@ -27,6 +29,22 @@ fn word(pass: bool) -> &'static str {
 pub fn section(r: &ComparisonResult) -> String {
     let mut h = String::new();
     h.push_str("<section id=\"measured\"><h2>Measured against design</h2>");
+    study_verdict(&mut h, r);
+    for run in &r.runs {
+        run_part(&mut h, run);
+    }
+    if let Some(cal) = &r.calibration {
+        calibration(&mut h, cal);
+    }
+    if let Some(rc) = &r.recheck {
+        recheck(&mut h, rc);
+    }
+    h.push_str("</section>");
+    h
+}
+
+/// The badge and sentence of the verdict on all runs.
+fn study_verdict(h: &mut String, r: &ComparisonResult) {
     let v = &r.verdict;
     let _ = write!(
         h,
@@ -42,151 +60,174 @@ pub fn section(r: &ComparisonResult) -> String {
         esc(&r.rule_set.standard),
         esc(&r.rule_set.id)
     );
-    for run in &r.runs {
-        let c = &run.comparison;
-        let a = &c.alignment;
-        let _ = write!(
-            h,
-            "<h3>{}</h3><p>{} layout, {} Hz, {} rows ({} s); unit {} ({}), axes {} ({}). Filter {} at {} Hz.</p>",
-            esc(&run.name),
-            c.measurement.layout,
-            c.measurement.rate_hz,
-            c.measurement.rows,
-            c.measurement.duration_s,
-            match c.measurement.unit {
-                crate::measured::Unit::G => "g",
-                crate::measured::Unit::Mps2 => "m/s²",
-            },
-            c.measurement.unit_from,
-            esc(&c.measurement.axes),
-            c.measurement.axes_from,
-            c.filter.kind.as_str(),
-            c.filter.cutoff_hz
-        );
-        let _ = write!(
-            h,
-            "<p>Aligned by {}: the ride starts at {:.3} s on the logger's clock, stretch {:.4}, |G| correlation {:.3}, coverage {:.0} %. Sensor tilt {:.2}° ({}).</p>",
-            a.method.name(),
-            a.offset_s,
-            a.stretch,
-            a.correlation,
-            a.coverage * 100.0,
-            c.tilt.angle_deg,
-            c.tilt.method
-        );
-        let mv = &c.measured;
-        let _ = write!(
-            h,
-            "<p>Verdict on the measurement: <b class=\"{}\">{}</b> (peak filtered G {:.2} g at {:.1} m); the design's simulated ride: <b class=\"{}\">{}</b>.</p>",
-            word(mv.verdict.pass),
-            word(mv.verdict.pass),
-            mv.max_g,
-            mv.max_g_at_m,
-            word(c.simulated.pass),
-            word(c.simulated.pass),
-        );
-        for line in &mv.verdict.reasons {
-            let _ = write!(h, "<p class=\"fail\">{}</p>", esc(line));
-        }
-        h.push_str("<table><tr><th>signal</th><th>RMS misfit</th><th>largest difference</th><th>at</th><th>measured peak</th><th>simulated peak</th></tr>");
-        for m in &c.misfit {
-            row(
-                &mut h,
-                &[
-                    m.signal.to_string(),
-                    format!("{:.3}", m.rms),
-                    format!("{:+.3}", m.max_diff),
-                    format!("{:.1} m", m.max_diff_at_m),
-                    format!("{:.3} at {:.1} m", m.measured_peak, m.measured_peak_at_m),
-                    format!("{:.3} at {:.1} m", m.simulated_peak, m.simulated_peak_at_m),
-                ],
-            );
-        }
-        h.push_str("</table>");
-        h.push_str(&overlay_svg(&c.overlay));
-        if let Some(k) = &run.calibrated {
-            let g = k
-                .misfit
-                .iter()
-                .find(|m| m.signal == "g")
-                .map_or(f64::NAN, |m| m.rms);
-            let _ = write!(
-                h,
-                "<p>Against the calibrated model: |G| RMS misfit {g:.3} g, correlation {:.3}, verdict on the measurement <b class=\"{}\">{}</b>.</p>",
-                k.correlation,
-                word(k.measured.verdict.pass),
-                word(k.measured.verdict.pass)
-            );
-            h.push_str(&overlay_svg(&k.overlay));
-        }
-        if let Some(t) = c.ride_time.measured_s {
-            let _ = write!(
-                h,
-                "<p>Ride time: measured {t:.2} s, simulated {:.2} s.</p>",
-                c.ride_time.simulated_s
-            );
-        }
-        if !mv.not_judged.is_empty() {
-            let _ = write!(
-                h,
-                "<p class=\"note\">Not judged from the recording: {}.</p>",
-                esc(&mv.not_judged.join("; "))
-            );
-        }
+}
+
+/// One run's part: what was read and how it was aligned, the verdicts, the
+/// misfit table and overlay, and the same against the calibrated model.
+fn run_part(h: &mut String, run: &RunResult) {
+    let c = &run.comparison;
+    run_heading(h, &run.name, c);
+    let mv = &c.measured;
+    let _ = write!(
+        h,
+        "<p>Verdict on the measurement: <b class=\"{}\">{}</b> (peak filtered G {:.2} g at {:.1} m); the design's simulated ride: <b class=\"{}\">{}</b>.</p>",
+        word(mv.verdict.pass),
+        word(mv.verdict.pass),
+        mv.max_g,
+        mv.max_g_at_m,
+        word(c.simulated.pass),
+        word(c.simulated.pass),
+    );
+    for line in &mv.verdict.reasons {
+        let _ = write!(h, "<p class=\"fail\">{}</p>", esc(line));
     }
-    if let Some(cal) = &r.calibration {
-        h.push_str("<h3>Calibration</h3><table><tr><th>parameter</th><th>prior</th><th>fitted</th><th>±1σ</th><th>note</th></tr>");
-        for p in &cal.parameters {
-            row(
-                &mut h,
-                &[
-                    p.name.to_string(),
-                    format!("{:.4}", p.prior),
-                    format!("{:.4}", p.value),
-                    p.sigma.map_or("—".into(), |s| format!("{s:.4}")),
-                    esc(p.note.as_deref().unwrap_or("")),
-                ],
-            );
-        }
+    misfit_table(h, &c.misfit);
+    h.push_str(&overlay_svg(&c.overlay));
+    if let Some(k) = &run.calibrated {
+        recompared(h, k);
+    }
+    if let Some(t) = c.ride_time.measured_s {
         let _ = write!(
             h,
-            "</table><p class=\"note\">G misfit {:.4} g before, {:.4} g after; {} rides. {}</p>",
-            cal.rms_before_g, cal.rms_after_g, cal.rides, cal.solver
+            "<p>Ride time: measured {t:.2} s, simulated {:.2} s.</p>",
+            c.ride_time.simulated_s
         );
     }
-    if let Some(rc) = &r.recheck {
+    if !mv.not_judged.is_empty() {
         let _ = write!(
             h,
-            "<h3>The population check with the calibration</h3><p>Before: <b class=\"{}\">{}</b> ({} of {} fail); after: <b class=\"{}\">{}</b> ({} of {} fail). Applied: {}.</p>",
-            word(rc.before.pass),
-            word(rc.before.pass),
-            rc.before.cases_failed,
-            rc.before.cases_run,
-            word(rc.after.pass),
-            word(rc.after.pass),
-            rc.after.cases_failed,
-            rc.after.cases_run,
-            esc(&rc.applied.join("; "))
+            "<p class=\"note\">Not judged from the recording: {}.</p>",
+            esc(&mv.not_judged.join("; "))
         );
-        h.push_str("<table><tr><th>rule</th><th>limit</th><th>worst before</th><th>worst after</th><th>margin before</th><th>margin after</th></tr>");
-        let num = |x: Option<f64>| x.map_or("—".into(), |v| format!("{v:.3}"));
-        for r in &rc.rules {
-            row(
-                &mut h,
-                &[
-                    esc(&r.rule),
-                    format!("{} {}", num(r.limit), r.unit),
-                    num(r.worst_before),
-                    num(r.worst_after),
-                    num(r.margin_before),
-                    num(r.margin_after),
-                ],
-            );
-        }
-        h.push_str("</table>");
     }
-    h.push_str("</section>");
-    h
+}
+
+/// A run's heading, what the file held and how it was read, and how it was
+/// aligned with the simulated ride.
+fn run_heading(h: &mut String, name: &str, c: &Comparison) {
+    let a = &c.alignment;
+    let _ = write!(
+        h,
+        "<h3>{}</h3><p>{} layout, {} Hz, {} rows ({} s); unit {} ({}), axes {} ({}). Filter {} at {} Hz.</p>",
+        esc(name),
+        c.measurement.layout,
+        c.measurement.rate_hz,
+        c.measurement.rows,
+        c.measurement.duration_s,
+        match c.measurement.unit {
+            crate::measured::Unit::G => "g",
+            crate::measured::Unit::Mps2 => "m/s²",
+        },
+        c.measurement.unit_from,
+        esc(&c.measurement.axes),
+        c.measurement.axes_from,
+        c.filter.kind.as_str(),
+        c.filter.cutoff_hz
+    );
+    let _ = write!(
+        h,
+        "<p>Aligned by {}: the ride starts at {:.3} s on the logger's clock, stretch {:.4}, |G| correlation {:.3}, coverage {:.0} %. Sensor tilt {:.2}° ({}).</p>",
+        a.method.name(),
+        a.offset_s,
+        a.stretch,
+        a.correlation,
+        a.coverage * 100.0,
+        c.tilt.angle_deg,
+        c.tilt.method
+    );
+}
+
+/// The table of each signal's misfit between measured and simulated.
+fn misfit_table(h: &mut String, misfit: &[SignalMisfit]) {
+    h.push_str("<table><tr><th>signal</th><th>RMS misfit</th><th>largest difference</th><th>at</th><th>measured peak</th><th>simulated peak</th></tr>");
+    for m in misfit {
+        row(
+            h,
+            &[
+                m.signal.to_string(),
+                format!("{:.3}", m.rms),
+                format!("{:+.3}", m.max_diff),
+                format!("{:.1} m", m.max_diff_at_m),
+                format!("{:.3} at {:.1} m", m.measured_peak, m.measured_peak_at_m),
+                format!("{:.3} at {:.1} m", m.simulated_peak, m.simulated_peak_at_m),
+            ],
+        );
+    }
+    h.push_str("</table>");
+}
+
+/// A run against the calibrated model: its |G| misfit, correlation and
+/// verdict, and its overlay.
+fn recompared(h: &mut String, k: &Recompared) {
+    let g = k
+        .misfit
+        .iter()
+        .find(|m| m.signal == "g")
+        .map_or(f64::NAN, |m| m.rms);
+    let _ = write!(
+        h,
+        "<p>Against the calibrated model: |G| RMS misfit {g:.3} g, correlation {:.3}, verdict on the measurement <b class=\"{}\">{}</b>.</p>",
+        k.correlation,
+        word(k.measured.verdict.pass),
+        word(k.measured.verdict.pass)
+    );
+    h.push_str(&overlay_svg(&k.overlay));
+}
+
+/// The fitted parameters and the misfit before and after.
+fn calibration(h: &mut String, cal: &Calibration) {
+    h.push_str("<h3>Calibration</h3><table><tr><th>parameter</th><th>prior</th><th>fitted</th><th>±1σ</th><th>note</th></tr>");
+    for p in &cal.parameters {
+        row(
+            h,
+            &[
+                p.name.to_string(),
+                format!("{:.4}", p.prior),
+                format!("{:.4}", p.value),
+                p.sigma.map_or("—".into(), |s| format!("{s:.4}")),
+                esc(p.note.as_deref().unwrap_or("")),
+            ],
+        );
+    }
+    let _ = write!(
+        h,
+        "</table><p class=\"note\">G misfit {:.4} g before, {:.4} g after; {} rides. {}</p>",
+        cal.rms_before_g, cal.rms_after_g, cal.rides, cal.solver
+    );
+}
+
+/// How the population check changed with the calibration: both verdicts and
+/// each rule's worst value and margin before and after.
+fn recheck(h: &mut String, rc: &Recheck) {
+    let _ = write!(
+        h,
+        "<h3>The population check with the calibration</h3><p>Before: <b class=\"{}\">{}</b> ({} of {} fail); after: <b class=\"{}\">{}</b> ({} of {} fail). Applied: {}.</p>",
+        word(rc.before.pass),
+        word(rc.before.pass),
+        rc.before.cases_failed,
+        rc.before.cases_run,
+        word(rc.after.pass),
+        word(rc.after.pass),
+        rc.after.cases_failed,
+        rc.after.cases_run,
+        esc(&rc.applied.join("; "))
+    );
+    h.push_str("<table><tr><th>rule</th><th>limit</th><th>worst before</th><th>worst after</th><th>margin before</th><th>margin after</th></tr>");
+    let num = |x: Option<f64>| x.map_or("—".into(), |v| format!("{v:.3}"));
+    for r in &rc.rules {
+        row(
+            h,
+            &[
+                esc(&r.rule),
+                format!("{} {}", num(r.limit), r.unit),
+                num(r.worst_before),
+                num(r.worst_after),
+                num(r.margin_before),
+                num(r.margin_after),
+            ],
+        );
+    }
+    h.push_str("</table>");
 }
 
 /// Measured (solid) on simulated (dashed) filtered |G| along the chute.

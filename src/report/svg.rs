@@ -27,33 +27,91 @@ pub fn top_view(
     never: f64,
 ) -> String {
     let (w, h_max, pad) = (640.0, 420.0, 20.0);
-    let n = env.x_m.len();
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for k in 0..n {
-        x0 = x0.min(env.x_m[k]);
-        x1 = x1.max(env.x_m[k]);
-        y0 = y0.min(env.y_m[k]);
-        y1 = y1.max(env.y_m[k]);
-    }
-    let sx = (w - 2.0 * pad) / (x1 - x0).max(1.0);
-    let sy = (h_max - 60.0 - 2.0 * pad) / (y1 - y0).max(1.0);
-    let scale = sx.min(sy);
-    // As tall as the axis needs (a slide straight in plan is a line), with
-    // room for the legend.
-    let h = ((y1 - y0).max(0.0) * scale + 2.0 * pad + 90.0).clamp(150.0, h_max);
-    let px = |x: f64| pad + (x - x0) * scale;
-    let py = |y: f64| pad + (y1 - y) * scale;
+    let f = Frame::fit(env, w, h_max, pad);
+    let h = f.h;
     let mut s = String::new();
     let _ = write!(
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}" role="img" aria-label="top view of the axis coloured by worst-case G">"#
     );
-    for k in 1..n {
+    axis_lines(&mut s, env, &f, air, safe, never);
+    mark_rings(&mut s, env, &f, marks, w);
+    start_and_end(&mut s, env, &f, w);
+    legend(&mut s, h - 45.0, w, safe, never);
+    let _ = write!(
+        s,
+        r#"<text x="{:.0}" y="{:.0}" font-size="11" text-anchor="end">north up; {:.0} m across</text>"#,
+        w - pad,
+        h - 52.0,
+        (w - 2.0 * pad) / f.scale
+    );
+    s.push_str("</svg>");
+    s
+}
+
+/// Where the top view draws the plan: one scale for x and y, north up.
+struct Frame {
+    pad: f64,
+    x0: f64,
+    y1: f64,
+    scale: f64,
+    /// The picture's height.
+    h: f64,
+}
+
+impl Frame {
+    /// The largest scale that fits the axis's plan into `w` across and
+    /// `h_max` high less the legend's room, and the height it then needs.
+    fn fit(env: &EnvelopeOut, w: f64, h_max: f64, pad: f64) -> Frame {
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for k in 0..env.x_m.len() {
+            x0 = x0.min(env.x_m[k]);
+            x1 = x1.max(env.x_m[k]);
+            y0 = y0.min(env.y_m[k]);
+            y1 = y1.max(env.y_m[k]);
+        }
+        let sx = (w - 2.0 * pad) / (x1 - x0).max(1.0);
+        let sy = (h_max - 60.0 - 2.0 * pad) / (y1 - y0).max(1.0);
+        let scale = sx.min(sy);
+        // As tall as the axis needs (a slide straight in plan is a line), with
+        // room for the legend.
+        let h = ((y1 - y0).max(0.0) * scale + 2.0 * pad + 90.0).clamp(150.0, h_max);
+        Frame {
+            pad,
+            x0,
+            y1,
+            scale,
+            h,
+        }
+    }
+
+    /// The picture's x of plan x (m).
+    fn px(&self, x: f64) -> f64 {
+        self.pad + (x - self.x0) * self.scale
+    }
+
+    /// The picture's y of plan y (m), y growing downwards.
+    fn py(&self, y: f64) -> f64 {
+        self.pad + (self.y1 - y) * self.scale
+    }
+}
+
+/// The axis bin by bin, each line coloured by its worst G, or in the
+/// airborne colour where the rider flew.
+fn axis_lines(
+    s: &mut String,
+    env: &EnvelopeOut,
+    f: &Frame,
+    air: &[(f64, f64)],
+    safe: f64,
+    never: f64,
+) {
+    for k in 1..env.x_m.len() {
         let g = env.g_filtered.value[k].or(env.g_filtered.value[k - 1]);
         let mid = (env.from_m[k] + env.to_m[k]) / 2.0;
         let flown = air.iter().any(|&(a, b)| mid >= a && mid <= b);
@@ -66,19 +124,25 @@ pub fn top_view(
         let _ = write!(
             s,
             r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="5" stroke-linecap="round"{class}/>"#,
-            px(env.x_m[k - 1]),
-            py(env.y_m[k - 1]),
-            px(env.x_m[k]),
-            py(env.y_m[k]),
+            f.px(env.x_m[k - 1]),
+            f.py(env.y_m[k - 1]),
+            f.px(env.x_m[k]),
+            f.py(env.y_m[k]),
         );
     }
+}
+
+/// A dashed ring round each marked stretch, its label on hover, and the
+/// rings' numbers placed apart ([`ring_labels`]).
+fn mark_rings(s: &mut String, env: &EnvelopeOut, f: &Frame, marks: &[Mark], w: f64) {
+    let n = env.x_m.len();
     let at = |m: f64| {
         let k = env
             .from_m
             .partition_point(|&f| f <= m)
             .saturating_sub(1)
             .min(n - 1);
-        (px(env.x_m[k]), py(env.y_m[k]))
+        (f.px(env.x_m[k]), f.py(env.y_m[k]))
     };
     let rings: Vec<(f64, f64, f64)> = marks
         .iter()
@@ -101,8 +165,14 @@ pub fn top_view(
             r##"<text x="{x:.1}" y="{y:.1}" font-size="11" fill="#6e001e" class="ring-label">{text}</text>"##
         );
     }
+}
+
+/// The start (a dot) and the end (a square, its word inside the picture's
+/// right edge).
+fn start_and_end(s: &mut String, env: &EnvelopeOut, f: &Frame, w: f64) {
+    let n = env.x_m.len();
     if n > 0 {
-        let (sx, sy) = (px(env.x_m[0]), py(env.y_m[0]));
+        let (sx, sy) = (f.px(env.x_m[0]), f.py(env.y_m[0]));
         let _ = write!(
             s,
             r#"<circle cx="{sx:.1}" cy="{sy:.1}" r="5" fill="black"/><text x="{:.1}" y="{:.1}" font-size="11">start</text>"#,
@@ -111,7 +181,7 @@ pub fn top_view(
         );
     }
     if n > 1 {
-        let (ex, ey) = (px(env.x_m[n - 1]), py(env.y_m[n - 1]));
+        let (ex, ey) = (f.px(env.x_m[n - 1]), f.py(env.y_m[n - 1]));
         let _ = write!(
             s,
             r#"<rect x="{:.1}" y="{:.1}" width="8" height="8" fill="black"/><text x="{:.1}" y="{:.1}" font-size="11"{}>end</text>"#,
@@ -126,16 +196,6 @@ pub fn top_view(
             }
         );
     }
-    legend(&mut s, h - 45.0, w, safe, never);
-    let _ = write!(
-        s,
-        r#"<text x="{:.0}" y="{:.0}" font-size="11" text-anchor="end">north up; {:.0} m across</text>"#,
-        w - pad,
-        h - 52.0,
-        (w - 2.0 * pad) / scale
-    );
-    s.push_str("</svg>");
-    s
 }
 
 /// Labels for the rings (centre x, y, radius; numbered from 1) that do not
