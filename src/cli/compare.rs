@@ -98,6 +98,16 @@ impl CompareArgs {
         let mut options = self.common.options_file()?;
         options.extend(self.flags.0.options()?);
         let (design, _) = self.common.design_hashed()?;
+        let runs = self.measured_runs()?;
+        let cmp = self.comparison()?;
+        Ok(json!({"design": design, "options": Value::Object(options),
+            "measured": runs, "comparison": Value::Object(cmp)}))
+    }
+
+    /// The request's `measured` runs: each --measured file's text and name,
+    /// with its gates file and triggers (given once per run, in order) and
+    /// the declared units and axes.
+    fn measured_runs(&self) -> Result<Vec<Value>, Invalid> {
         if !self.gates.is_empty() && self.gates.len() != self.measured.len() {
             return Err(Invalid(format!(
                 "--gates is given {} times for {} --measured; give one gates file per run",
@@ -134,6 +144,13 @@ impl CompareArgs {
             }
             runs.push(Value::Object(r));
         }
+        Ok(runs)
+    }
+
+    /// The request's `comparison` object: the filter, alignment and tilt
+    /// methods, and with --calibrate the parameters to fit, the recheck and
+    /// its check options.
+    fn comparison(&self) -> Result<Map<String, Value>, Invalid> {
         let mut cmp = Map::new();
         if let Some(f) = &self.filter {
             cmp.insert("filter".into(), f.clone().into());
@@ -172,8 +189,7 @@ impl CompareArgs {
                 cmp.insert("check".into(), v);
             }
         }
-        Ok(json!({"design": design, "options": Value::Object(options),
-            "measured": runs, "comparison": Value::Object(cmp)}))
+        Ok(cmp)
     }
 
     /// Every problem, each under the flag or file that gave it.

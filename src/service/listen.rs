@@ -30,7 +30,7 @@ use std::sync::Arc;
 use std::task::{Context, Poll};
 use std::time::Duration;
 use tokio::net::TcpListener;
-use tokio::sync::{Semaphore, watch};
+use tokio::sync::{OwnedSemaphorePermit, Semaphore, watch};
 use tower::ServiceExt;
 
 /// A connection whose writes may stall at most `timeout`: a client that
@@ -177,67 +177,22 @@ pub async fn run(
 ) {
     let max = limits.max_connections.clamp(1, Semaphore::MAX_PERMITS);
     let slots = Arc::new(Semaphore::new(max));
-    let per_addr = clients.limits().connections_per_addr;
-    loop {
-        let (stream, peer) = tokio::select! {
-            r = listener.accept() => match r {
-                Ok(accepted) => accepted,
-                Err(e) => {
-                    // Out of descriptors or a reset before accept: wait a
-                    // little rather than spin.
-                    tracing::warn!(error = %e, "accept failed");
-                    tokio::time::sleep(Duration::from_millis(50)).await;
-                    continue;
-                }
-            },
-            _ = stopped(&mut stop) => break,
-        };
+    while let Some((stream, peer)) = accept(&listener, &mut stop).await {
         let ip: IpAddr = peer.ip().to_canonical();
-        let Some(own) = clients.open(ip) else {
-            tracing::debug!(%ip, "connection refused: the address's connections all serve requests");
-            refuse(
-                stream,
-                &format!(
-                    "this address has {per_addr} connections open, the most one address may \
-                     (--max-connections-per-addr), and every one is serving a request; try again"
-                ),
-            );
+        let Some((stream, own, slot)) = admit(stream, ip, &clients, &slots, max) else {
             continue;
-        };
-        let slot = match slots.clone().try_acquire_owned() {
-            Ok(slot) => Some(slot),
-            // Full: the quietest connection of the address holding the most
-            // is closed, and this one waits a moment for its place.
-            Err(_) if clients.evict_from_largest(&own.conn) => None,
-            Err(_) => {
-                tracing::warn!(%ip, "connection refused: {max} connections open, all serving");
-                refuse(
-                    stream,
-                    &format!(
-                        "the service has {max} connections open, its most (--max-connections), \
-                         and every one is serving a request; try again"
-                    ),
-                );
-                continue;
-            }
         };
         let (app, slots, stop) = (app.clone(), slots.clone(), stop.clone());
         tokio::spawn(async move {
-            let slot = match slot {
-                Some(s) => s,
-                None => match tokio::time::timeout(ROOM_WAIT, slots.acquire_owned()).await {
-                    Ok(Ok(s)) => s,
-                    _ => {
-                        refuse(
-                            stream,
-                            &format!(
-                                "the service has {max} connections open, its most \
-                                 (--max-connections); try again"
-                            ),
-                        );
-                        return;
-                    }
-                },
+            let Some(slot) = room(slot, slots).await else {
+                refuse(
+                    stream,
+                    &format!(
+                        "the service has {max} connections open, its most \
+                         (--max-connections); try again"
+                    ),
+                );
+                return;
             };
             serve(stream, ip, own, app, limits, stop).await;
             drop(slot);
@@ -252,6 +207,90 @@ pub async fn run(
     // Every connection holds a slot until it has ended: all of them back
     // means all have finished.
     let _ = slots.acquire_many(max as u32).await;
+}
+
+/// The next connection, or `None` once `stop` turns true.
+async fn accept(
+    listener: &TcpListener,
+    stop: &mut watch::Receiver<bool>,
+) -> Option<(tokio::net::TcpStream, std::net::SocketAddr)> {
+    loop {
+        tokio::select! {
+            r = listener.accept() => match r {
+                Ok(accepted) => return Some(accepted),
+                Err(e) => {
+                    // Out of descriptors or a reset before accept: wait a
+                    // little rather than spin.
+                    tracing::warn!(error = %e, "accept failed");
+                    tokio::time::sleep(Duration::from_millis(50)).await;
+                }
+            },
+            _ = stopped(stop) => return None,
+        }
+    }
+}
+
+/// A place for a connection from `ip` under both caps: its slot among the
+/// address's connections, and one of the `max` service-wide `slots`, or
+/// `None` for it to wait for when the quietest connection of the address
+/// holding the most was closed to make room. When no connection can be
+/// closed, `stream` is refused with a 503 and `None` returned.
+fn admit(
+    stream: tokio::net::TcpStream,
+    ip: IpAddr,
+    clients: &Arc<Clients>,
+    slots: &Arc<Semaphore>,
+    max: usize,
+) -> Option<(
+    tokio::net::TcpStream,
+    ConnSlot,
+    Option<OwnedSemaphorePermit>,
+)> {
+    let Some(own) = clients.open(ip) else {
+        let per_addr = clients.limits().connections_per_addr;
+        tracing::debug!(%ip, "connection refused: the address's connections all serve requests");
+        refuse(
+            stream,
+            &format!(
+                "this address has {per_addr} connections open, the most one address may \
+                 (--max-connections-per-addr), and every one is serving a request; try again"
+            ),
+        );
+        return None;
+    };
+    let slot = match slots.clone().try_acquire_owned() {
+        Ok(slot) => Some(slot),
+        // Full: the quietest connection of the address holding the most
+        // is closed, and this one waits a moment for its place.
+        Err(_) if clients.evict_from_largest(&own.conn) => None,
+        Err(_) => {
+            tracing::warn!(%ip, "connection refused: {max} connections open, all serving");
+            refuse(
+                stream,
+                &format!(
+                    "the service has {max} connections open, its most (--max-connections), \
+                     and every one is serving a request; try again"
+                ),
+            );
+            return None;
+        }
+    };
+    Some((stream, own, slot))
+}
+
+/// The connection's service-wide slot: the one it got on arrival, or else
+/// one freed within [`ROOM_WAIT`] by the connection closed for it.
+async fn room(
+    slot: Option<OwnedSemaphorePermit>,
+    slots: Arc<Semaphore>,
+) -> Option<OwnedSemaphorePermit> {
+    match slot {
+        Some(s) => Some(s),
+        None => match tokio::time::timeout(ROOM_WAIT, slots.acquire_owned()).await {
+            Ok(Ok(s)) => Some(s),
+            _ => None,
+        },
+    }
 }
 
 /// Serves one connection until it ends, the service stops (its request

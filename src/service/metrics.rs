@@ -143,86 +143,102 @@ impl Metrics {
     /// The exposition text.
     pub fn render(&self, g: &Gauges) -> String {
         let mut out = String::new();
-        let _ = write!(
-            out,
-            "# HELP slidecheck_build_info The running build.\n# TYPE slidecheck_build_info gauge\nslidecheck_build_info{{version=\"{}\"}} 1\n",
-            env!("CARGO_PKG_VERSION")
-        );
-        out.push_str(
-            "# HELP slidecheck_jobs Jobs in storage by status.\n# TYPE slidecheck_jobs gauge\n",
-        );
-        for (status, n) in &g.jobs_by_status {
-            let _ = writeln!(out, "slidecheck_jobs{{status=\"{status}\"}} {n}");
+        render_gauges(&mut out, g);
+        self.with(|m| {
+            m.render_jobs(&mut out);
+            m.render_http(&mut out);
+        });
+        out
+    }
+}
+
+/// The build, and the gauges read at scrape time: jobs in storage, the
+/// queue, the workers and the connections closed for room.
+fn render_gauges(out: &mut String, g: &Gauges) {
+    let _ = write!(
+        out,
+        "# HELP slidecheck_build_info The running build.\n# TYPE slidecheck_build_info gauge\nslidecheck_build_info{{version=\"{}\"}} 1\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    out.push_str(
+        "# HELP slidecheck_jobs Jobs in storage by status.\n# TYPE slidecheck_jobs gauge\n",
+    );
+    for (status, n) in &g.jobs_by_status {
+        let _ = writeln!(out, "slidecheck_jobs{{status=\"{status}\"}} {n}");
+    }
+    let _ = write!(
+        out,
+        "# HELP slidecheck_queue_depth Jobs waiting for a worker.\n# TYPE slidecheck_queue_depth gauge\nslidecheck_queue_depth {}\n\
+         # HELP slidecheck_queue_capacity Jobs that may wait before submissions get 429.\n# TYPE slidecheck_queue_capacity gauge\nslidecheck_queue_capacity {}\n\
+         # HELP slidecheck_workers Worker threads.\n# TYPE slidecheck_workers gauge\nslidecheck_workers {}\n\
+         # HELP slidecheck_workers_busy Worker threads running a job.\n# TYPE slidecheck_workers_busy gauge\nslidecheck_workers_busy {}\n\
+         # HELP slidecheck_connections_closed_for_room_total Quiet connections (idle, or still sending their headers) closed to make room for a new one at a connection cap.\n# TYPE slidecheck_connections_closed_for_room_total counter\nslidecheck_connections_closed_for_room_total {}\n",
+        g.queue_depth, g.queue_capacity, g.workers, g.workers_busy, g.connections_closed_for_room
+    );
+}
+
+impl Inner {
+    /// The job counters and histograms: jobs finished and leases lost by
+    /// kind, the job durations (under both names) and the ride time
+    /// simulated.
+    fn render_jobs(&self, out: &mut String) {
+        out.push_str("# HELP slidecheck_jobs_finished_total Jobs that ended, by kind and status.\n# TYPE slidecheck_jobs_finished_total counter\n");
+        for ((kind, status), n) in &self.finished {
+            let _ = writeln!(
+                out,
+                "slidecheck_jobs_finished_total{{kind=\"{kind}\",status=\"{status}\"}} {n}"
+            );
+        }
+        out.push_str("# HELP slidecheck_leases_lost_total Runs stopped because another instance took their job over, by kind.\n# TYPE slidecheck_leases_lost_total counter\n");
+        for (kind, n) in &self.leases_lost {
+            let _ = writeln!(out, "slidecheck_leases_lost_total{{kind=\"{kind}\"}} {n}");
+        }
+        // Every kind, run or not, under the Prometheus name; and under
+        // the name the service first gave it (kept for dashboards).
+        out.push_str("# HELP slidecheck_job_duration_seconds Wall time of each job run, by kind.\n# TYPE slidecheck_job_duration_seconds histogram\n");
+        let empty = Histogram::default();
+        for kind in JOB_KINDS {
+            self.sim_s.get(*kind).unwrap_or(&empty).render(
+                out,
+                "slidecheck_job_duration_seconds",
+                &format!("kind=\"{kind}\""),
+                SIM_BUCKETS_S,
+            );
+        }
+        out.push_str("# HELP slidecheck_simulation_seconds Wall time of each job run (the earlier name of slidecheck_job_duration_seconds).\n# TYPE slidecheck_simulation_seconds histogram\n");
+        for (kind, h) in &self.sim_s {
+            h.render(
+                out,
+                "slidecheck_simulation_seconds",
+                &format!("kind=\"{kind}\""),
+                SIM_BUCKETS_S,
+            );
         }
         let _ = write!(
             out,
-            "# HELP slidecheck_queue_depth Jobs waiting for a worker.\n# TYPE slidecheck_queue_depth gauge\nslidecheck_queue_depth {}\n\
-             # HELP slidecheck_queue_capacity Jobs that may wait before submissions get 429.\n# TYPE slidecheck_queue_capacity gauge\nslidecheck_queue_capacity {}\n\
-             # HELP slidecheck_workers Worker threads.\n# TYPE slidecheck_workers gauge\nslidecheck_workers {}\n\
-             # HELP slidecheck_workers_busy Worker threads running a job.\n# TYPE slidecheck_workers_busy gauge\nslidecheck_workers_busy {}\n\
-             # HELP slidecheck_connections_closed_for_room_total Quiet connections (idle, or still sending their headers) closed to make room for a new one at a connection cap.\n# TYPE slidecheck_connections_closed_for_room_total counter\nslidecheck_connections_closed_for_room_total {}\n",
-            g.queue_depth,
-            g.queue_capacity,
-            g.workers,
-            g.workers_busy,
-            g.connections_closed_for_room
+            "# HELP slidecheck_simulated_ride_seconds_total Ride time simulated.\n# TYPE slidecheck_simulated_ride_seconds_total counter\nslidecheck_simulated_ride_seconds_total {}\n",
+            self.ride_s_total
         );
-        self.with(|m| {
-            out.push_str("# HELP slidecheck_jobs_finished_total Jobs that ended, by kind and status.\n# TYPE slidecheck_jobs_finished_total counter\n");
-            for ((kind, status), n) in &m.finished {
-                let _ = writeln!(
-                    out,
-                    "slidecheck_jobs_finished_total{{kind=\"{kind}\",status=\"{status}\"}} {n}"
-                );
-            }
-            out.push_str("# HELP slidecheck_leases_lost_total Runs stopped because another instance took their job over, by kind.\n# TYPE slidecheck_leases_lost_total counter\n");
-            for (kind, n) in &m.leases_lost {
-                let _ = writeln!(out, "slidecheck_leases_lost_total{{kind=\"{kind}\"}} {n}");
-            }
-            // Every kind, run or not, under the Prometheus name; and under
-            // the name the service first gave it (kept for dashboards).
-            out.push_str("# HELP slidecheck_job_duration_seconds Wall time of each job run, by kind.\n# TYPE slidecheck_job_duration_seconds histogram\n");
-            let empty = Histogram::default();
-            for kind in JOB_KINDS {
-                m.sim_s.get(*kind).unwrap_or(&empty).render(
-                    &mut out,
-                    "slidecheck_job_duration_seconds",
-                    &format!("kind=\"{kind}\""),
-                    SIM_BUCKETS_S,
-                );
-            }
-            out.push_str("# HELP slidecheck_simulation_seconds Wall time of each job run (the earlier name of slidecheck_job_duration_seconds).\n# TYPE slidecheck_simulation_seconds histogram\n");
-            for (kind, h) in &m.sim_s {
-                h.render(
-                    &mut out,
-                    "slidecheck_simulation_seconds",
-                    &format!("kind=\"{kind}\""),
-                    SIM_BUCKETS_S,
-                );
-            }
-            let _ = write!(
+    }
+
+    /// The request counters and latency histograms, by method and route.
+    fn render_http(&self, out: &mut String) {
+        out.push_str("# HELP slidecheck_http_requests_total Requests answered.\n# TYPE slidecheck_http_requests_total counter\n");
+        for ((method, route, status), n) in &self.requests {
+            let _ = writeln!(
                 out,
-                "# HELP slidecheck_simulated_ride_seconds_total Ride time simulated.\n# TYPE slidecheck_simulated_ride_seconds_total counter\nslidecheck_simulated_ride_seconds_total {}\n",
-                m.ride_s_total
+                "slidecheck_http_requests_total{{method=\"{method}\",route=\"{route}\",status=\"{status}\"}} {n}"
             );
-            out.push_str("# HELP slidecheck_http_requests_total Requests answered.\n# TYPE slidecheck_http_requests_total counter\n");
-            for ((method, route, status), n) in &m.requests {
-                let _ = writeln!(
-                    out,
-                    "slidecheck_http_requests_total{{method=\"{method}\",route=\"{route}\",status=\"{status}\"}} {n}"
-                );
-            }
-            out.push_str("# HELP slidecheck_http_request_duration_seconds Time to answer a request.\n# TYPE slidecheck_http_request_duration_seconds histogram\n");
-            for ((method, route), h) in &m.latency {
-                h.render(
-                    &mut out,
-                    "slidecheck_http_request_duration_seconds",
-                    &format!("method=\"{method}\",route=\"{route}\""),
-                    HTTP_BUCKETS_S,
-                );
-            }
-        });
-        out
+        }
+        out.push_str("# HELP slidecheck_http_request_duration_seconds Time to answer a request.\n# TYPE slidecheck_http_request_duration_seconds histogram\n");
+        for ((method, route), h) in &self.latency {
+            h.render(
+                out,
+                "slidecheck_http_request_duration_seconds",
+                &format!("method=\"{method}\",route=\"{route}\""),
+                HTTP_BUCKETS_S,
+            );
+        }
     }
 }
 

@@ -48,6 +48,22 @@ fn life_cycle_keys_and_reuse() -> Result<(), StoreError> {
     let Some(url) = fresh() else { return Ok(()) };
     let s = Store::open(&StoreLocation::Postgres(url.clone()), DEFAULT_LEASE)?;
     let pg = s.shared().unwrap_or_else(|| unreachable!());
+    life_cycle(&s, pg)?;
+    damaged_document_runs_again(&s, pg)?;
+    keys(&s, pg)?;
+    // Retention as a DELETE, with the rows of the jobs it deletes.
+    let gone = s.purge_finished_before(i64::MAX, 1)?;
+    assert_eq!(gone, 2, "c done and b cancelled");
+    assert_eq!(s.get("c")?, None);
+    assert_eq!(s.report("c")?, None);
+    assert_eq!(s.input("c")?, None);
+    Ok(())
+}
+
+/// Jobs "a" and "b" (simulations) and "c" (a check) through their life:
+/// the same input reused, claimed by their lanes, finished once, "b"
+/// cancelled while queued; "a" and "c" end done, "b" cancelled.
+fn life_cycle(s: &Store, pg: &PgStore) -> Result<(), StoreError> {
     new(pg, &job("a", "simulation", "h1", "x"), None)?;
     new(pg, &job("c", "check", "h3", "x"), None)?;
     // The same input again: the live job, never a second row.
@@ -89,6 +105,12 @@ fn life_cycle_keys_and_reuse() -> Result<(), StoreError> {
     let counts = s.count_by_status()?;
     assert!(counts.contains(&(JobStatus::Done, 2)), "{counts:?}");
     assert!(counts.contains(&(JobStatus::Cancelled, 1)), "{counts:?}");
+    Ok(())
+}
+
+/// A flipped byte in job "a"'s stored result is found, and the job is
+/// queued again to run from its input.
+fn damaged_document_runs_again(s: &Store, pg: &PgStore) -> Result<(), StoreError> {
     // A damaged document is found, and the job runs again from its input.
     pg.with(|c| {
         c.execute(
@@ -103,7 +125,12 @@ fn life_cycle_keys_and_reuse() -> Result<(), StoreError> {
     ));
     assert!(s.requeue_damaged("a")?);
     assert_eq!(s.result("a")?, None);
-    // Keys.
+    Ok(())
+}
+
+/// An API key stored, found, revoked once (a second revocation keeps the
+/// first time) and listed.
+fn keys(s: &Store, pg: &PgStore) -> Result<(), StoreError> {
     assert!(!s.has_keys()?);
     let row = KeyRow {
         id: "k1".into(),
@@ -124,12 +151,6 @@ fn life_cycle_keys_and_reuse() -> Result<(), StoreError> {
         Some(9)
     );
     assert_eq!(s.keys()?.len(), 1);
-    // Retention as a DELETE, with the rows of the jobs it deletes.
-    let gone = s.purge_finished_before(i64::MAX, 1)?;
-    assert_eq!(gone, 2, "c done and b cancelled");
-    assert_eq!(s.get("c")?, None);
-    assert_eq!(s.report("c")?, None);
-    assert_eq!(s.input("c")?, None);
     Ok(())
 }
 
