@@ -3,7 +3,7 @@
 //! wall-time cap, and store what came out.
 
 use super::Shared;
-use super::kind::{Failure, JobKind};
+use super::kind::{Failure, Finished, JobKind};
 use crate::rides::{Gate, Rides};
 use crate::service::problem::Problem;
 use crate::service::queue::Lane;
@@ -304,8 +304,42 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
     tracing::info!(job = id, kind = %row.kind, attempt = row.attempts, "job started");
     let kind = JobKind::parse(&row.kind);
     let wall_cap_s = kind.map_or(sh.limits.job_wall_time_s, |k| k.wall_time_s(&sh.limits));
+    let outcome = execute(sh, id, row, kind, ctl, client, wall_cap_s);
+    let stop = ctl.stop();
+    let wall_s = started.elapsed().as_secs_f64();
+    let (status, ride_s, stored) = store_end(sh, id, row, outcome, stop, wall_cap_s);
+    let (status, ours) = settle(sh, id, row, status, stored, wall_s);
+    {
+        // This run's control only: a job taken over from this instance may
+        // already run here again under a control of its own.
+        let mut running = sh.lock_running();
+        if running.get(id).is_some_and(|c| Arc::ptr_eq(c, ctl)) {
+            running.remove(id);
+        }
+    }
+    sh.busy.fetch_sub(1, Ordering::Relaxed);
+    if ours && status.is_final() {
+        sh.metrics
+            .job_finished(&row.kind, status.as_str(), wall_s, ride_s);
+    }
+    sh.announce_end(id);
+}
+
+/// Runs the stored input of job `id` under its caps: a job of many rides
+/// with each ride under a turn of the fair gate and its cap counted on those
+/// turns, a single ride under one turn and a wall-clock deadline. A panic is
+/// a failure of the job, not of the worker.
+fn execute(
+    sh: &Shared,
+    id: &str,
+    row: &JobRow,
+    kind: Option<JobKind>,
+    ctl: &Arc<JobCtl>,
+    client: &str,
+    wall_cap_s: f64,
+) -> Result<Finished, Failure> {
     let gate = sh.gate.for_job(client, ctl);
-    let outcome = match (kind, sh.store.input(id)) {
+    match (kind, sh.store.input(id)) {
         (Some(kind), Ok(Some(input))) if kind.lane() == Lane::Check => {
             let mut obs = JobObserver {
                 ctl,
@@ -342,10 +376,22 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
         (_, Ok(None)) => Err(Failure::Output("the job has no stored input".into())),
         (_, Err(e @ StoreError::Corrupt { .. })) => Err(Failure::Damaged(Problem::from(e))),
         (_, Err(e)) => Err(Failure::Output(e.to_string())),
-    };
-    let stop = ctl.stop();
-    let wall_s = started.elapsed().as_secs_f64();
-    let (status, ride_s, stored) = match outcome {
+    }
+}
+
+/// Stores how the run ended: the result, a failure as its problem, a
+/// cancel, or the job put back in the queue at shutdown. Gives the status
+/// meant, the ride time for the metrics, and whether the end was stored
+/// (false: no longer this instance's to store).
+fn store_end(
+    sh: &Shared,
+    id: &str,
+    row: &JobRow,
+    outcome: Result<Finished, Failure>,
+    stop: Stop,
+    wall_cap_s: f64,
+) -> (JobStatus, f64, Result<bool, StoreError>) {
+    match outcome {
         Ok(f) => (
             JobStatus::Done,
             f.ride_time_s,
@@ -391,21 +437,31 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
             );
             (JobStatus::Failed, 0.0, sh.store.fail(id, &p.to_json()))
         }
-    };
-    // Whether this run's end is this instance's to count: not when its
-    // lease was lost and the job went on (or ended) elsewhere.
-    let mut ours = true;
-    let status = match stored {
+    }
+}
+
+/// The job's status once its end was (or was not) stored, and whether this
+/// run's end is this instance's to count: not when its lease was lost and
+/// the job went on (or ended) elsewhere.
+fn settle(
+    sh: &Shared,
+    id: &str,
+    row: &JobRow,
+    status: JobStatus,
+    stored: Result<bool, StoreError>,
+    wall_s: f64,
+) -> (JobStatus, bool) {
+    match stored {
         Ok(true) => {
             tracing::info!(job = id, status = status.as_str(), wall_s, "job ended");
-            status
+            (status, true)
         }
         // Its end was not stored: cancelled meanwhile, or (a shared queue)
         // no longer held here. The status is read back to tell which.
         Ok(false) => match sh.store.get(id).map(|j| j.map(|j| j.status)) {
             Ok(Some(JobStatus::Cancelled)) => {
                 tracing::info!(job = id, "job was cancelled while running");
-                JobStatus::Cancelled
+                (JobStatus::Cancelled, true)
             }
             now => {
                 let now = match &now {
@@ -421,38 +477,24 @@ fn run_row(sh: &Shared, id: &str, row: &JobRow, ctl: &Arc<JobCtl>, started: Inst
                      this run's end is not stored"
                 );
                 sh.metrics.lease_lost(&row.kind);
-                ours = false;
-                JobStatus::Running
+                (JobStatus::Running, false)
             }
         },
         // A job stopped by shutdown stays `running` in storage: the next
         // start runs it again.
         Err(e) if status == JobStatus::Queued => {
             tracing::error!(job = id, error = %e, "cannot put a stopped job back in the queue");
-            JobStatus::Running
+            (JobStatus::Running, true)
         }
         Err(e) => {
             tracing::error!(job = id, error = %e, "cannot store a job's end");
-            fail_unstored(
+            let status = fail_unstored(
                 sh,
                 id,
                 &e,
                 "the job ran, but its result could not be stored",
-            )
-        }
-    };
-    {
-        // This run's control only: a job taken over from this instance may
-        // already run here again under a control of its own.
-        let mut running = sh.lock_running();
-        if running.get(id).is_some_and(|c| Arc::ptr_eq(c, ctl)) {
-            running.remove(id);
+            );
+            (status, true)
         }
     }
-    sh.busy.fetch_sub(1, Ordering::Relaxed);
-    if ours && status.is_final() {
-        sh.metrics
-            .job_finished(&row.kind, status.as_str(), wall_s, ride_s);
-    }
-    sh.announce_end(id);
 }
