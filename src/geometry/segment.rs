@@ -56,6 +56,19 @@ pub(crate) struct Local {
     pub clamped: i8,
 }
 
+impl Local {
+    /// The projection of `q` onto `point`, at arc length `sigma`.
+    #[inline(always)]
+    fn of(q: &Vec3, point: Vec3, sigma: f64, clamped: i8) -> Local {
+        Local {
+            sigma,
+            point,
+            dist2: (q - point).norm_squared(),
+            clamped,
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub(crate) struct Segment {
     /// Chute length at the segment's start.
@@ -168,13 +181,7 @@ impl Segment {
     fn project_line(&self, q: &Vec3, p0: &Vec3, t: &Vec3) -> Local {
         let raw = (q - p0).dot(t);
         let (sigma, clamped) = clamp(raw, self.len);
-        let point = p0 + t * sigma;
-        Local {
-            sigma,
-            point,
-            dist2: (q - point).norm_squared(),
-            clamped,
-        }
+        Local::of(q, p0 + t * sigma, sigma, clamped)
     }
 
     /// [`Self::project_with`] on the arc around `c` of radius `r` that
@@ -226,12 +233,7 @@ impl Segment {
         } else {
             (c - n0 * r, 0.0, -1)
         };
-        Local {
-            sigma,
-            point,
-            dist2: (q - point).norm_squared(),
-            clamped,
-        }
+        Local::of(q, point, sigma, clamped)
     }
 
     /// [`Self::project_with`] on the cubic `a + b u + c u² + d u³`, `u` in
@@ -256,12 +258,8 @@ impl Segment {
             0
         };
         let point = a + (b + (c + d * u) * u) * u;
-        let mut best = Local {
-            sigma: if SIGMA { self.arclen_u(u) } else { f64::NAN },
-            point,
-            dist2: (q - point).norm_squared(),
-            clamped,
-        };
+        let sigma = if SIGMA { self.arclen_u(u) } else { f64::NAN };
+        let mut best = Local::of(q, point, sigma, clamped);
         // Newton may settle on a clamped end when the interior is nearer or
         // the other way round; the ends are cheap to compare.
         for (uu, cl) in [(0.0, -1i8), (h, 1i8)] {
