@@ -9,21 +9,28 @@ use std::f64::consts::FRAC_PI_2;
 
 /// The rider's width across the chute (m): its contact spheres' widest
 /// reach to either side, sphere radius included, over both contact layouts
-/// (the seed's and the full model's); a ring tube's taken round its centre,
-/// as it turns freely about its own axis; never less than its wetted width.
+/// (the seed's and the full model's, an inflated vehicle's tube with its
+/// cross-section); a ring tube's taken round its centre, as it turns freely
+/// about its own axis; never less than its wetted width.
 pub fn width_m(rider: &Rider) -> f64 {
-    let r = rider.sphere_radius_m;
     let full = rider.full_contact.iter().flat_map(|f| f.spheres_m.iter());
-    let reach = rider
-        .spheres_m
-        .iter()
-        .chain(full)
-        .map(|p| match rider.vehicle {
-            Vehicle::Tube => p[0].hypot(p[1]),
-            Vehicle::Body | Vehicle::Raft => p[1].abs(),
-        })
-        .fold(0.0, f64::max);
-    (2.0 * (reach + r)).max(rider.wetted_width_m)
+    let side = |p: &[f64; 3]| match rider.vehicle {
+        Vehicle::Tube => p[0].hypot(p[1]),
+        Vehicle::Body | Vehicle::Raft => p[1].abs(),
+    };
+    let reach = |ps: &mut dyn Iterator<Item = &[f64; 3]>, r: f64| {
+        ps.map(|p| side(p) + r).fold(0.0, f64::max)
+    };
+    let spheres = reach(
+        &mut rider.spheres_m.iter().chain(full),
+        rider.sphere_radius_m,
+    );
+    // An inflated vehicle's tube, its cross-section round each sample.
+    let tube = rider
+        .inflated
+        .as_ref()
+        .map_or(0.0, |i| reach(&mut i.samples_m.iter(), i.tube_radius_m));
+    (2.0 * spheres.max(tube)).max(rider.wetted_width_m)
 }
 
 /// The width a rider has in `s`: a closed tube's diameter, an open

@@ -64,10 +64,30 @@
 //! docs/model.md, "Holding position".
 //!
 //! # Tubes and rafts
-//! `tube`, `double-tube` and `raft`: rigid rings of contact spheres with their
-//! riders' mass, no bracing, a tube sliding at [`TUBE_FRICTION_FACTOR`] of a
-//! body's friction; masses, inertias and drag areas with their reasons in
-//! docs/model.md, "Tubes and rafts".
+//! `tube`, `double-tube` and `raft`: rigid bodies with their riders' mass, no
+//! bracing, a tube sliding at [`TUBE_FRICTION_FACTOR`] of a body's friction;
+//! masses, inertias and drag areas with their reasons in docs/model.md,
+//! "Tubes and rafts". The seed model touches with their rigid rings of
+//! spheres (`spheres_m`); the full model with their inflated tube
+//! ([`Inflated`], [`crate::sim::inflated`]):
+//! - **Pressure**: [`TUBE_INFLATION_KPA`] (2.0 psi) for a tube,
+//!   [`RAFT_INFLATION_KPA`] (2.5 psi) for a raft. No water-park tube's or
+//!   raft's pressure is published that we could find; boat-towed ring tubes
+//!   are inflated to about 2 psi and rafts and inflatable boats to 2.5 psi
+//!   (docs/validation/sources.md, items 5h-5k).
+//! - **Tube**: the ring 1.08 m across with the published 10.5 in tube
+//!   ([`TUBE_CROSS_SECTION_RADIUS_M`]), sampled at 16 azimuths; the raft's
+//!   rim keeps the seed's 0.85 m ring and 0.15 m, with its floor as one more
+//!   sample.
+//! - **Damping**: Hunt and Crossley's `χ` = [`INFLATED_DAMPING_S_PER_M`],
+//!   the full model's body's `c / k` (2.02 s/m, "Holding position"): the air
+//!   in the tube is a nearly lossless spring, and what takes a landing's
+//!   energy is the riders' bodies seated on it.
+//! - **Fold**: a tube's halves fold about its seat line against their
+//!   crossings' wrinkling moment, rising over [`FOLD_ELASTIC_RAD`] (0.3 rad:
+//!   the curvature at wrinkling, `p / (2 E t)`, over the half metre of ring
+//!   that bends, for a vinyl wall of `E t` ≈ 10 kN/m); a raft, its riders
+//!   round the rim, does not fold.
 
 use crate::geometry::Vec3;
 use crate::input::{InputError, Num, Reader, index};
@@ -83,6 +103,8 @@ pub const DAMPING_RATIO: f64 = 0.3;
 pub const MAX_CONTACT_SPHERES: usize = 7;
 /// Slots in the hot loop's fixed arrays: the contact spheres and the hull.
 pub const MAX_SPHERES: usize = MAX_CONTACT_SPHERES + 1;
+/// Most samples of an inflated vehicle's tube (the double tube's 24).
+pub const MAX_SAMPLES: usize = 24;
 
 /// A rider: a rigid body with contact spheres.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -126,6 +148,35 @@ pub struct Rider {
     /// of the head; module docs, "Holding position").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub full_contact: Option<FullContact>,
+    /// How the full model's vehicle touches the wall when it is inflated
+    /// (the presets `tube`, `double-tube` and `raft`, or a custom vehicle
+    /// given `inflation_pressure_kpa`): its tube sampled round the ring
+    /// (module docs, "Tubes and rafts"). The seed model keeps `spheres_m`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inflated: Option<Inflated>,
+}
+
+/// An inflated vehicle's contact in the full model ([`crate::sim::inflated`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Inflated {
+    /// Inflation pressure (kPa).
+    pub pressure_kpa: f64,
+    /// The tube's core sampled round the ring: centres of its cross-section
+    /// circles, body frame, from the centre of mass (m).
+    pub samples_m: Vec<[f64; 3]>,
+    /// The radius of the tube's cross-section (m).
+    pub tube_radius_m: f64,
+    /// The length of ring each sample stands for (m).
+    pub patch_length_m: f64,
+    /// How many times the fold line crosses the tube: the crossings each
+    /// half folds against; 0 for a vehicle that does not fold (a raft).
+    pub fold_hinges: u8,
+    /// The fold's elastic range (rad).
+    pub fold_elastic_rad: f64,
+    /// A point of the fold line, body frame (m): the ring's centre.
+    pub fold_centre_m: [f64; 3],
+    /// Hunt and Crossley's damping `χ` of `N = K √u (1 + χ du/dt)` (s/m).
+    pub damping_s_per_m: f64,
 }
 
 /// What a rider rides on.
@@ -239,6 +290,7 @@ impl Rider {
             friction_factor: 1.0,
             hold_torque_nm: HOLD_TORQUE_NM_PER_KG * mass_kg,
             full_contact: None,
+            inflated: None,
         }
     }
 
@@ -272,6 +324,7 @@ impl Rider {
         let spheres = read_spheres(&mut r, obj, path);
         let radius = r.num(obj, path, "sphere_radius_m", Num::Positive { max: 0.5 });
         let overrides = Overrides::read(&mut r, obj, path);
+        overrides.check(&mut r, path, spheres.as_ref().map(Vec::len));
         if r.has_errors() {
             return Err(r.into_error());
         }
@@ -297,7 +350,7 @@ impl Rider {
 }
 
 /// The fields a custom rider object may have; any other is an error.
-const RIDER_FIELDS: &[&str] = &[
+pub const RIDER_FIELDS: &[&str] = &[
     "name",
     "mass_kg",
     "inertia_kgm2",
@@ -312,6 +365,7 @@ const RIDER_FIELDS: &[&str] = &[
     "body_depth_m",
     "hold_torque_nm",
     "friction_factor",
+    "inflation_pressure_kpa",
 ];
 
 /// A custom rider's required `inertia_kgm2`, `[Ix, Iy, Iz]`: each principal
@@ -404,6 +458,7 @@ struct Overrides {
     depth: Option<f64>,
     hold: Option<f64>,
     friction_factor: Option<f64>,
+    inflation: Option<f64>,
 }
 
 impl Overrides {
@@ -439,6 +494,14 @@ impl Overrides {
         );
         let friction_factor =
             r.opt_num(obj, path, "friction_factor", Num::NonNegative { max: 5.0 });
+        let inflation = r.opt_num(
+            obj,
+            path,
+            "inflation_pressure_kpa",
+            Num::Positive {
+                max: MAX_INFLATION_KPA,
+            },
+        );
         Overrides {
             hull,
             k,
@@ -449,13 +512,39 @@ impl Overrides {
             depth,
             hold,
             friction_factor,
+            inflation,
+        }
+    }
+
+    /// Errors of fields that are valid alone but not together with the
+    /// rest: an inflation pressure needs a tube or a raft, with at least
+    /// three spheres round its ring.
+    fn check(&self, r: &mut Reader, path: &str, spheres: Option<usize>) {
+        if self.inflation.is_none() {
+            return;
+        }
+        let p = crate::input::join(path, "inflation_pressure_kpa");
+        if self.vehicle == Some(Vehicle::Body) {
+            r.error(
+                &p,
+                "only a vehicle is inflated: give \"vehicle\": \"tube\" or \"raft\"",
+            );
+        }
+        if let Some(n) = spheres.filter(|&n| n < 3) {
+            r.error(
+                p,
+                format!(
+                    "an inflated vehicle needs at least 3 contact spheres round its ring, got {n}"
+                ),
+            );
         }
     }
 
     /// Puts the given fields into `rider`. A stiffness without a damping
     /// recomputes the default damping from it; a vehicle other than the body
     /// holds no torque and a tube slides on its own friction factor, unless
-    /// those fields are given too.
+    /// those fields are given too; an inflation pressure makes the spheres
+    /// the full model's inflated tube ([`inflated_custom`]).
     fn apply(self, rider: &mut Rider) {
         let mass = rider.mass_kg;
         if let Some(k) = self.k {
@@ -492,6 +581,9 @@ impl Overrides {
                 *field = x;
             }
         }
+        if let Some(p) = self.inflation {
+            rider.inflated = Some(inflated_custom(rider, p));
+        }
     }
 }
 
@@ -524,6 +616,24 @@ pub const HOLD_TORQUE_NM_PER_KG: f64 = 0.5;
 /// A ring tube's friction against the slide's coefficient (which is a
 /// body's): module docs, "Tubes and rafts".
 pub const TUBE_FRICTION_FACTOR: f64 = 0.5;
+/// One pound per square inch (kPa).
+const PSI_KPA: f64 = 6.894_757;
+/// A ring tube's inflation pressure (kPa): 2.0 psi (module docs, "Tubes and
+/// rafts").
+pub const TUBE_INFLATION_KPA: f64 = 2.0 * PSI_KPA;
+/// A raft's inflation pressure (kPa): 2.5 psi.
+pub const RAFT_INFLATION_KPA: f64 = 2.5 * PSI_KPA;
+/// The radius of a ring tube's cross-section (m): half its published 10.5 in.
+pub const TUBE_CROSS_SECTION_RADIUS_M: f64 = 0.5 * 10.5 * 0.0254;
+/// Hunt and Crossley's damping `χ` of an inflated tube (s/m): the full
+/// model's body's `c / k` (module docs, "Tubes and rafts").
+pub const INFLATED_DAMPING_S_PER_M: f64 = 2.0;
+/// How far a half of a ring tube folds before its crossings hold their
+/// most moment (rad): module docs, "Tubes and rafts".
+pub const FOLD_ELASTIC_RAD: f64 = 0.3;
+/// Highest inflation pressure a custom vehicle may give (kPa): a documented
+/// limit, some ten times a tube's.
+pub const MAX_INFLATION_KPA: f64 = 100.0;
 /// How far the body is turned off its back about its long axis when the
 /// rider's effort is full (rad): 20°.
 pub const HOLD_FULL_EFFORT_RAD: f64 = 0.35;
@@ -597,7 +707,101 @@ fn vehicle_preset(name: &str) -> Option<Rider> {
     if vehicle == Vehicle::Tube {
         r.friction_factor = TUBE_FRICTION_FACTOR;
     }
+    r.inflated = Some(inflated_preset(name)?);
     Some(r)
+}
+
+/// The full model's inflated tube of a vehicle preset (module docs, "Tubes
+/// and rafts"): a ring tube of 1.08 m across its 10.5 in (0.267 m) tube,
+/// sampled at 16 azimuths; a double tube of two such rings of 0.387 m (core)
+/// side by side, 12 samples each; a raft's rim of 0.85 m and 0.15 m, 16
+/// samples, and its floor as one more, where the seed's spheres are.
+fn inflated_preset(name: &str) -> Option<Inflated> {
+    use std::f64::consts::PI;
+    let ring = |n: usize, x: f64, radius: f64, z: f64| -> Vec<[f64; 3]> {
+        (0..n)
+            .map(|k| {
+                let a = 2.0 * PI * k as f64 / n as f64;
+                [x + radius * a.cos(), radius * a.sin(), z]
+            })
+            .collect()
+    };
+    let tube = TUBE_CROSS_SECTION_RADIUS_M;
+    let (pressure_kpa, samples_m, tube_radius_m, patch_length_m, fold_hinges, z) = match name {
+        "tube" => {
+            let core = 0.54 - tube;
+            let s = ring(16, 0.0, core, -0.13);
+            (
+                TUBE_INFLATION_KPA,
+                s,
+                tube,
+                2.0 * PI * core / 16.0,
+                2,
+                -0.13,
+            )
+        }
+        "double-tube" => {
+            let core = 0.52 - tube;
+            let x = 1.02 - 0.52;
+            let mut s = ring(12, x, core, -0.13);
+            s.extend(ring(12, -x, core, -0.13));
+            (
+                TUBE_INFLATION_KPA,
+                s,
+                tube,
+                2.0 * PI * core / 12.0,
+                4,
+                -0.13,
+            )
+        }
+        "raft" => {
+            let mut s = ring(16, 0.0, 0.85, -0.10);
+            s.push([0.0, 0.0, -0.10]);
+            (
+                RAFT_INFLATION_KPA,
+                s,
+                0.15,
+                2.0 * PI * 0.85 / 16.0,
+                0,
+                -0.10,
+            )
+        }
+        _ => return None,
+    };
+    Some(Inflated {
+        pressure_kpa,
+        samples_m,
+        tube_radius_m,
+        patch_length_m,
+        fold_hinges,
+        fold_elastic_rad: FOLD_ELASTIC_RAD,
+        fold_centre_m: [0.0, 0.0, z],
+        damping_s_per_m: INFLATED_DAMPING_S_PER_M,
+    })
+}
+
+/// A custom vehicle's inflated tube (`inflation_pressure_kpa`): its contact
+/// spheres read as the tube's cross-sections round the ring, in order, each
+/// standing for an equal share of the ring's length (the closed polyline
+/// through them); a tube folds about its centre (two crossings), a raft does
+/// not.
+fn inflated_custom(rider: &Rider, pressure_kpa: f64) -> Inflated {
+    let s = &rider.spheres_m;
+    let n = s.len();
+    let perimeter: f64 = (0..n)
+        .map(|i| (Vec3::from(s[(i + 1) % n]) - Vec3::from(s[i])).norm())
+        .sum();
+    let centre = s.iter().map(|p| Vec3::from(*p)).sum::<Vec3>() / n as f64;
+    Inflated {
+        pressure_kpa,
+        samples_m: s.clone(),
+        tube_radius_m: rider.sphere_radius_m,
+        patch_length_m: perimeter / n as f64,
+        fold_hinges: if rider.vehicle == Vehicle::Tube { 2 } else { 0 },
+        fold_elastic_rad: FOLD_ELASTIC_RAD,
+        fold_centre_m: centre.into(),
+        damping_s_per_m: INFLATED_DAMPING_S_PER_M,
+    }
 }
 
 /// Two thirds of the depth of the back (the lowest sphere surface) below the
@@ -646,6 +850,107 @@ mod tests {
         }
         let adult = Rider::preset("adult").unwrap();
         assert_relative_eq!(adult.damping_ns_per_m2, 34_600.0, max_relative = 1e-3);
+    }
+
+    /// The vehicle presets carry their inflated tube for the full model; the
+    /// seed model's spheres are the rigid ring's as they were.
+    #[test]
+    fn vehicle_presets_are_inflated_and_keep_the_seed_ring() {
+        for (name, n, hinges) in [("tube", 16, 2), ("double-tube", 24, 4), ("raft", 17, 0)] {
+            let r = Rider::preset(name).unwrap();
+            let i = r.inflated.as_ref().expect("inflated");
+            assert_eq!((i.samples_m.len(), i.fold_hinges), (n, hinges), "{name}");
+            assert!(i.samples_m.len() <= MAX_SAMPLES);
+        }
+        let tube = Rider::preset("tube").unwrap();
+        assert_eq!(tube.spheres_m.len(), 6);
+        assert_eq!(tube.sphere_radius_m, 0.12);
+        assert_relative_eq!(tube.inflated.unwrap().pressure_kpa, 13.789514);
+        for name in BODY_PRESETS {
+            assert!(Rider::preset(name).unwrap().inflated.is_none());
+        }
+    }
+
+    fn custom(extra: Value) -> Result<Rider, InputError> {
+        let mut v = serde_json::json!({"mass_kg": 80, "inertia_kgm2": [4, 8, 8],
+            "spheres_m": [[0.4, 0, -0.1], [0, 0.4, -0.1], [-0.4, 0, -0.1], [0, -0.4, -0.1]],
+            "sphere_radius_m": 0.12});
+        for (k, x) in extra.as_object().unwrap() {
+            v[k] = x.clone();
+        }
+        Rider::from_json(&v, "options.rider")
+    }
+
+    /// A custom tube keeps its own rigid spheres unless it gives an
+    /// inflation pressure; then its spheres are the tube's cross-sections
+    /// round the ring, each for a quarter of the ring's polyline here, and
+    /// it folds about its centre.
+    #[test]
+    fn a_custom_vehicle_is_inflated_only_when_it_says_so() {
+        let rigid = custom(serde_json::json!({"vehicle": "tube"})).unwrap();
+        assert!(rigid.inflated.is_none());
+        let r =
+            custom(serde_json::json!({"vehicle": "tube", "inflation_pressure_kpa": 15})).unwrap();
+        let i = r.inflated.expect("inflated");
+        assert_eq!(i.samples_m, r.spheres_m);
+        assert_eq!(
+            (i.pressure_kpa, i.tube_radius_m, i.fold_hinges),
+            (15.0, 0.12, 2)
+        );
+        assert_relative_eq!(i.patch_length_m, 0.4 * 2f64.sqrt(), max_relative = 1e-12);
+        assert_eq!(i.fold_centre_m, [0.0, 0.0, -0.1]);
+        let raft =
+            custom(serde_json::json!({"vehicle": "raft", "inflation_pressure_kpa": 15})).unwrap();
+        assert_eq!(raft.inflated.unwrap().fold_hinges, 0);
+    }
+
+    /// The inflation pressure's errors name the field and why.
+    #[test]
+    fn an_inflation_pressure_is_validated() {
+        let at = "options.rider.inflation_pressure_kpa";
+        for (extra, why) in [
+            (
+                serde_json::json!({"inflation_pressure_kpa": 15}),
+                "only a vehicle is inflated",
+            ),
+            (
+                serde_json::json!({"vehicle": "tube", "inflation_pressure_kpa": 0}),
+                "greater than 0",
+            ),
+            (
+                serde_json::json!({"vehicle": "tube", "inflation_pressure_kpa": 101}),
+                "at most 100",
+            ),
+            (
+                serde_json::json!({"vehicle": "tube", "inflation_pressure_kpa": "2 psi"}),
+                "number",
+            ),
+        ] {
+            let e = custom(extra.clone()).unwrap_err();
+            assert_eq!(e.errors[0].field, at, "{extra}");
+            assert!(
+                e.errors[0].message.contains(why),
+                "{extra}: {}",
+                e.errors[0].message
+            );
+        }
+        let mut two = serde_json::json!({"mass_kg": 80, "inertia_kgm2": [4, 8, 8],
+            "spheres_m": [[0.4, 0, -0.1], [-0.4, 0, -0.1]], "sphere_radius_m": 0.12,
+            "vehicle": "raft", "inflation_pressure_kpa": 15});
+        let e = Rider::from_json(&two, "options.rider").unwrap_err();
+        assert_eq!(e.errors[0].field, at);
+        assert!(
+            e.errors[0].message.contains("at least 3 contact spheres"),
+            "{}",
+            e.errors[0].message
+        );
+        two["inflation_pressure_kpa"] = Value::Null;
+        assert!(
+            Rider::from_json(&two, "options.rider")
+                .unwrap()
+                .inflated
+                .is_none()
+        );
     }
 
     #[test]

@@ -85,6 +85,9 @@ pub fn calibrated_request(req: &CheckRequest, cal: &Calibration) -> (CheckReques
                     if let Some(fc) = &mut r.full_contact {
                         fc.damping_ns_per_m2 *= d;
                     }
+                    if let Some(i) = &mut r.inflated {
+                        i.damping_s_per_m *= d;
+                    }
                 }
             }
             for (name, v) in [

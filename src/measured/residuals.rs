@@ -24,6 +24,9 @@ pub(super) fn set(o: &mut SimOptions, p: Param, v: f64, base: &SimOptions) {
             if let (Some(fc), Some(b)) = (&mut o.rider.full_contact, &base.rider.full_contact) {
                 fc.damping_ns_per_m2 = b.damping_ns_per_m2 * v;
             }
+            if let (Some(i), Some(b)) = (&mut o.rider.inflated, &base.rider.inflated) {
+                i.damping_s_per_m = b.damping_s_per_m * v;
+            }
         }
     }
 }

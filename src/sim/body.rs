@@ -1,5 +1,6 @@
 //! The rider's rigid-body state and the rider constants the force model needs.
 
+use super::inflated::InflatedConsts;
 use super::options::Model;
 use super::water;
 use crate::geometry::Vec3;
@@ -103,6 +104,10 @@ pub struct RiderConsts {
     pub hold_max_nm: f64,
     pub hold_k: f64,
     pub hold_c: f64,
+    /// The full model's inflated tube, for a vehicle that has one
+    /// ([`super::inflated`]): it then touches the wall with that tube and
+    /// the hull instead of `batches`.
+    pub inflated: Option<InflatedConsts>,
 }
 
 impl RiderConsts {
@@ -160,12 +165,14 @@ impl RiderConsts {
             hold_max_nm: 0.0,
             hold_k: 0.0,
             hold_c: 0.0,
+            inflated: None,
         }
     }
 
     /// The constants of `r` under `model`: the full model touches the wall
-    /// with the full body's spheres where the rider has them, and adds the
-    /// air, the water and the effort of holding position.
+    /// with the full body's spheres where the rider has them (or an
+    /// inflated vehicle's tube), and adds the air, the water and the effort
+    /// of holding position.
     pub fn for_model(r: &Rider, model: Model) -> Self {
         if model == Model::Seed {
             return Self::new(r);
@@ -182,6 +189,7 @@ impl RiderConsts {
         };
         let m = r.mass_kg;
         rc.full = true;
+        rc.inflated = r.inflated.as_ref().map(InflatedConsts::new);
         rc.friction_factor = r.friction_factor;
         rc.drag_per_kg = 0.5 * AIR_DENSITY_KG_M3 * r.drag_area_m2 / m;
         rc.water_drag_per_kg =

@@ -8,7 +8,7 @@ use super::water::{self, Water};
 use crate::geometry::lanes::Projections4;
 use crate::geometry::{Axis, AxisPoint, Hint, Vec3};
 use crate::math::{F4, G, LANES, M4, Points4, atan2};
-use crate::rider::MAX_SPHERES;
+use crate::rider::{MAX_SAMPLES, MAX_SPHERES};
 
 /// Friction regularisation speed (m/s): below it the Coulomb force fades
 /// linearly to zero, `F = -μ N v_t / sqrt(|v_t|² + v_eps²)`, so it cannot chatter
@@ -40,13 +40,19 @@ pub struct Eval {
     pub water_power_w: f64,
 }
 
-/// Per-sphere warm starts for the axis projection.
+/// Per-sphere warm starts for the axis projection, then per sample of an
+/// inflated vehicle's tube, and its halves' last folds (rad;
+/// [`super::inflated`]).
 #[derive(Debug, Clone, Copy)]
-pub struct Hints(pub [Hint; MAX_SPHERES]);
+pub struct Hints(
+    pub [Hint; MAX_SPHERES],
+    pub [Hint; MAX_SAMPLES],
+    pub [f64; 2],
+);
 
 impl Hints {
     pub fn new(h: Hint) -> Self {
-        Self([h; MAX_SPHERES])
+        Self([h; MAX_SPHERES], [h; MAX_SAMPLES], [0.0; 2])
     }
 }
 
@@ -57,6 +63,7 @@ impl Hints {
 /// ([`crate::geometry::lanes`], [`super::body::Batch`]): up to three spheres
 /// and the hull in one (the seed's riders), up to seven spheres and the hull
 /// in two. Either way gives the bits of going sphere by sphere (tests below).
+/// An inflated vehicle touches with its tube instead ([`super::inflated`]).
 #[inline(always)]
 pub fn evaluate(
     axis: &Axis,
@@ -65,6 +72,9 @@ pub fn evaluate(
     body: &Body,
     hints: &mut Hints,
 ) -> Eval {
+    if let Some(inf) = &rc.inflated {
+        return super::inflated::evaluate(axis, rc, inf, friction, body, hints);
+    }
     let rm = body.rot.to_rotation_matrix();
     let w = rm * body.angvel;
     let mut sum = Sum::default();
@@ -389,7 +399,7 @@ fn add_mixed(
 
 /// The accelerations from the summed contact force and torque.
 #[inline]
-fn accelerations(
+pub(super) fn accelerations(
     rc: &RiderConsts,
     body: &Body,
     rm: &nalgebra::Rotation3<f64>,
@@ -523,10 +533,10 @@ fn blocked_push_n(
 }
 
 /// The force of one contact and where it acts.
-struct Contact {
-    force: Vec3,
+pub(super) struct Contact {
+    pub force: Vec3,
     /// From the centre of mass to the contact point, world frame.
-    lever: Vec3,
+    pub lever: Vec3,
 }
 
 /// Seed eq. 1-2 for one sphere of radius `r` whose centre is `arm` from the
@@ -534,7 +544,7 @@ struct Contact {
 /// touch (no penetration, above an open rim, or the damping would pull).
 #[inline]
 #[allow(clippy::too_many_arguments)]
-fn contact_force(
+pub(super) fn contact_force(
     axis: &Axis,
     rc: &RiderConsts,
     friction: Option<f64>,
@@ -602,8 +612,15 @@ pub fn above_rim(
     -out.dot(&frame.u) < open_angle_rad.cos()
 }
 
-/// Spring energy stored in the contacts (J): `Σ ½ k u²` over penetrating spheres.
+/// Spring energy stored in the contacts (J): `Σ ½ k u²` over penetrating
+/// spheres; an inflated vehicle's, its tube's and folds' and the hull's.
 pub fn spring_energy(axis: &Axis, rc: &RiderConsts, body: &Body, hints: &Hints) -> f64 {
+    if let Some(inf) = &rc.inflated {
+        let mut h = *hints;
+        return super::inflated::contacts(axis, rc, inf, None, body, &mut h)
+            .1
+            .spring_j;
+    }
     let one = |centre: Vec3, r: f64, hint: Hint| {
         let ap = axis.project(&centre, hint);
         let sec = axis.section_at(ap.s);
@@ -654,6 +671,11 @@ mod tests {
                 .flat_map(|p| super::super::options::Model::ALL.map(|m| (p, m)))
             {
                 let rc = RiderConsts::for_model(&Rider::preset(preset).expect("preset"), model);
+                if rc.inflated.is_some() {
+                    // The full model's vehicles touch with their inflated
+                    // tube (sim::inflated, tested there).
+                    continue;
+                }
                 for _ in 0..1500 {
                     let mut r = || lcg(&mut rng) - 0.5;
                     let s = (r() * 1.1 + 0.5) * axis.length_m();

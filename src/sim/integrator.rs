@@ -251,6 +251,11 @@ impl<'a> Simulator<'a> {
         &self.rc
     }
 
+    /// The projections' warm starts after the latest step.
+    pub fn hints(&self) -> &Hints {
+        &self.hints
+    }
+
     /// Total mechanical energy (J): kinetic (translation and rotation),
     /// gravitational (z = 0 as reference) and the contacts' spring energy. Damping
     /// and friction only ever remove energy.

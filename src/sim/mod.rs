@@ -7,6 +7,8 @@ pub mod blocking;
 pub mod body;
 /// Penalty contact, friction and gravity (docs/model.md, eq. 1-5).
 pub mod contact;
+/// The full model's inflated tubes and rafts: a membrane's patch, the fold.
+pub mod inflated;
 /// Velocity Verlet with one force evaluation per step.
 pub mod integrator;
 /// Options, defaults and limits.

@@ -24,6 +24,11 @@ pub struct Rest {
 pub fn rest_pose(axis: &Axis, rc: &RiderConsts, s: f64, speed: f64) -> Result<Rest, InputError> {
     let at = Placement::new(axis, rc, s)?;
     let mut x = at.equal_depths();
+    if rc.inflated.is_some() {
+        // The equal depths are the seed's rigid spheres': sink the inflated
+        // tube from there until it carries the weight, then balance.
+        x = at.settle(x);
+    }
     if rc.n_spheres >= 3 {
         x = at.balance(x);
     }
@@ -40,6 +45,14 @@ pub fn rest_pose(axis: &Axis, rc: &RiderConsts, s: f64, speed: f64) -> Result<Re
     let mut hints = Hints::new(at.hint);
     for (k, p) in rc.spheres().iter().enumerate() {
         hints.0[k] = crate::geometry::Hint(axis.project(&(pos + rot * p), at.hint).seg);
+    }
+    for (k, p) in rc
+        .inflated
+        .iter()
+        .flat_map(|i| i.samples().iter())
+        .enumerate()
+    {
+        hints.1[k] = crate::geometry::Hint(axis.project(&(pos + rot * p), at.hint).seg);
     }
     Ok(Rest {
         body: Body {
@@ -191,6 +204,30 @@ impl<'a> Placement<'a> {
         out[0] = e.linacc.dot(&self.frame.u) / G;
         out[1] = e.angacc.y * rc.inertia.y / (rc.mass_kg * G);
         out[2] = e.angacc.x * rc.inertia.x / (rc.mass_kg * G);
+    }
+
+    /// `x` moved along u to where the wall carries the weight, pitch and roll
+    /// kept: bisection on the acceleration along u, between `x` and 0.3 m
+    /// lower (the contact force only grows as the rider sinks).
+    fn settle(&self, x: Vec3) -> Vec3 {
+        let lift = |h: f64| {
+            let mut b = [0.0; 3];
+            self.imbalance(&Vec3::new(h, x.y, x.z), &mut b);
+            b[0]
+        };
+        let (mut lo, mut hi) = (x.x - 0.3, x.x);
+        if lift(hi) >= 0.0 || lift(lo) <= 0.0 {
+            return x;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if lift(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Vec3::new(0.5 * (lo + hi), x.y, x.z)
     }
 
     /// Refines `x` to static balance: no acceleration along u and no pitch or

@@ -650,6 +650,30 @@ fn the_example_designs_match_the_documented_design_schema() {
     assert!(!v.is_valid(&json!({"options": {"rider": "giant"}})));
 }
 
+/// The documented rider object has exactly the fields a custom rider may
+/// have, and a rider giving every one of them (an inflated tube) matches
+/// the schema and is read.
+#[test]
+fn the_rider_schema_lists_every_rider_field() {
+    let c = Checker::new();
+    let props = c.doc["components"]["schemas"]["Rider"]["properties"]
+        .as_object()
+        .expect("Rider properties");
+    let documented: BTreeSet<&str> = props.keys().map(String::as_str).collect();
+    let read: BTreeSet<&str> = slidecheck::rider::RIDER_FIELDS.iter().copied().collect();
+    assert_eq!(documented, read);
+    let rider = json!({"name": "my tube", "mass_kg": 80, "inertia_kgm2": [4, 8, 8],
+        "spheres_m": [[0.4, 0, -0.13], [0, 0.4, -0.13], [-0.4, 0, -0.13], [0, -0.4, -0.13]],
+        "sphere_radius_m": 0.13, "hull_radius_m": 0.15, "stiffness_n_per_m": 22000,
+        "damping_ns_per_m2": 38000, "drag_area_m2": 0.48, "vehicle": "tube",
+        "wetted_width_m": 1.06, "body_depth_m": 0.26, "hold_torque_nm": 0,
+        "friction_factor": 0.5, "inflation_pressure_kpa": 13.8});
+    assert_eq!(rider.as_object().map(|o| o.len()), Some(read.len()));
+    assert!(c.validate("/components/schemas/Rider", &rider).is_empty());
+    let r = slidecheck::rider::Rider::from_json(&rider, "options.rider").expect("read");
+    assert!(r.inflated.is_some());
+}
+
 /// The operations the engine serves for `kind`: the shared ones under its
 /// collection and one for each document it stores.
 fn kind_operations(kind: slidecheck::service::jobs::JobKind) -> Vec<(&'static str, String)> {

@@ -21,5 +21,7 @@ mod revision;
 mod support;
 /// One test per class of bad design, each refused naming the field.
 mod validation;
+/// Ring tubes and rafts: the inflated tube that folds instead of wedging.
+mod vehicles;
 /// Danger zones and the verdict, and the G rules' durations on exact signals.
 mod zones;

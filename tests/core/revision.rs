@@ -27,10 +27,30 @@ const RECORDED: (u32, &str) = (
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");
 
+/// A closed chute wide enough for the raft (3 m), so that every vehicle
+/// rides it: 20 m at 8°, a bend of 8 m keeping the slope, 10 m.
+const WIDE: &str = r#"{"name": "wide", "tube_radius_m": 1.5,
+    "start": {"position_m": [0, 0, 10], "heading_deg": 0, "slope_deg": -8},
+    "elements": [{"type": "straight", "length_m": 20},
+                 {"type": "bend", "bend_radius_m": 8, "angle_deg": 90, "turn_deg": -8.13},
+                 {"type": "straight", "length_m": 10}]}"#;
+
 /// The requests: every example in both models with the default rider, every
-/// rider preset down the family tube, a check and a comparison.
+/// rider preset down the family tube, each vehicle in both models down a
+/// chute it fits, a check and a comparison.
 fn requests() -> Vec<(String, JobKind, String)> {
     let mut out = Vec::new();
+    for rider in ["tube", "double-tube", "raft"] {
+        for model in ["seed", "full"] {
+            out.push((
+                format!("simulation wide {rider} {model}"),
+                JobKind::SIMULATION,
+                format!(
+                    r#"{{"design": {WIDE}, "options": {{"rider": "{rider}", "model": "{model}"}}}}"#
+                ),
+            ));
+        }
+    }
     for name in [
         "family-short",
         "family-tube",
