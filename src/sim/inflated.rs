@@ -467,7 +467,10 @@ pub fn contacts(
         z: rm * Vec3::z(),
     };
     let fold = if folds {
-        [cx.fold(walls, 1, hints.2[0]), cx.fold(walls, -1, hints.2[1])]
+        [
+            cx.fold(walls, 1, hints.2[0]),
+            cx.fold(walls, -1, hints.2[1]),
+        ]
     } else {
         [0.0, 0.0]
     };

@@ -75,7 +75,10 @@ fn a_ring_in_a_tube_a_tenth_wider_than_itself_rides_without_wedging() {
     );
     assert!(f < 1.25, "the inflated ring wedges: f = {f}");
     assert!(f_rigid > 1.4, "the rigid ring: f = {f_rigid}");
-    assert!(f_flat > f_rigid, "held flat, the inflated ring: f = {f_flat}");
+    assert!(
+        f_flat > f_rigid,
+        "held flat, the inflated ring: f = {f_flat}"
+    );
 
     let rc = RiderConsts::for_model(&tube, Model::Full);
     let rest = rest_pose(axis, &rc, 0.0, 1.0).expect("rest pose");
