@@ -83,11 +83,11 @@
 //!   the full model's body's `c / k` (2.02 s/m, "Holding position"): the air
 //!   in the tube is a nearly lossless spring, and what takes a landing's
 //!   energy is the riders' bodies seated on it.
-//! - **Fold**: a tube's halves fold about its seat line against their
-//!   crossings' wrinkling moment, rising over [`FOLD_ELASTIC_RAD`] (0.3 rad:
-//!   the curvature at wrinkling, `p / (2 E t)`, over the half metre of ring
-//!   that bends, for a vinyl wall of `E t` ≈ 10 kN/m); a raft, its riders
-//!   round the rim, does not fold.
+//! - **Fold**: a tube's or a raft's halves fold about a line down the chute
+//!   against their crossings' wrinkling moment, rising over
+//!   [`FOLD_ELASTIC_RAD`] (0.3 rad: the curvature at wrinkling, `p / (2 E
+//!   t)`, over the half metre of ring that bends, for a vinyl wall of `E t`
+//!   ≈ 10 kN/m).
 
 use crate::geometry::Vec3;
 use crate::input::{InputError, Num, Reader, index};
@@ -169,7 +169,7 @@ pub struct Inflated {
     /// The length of ring each sample stands for (m).
     pub patch_length_m: f64,
     /// How many times the fold line crosses the tube: the crossings each
-    /// half folds against; 0 for a vehicle that does not fold (a raft).
+    /// half folds against; 0 for a vehicle that does not fold.
     pub fold_hinges: u8,
     /// The fold's elastic range (rad).
     pub fold_elastic_rad: f64,
@@ -762,7 +762,7 @@ fn inflated_preset(name: &str) -> Option<Inflated> {
                 s,
                 0.15,
                 2.0 * PI * 0.85 / 16.0,
-                0,
+                2,
                 -0.10,
             )
         }
@@ -797,7 +797,7 @@ fn inflated_custom(rider: &Rider, pressure_kpa: f64) -> Inflated {
         samples_m: s.clone(),
         tube_radius_m: rider.sphere_radius_m,
         patch_length_m: perimeter / n as f64,
-        fold_hinges: if rider.vehicle == Vehicle::Tube { 2 } else { 0 },
+        fold_hinges: 2,
         fold_elastic_rad: FOLD_ELASTIC_RAD,
         fold_centre_m: centre.into(),
         damping_s_per_m: INFLATED_DAMPING_S_PER_M,
@@ -856,7 +856,7 @@ mod tests {
     /// seed model's spheres are the rigid ring's as they were.
     #[test]
     fn vehicle_presets_are_inflated_and_keep_the_seed_ring() {
-        for (name, n, hinges) in [("tube", 16, 2), ("double-tube", 24, 4), ("raft", 17, 0)] {
+        for (name, n, hinges) in [("tube", 16, 2), ("double-tube", 24, 4), ("raft", 17, 2)] {
             let r = Rider::preset(name).unwrap();
             let i = r.inflated.as_ref().expect("inflated");
             assert_eq!((i.samples_m.len(), i.fold_hinges), (n, hinges), "{name}");
@@ -901,7 +901,7 @@ mod tests {
         assert_eq!(i.fold_centre_m, [0.0, 0.0, -0.1]);
         let raft =
             custom(serde_json::json!({"vehicle": "raft", "inflation_pressure_kpa": 15})).unwrap();
-        assert_eq!(raft.inflated.unwrap().fold_hinges, 0);
+        assert_eq!(raft.inflated.unwrap().fold_hinges, 2);
     }
 
     /// The inflation pressure's errors name the field and why.

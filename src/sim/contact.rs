@@ -47,12 +47,16 @@ pub struct Eval {
 pub struct Hints(
     pub [Hint; MAX_SPHERES],
     pub [Hint; MAX_SAMPLES],
-    pub [f64; 2],
+    pub [f64; 2 * super::inflated::FOLD_LINES],
 );
 
 impl Hints {
     pub fn new(h: Hint) -> Self {
-        Self([h; MAX_SPHERES], [h; MAX_SAMPLES], [0.0; 2])
+        Self(
+            [h; MAX_SPHERES],
+            [h; MAX_SAMPLES],
+            [0.0; 2 * super::inflated::FOLD_LINES],
+        )
     }
 }
 

@@ -38,8 +38,8 @@
 //! until its wall wrinkles, then folds. The ring folds like a taco about the
 //! line through its front and back, where the rider sits on it (thighs over
 //! the front, back against the rear): each half, left and right, turns up
-//! about that line (body x through the ring's centre) against the moment of
-//! its two crossings of the line. An inflated tube of radius `a` carries the
+//! about that line (body x through the ring's centre; below, how the line
+//! is chosen) against the moment of its two crossings of the line. An inflated tube of radius `a` carries the
 //! end thrust `p π a²` of its pressure as tension in its wall, `p a / 2` per
 //! unit of its circumference; bending adds `M / (π a²)` to it on one side
 //! and takes it off the other, so the wall wrinkles at `M_w = π p a³ / 2`
@@ -59,10 +59,19 @@
 //! the chute's tangent at the centre of mass through its unfolded nearest
 //! axis point (the fold moves the sample across the chute); a folded
 //! sample's wall is then found again where it is, so its force is the exact
-//! distance's. The fold line turns with the rider: a ring turned across a
-//! tight chute has its crossings (the rider's seat) against the walls,
-//! where folding its halves does not free it, and it wedges until it turns
-//! back.
+//! distance's.
+//!
+//! The fold line is not fixed: a ring turned on the chute folds about the
+//! line that runs down the chute, where folding frees its sides, not about
+//! its seat line, whose crossings then press the walls. It is chosen among
+//! [`FOLD_LINES`] lines through the ring's centre, fixed in the body, as
+//! the one whose fold stores the least energy. A line that turned with the
+//! chute's tangent would follow the chute exactly, but its energy would
+//! depend on the pose through the line, a force no sample's spring gives:
+//! the ride gained or lost some 4 % of the energy released down a
+//! frictionless chute. The least of fixed lines' energies keeps the force
+//! each sample's spring gives, and the budget closes (tests below); where
+//! the best line changes, the energy is continuous and the force steps.
 //!
 //! The hull at the centre of mass keeps the rider's own law (`rider`, "The
 //! body hull"): it is the person, not the tube.
@@ -73,6 +82,10 @@ use crate::geometry::{Axis, AxisPoint, Hint, Vec3};
 use crate::rider::{Inflated, MAX_SAMPLES, MAX_SPHERES};
 use std::f64::consts::PI;
 
+/// The fold lines a ring may fold about, evenly turned round its centre
+/// (module docs, "The fold"): eight, every 22.5°, a line of the ring's 16
+/// samples' symmetry; a ring turned between two lies at most 11.25° off.
+pub const FOLD_LINES: usize = 8;
 /// The furthest a half folds either way (rad): 69°, past any fold a round
 /// tube asks for.
 const MAX_FOLD_RAD: f64 = 1.2;
@@ -341,6 +354,25 @@ impl Ctx<'_> {
         m - self.inf.hinge(beta)
     }
 
+    /// The energy stored in the samples' patches and the crossings with the
+    /// halves folded by `fold` (J), each sample's wall as
+    /// [`Ctx::imbalance`] takes it.
+    fn stored_energy(&self, walls: &[Wall], fold: [f64; 2]) -> f64 {
+        let trig = fold.map(|b| b.sin_cos());
+        let mut e: f64 = fold.iter().map(|&b| self.inf.hinge_energy(b)).sum();
+        for wall in walls {
+            let (s, c) = match wall.half {
+                1 => trig[0],
+                -1 => trig[1],
+                _ => (0.0, 1.0),
+            };
+            if let Some(r) = self.reach(wall, c, s) {
+                e += 2.0 / 3.0 * self.inf.k * r.u * r.u.sqrt();
+            }
+        }
+        e
+    }
+
     /// The fold of `half` at which the wall's moment and the crossings'
     /// balance, searched from `guess` (the last evaluation's): the imbalance
     /// falls as the half folds away from the wall that pushes it, so the
@@ -439,42 +471,73 @@ pub fn contacts(
     let folds = inf.fold_moment_nm > 0.0;
     let mut walls = [Wall::default(); MAX_SAMPLES];
     for (i, (wall, p)) in walls.iter_mut().zip(inf.samples()).enumerate() {
-        // Across the fold line (body x through the ring's centre) and up.
         let rel = p - inf.centre;
-        let half = if !folds || rel.y.abs() < 1e-9 {
-            0
-        } else if rel.y > 0.0 {
-            1
-        } else {
-            -1
-        };
         *wall = Wall {
             arm0: rm * p,
-            across: rel.y,
             height: rel.z,
-            half,
             ..Wall::default()
         };
         hints.1[i] = wall.find(axis, rc, friction, &body.pos, hints.1[i]);
     }
+    let z = rm * Vec3::z();
+    // The fold line of least stored energy among FOLD_LINES through the
+    // ring's centre (module docs, "The fold"); the first, body x, when the
+    // ring does not fold or nothing presses it.
+    let mut best: Option<(f64, usize, [Wall; MAX_SAMPLES], [f64; 2])> = None;
+    for line in 0..if folds { FOLD_LINES } else { 1 } {
+        let (sin_phi, cos_phi) = (PI * line as f64 / FOLD_LINES as f64).sin_cos();
+        let across_dir = Vec3::new(-sin_phi, cos_phi, 0.0);
+        let mut ws = walls;
+        for (wall, p) in ws.iter_mut().zip(inf.samples()) {
+            let y = (p - inf.centre).dot(&across_dir);
+            wall.across = y;
+            wall.half = if !folds || y.abs() < 1e-9 {
+                0
+            } else if y > 0.0 {
+                1
+            } else {
+                -1
+            };
+        }
+        let cx = Ctx {
+            inf,
+            body,
+            w,
+            t,
+            g: rm * across_dir,
+            z,
+        };
+        let ws_n = &ws[..inf.n];
+        let fold = if folds {
+            [
+                cx.fold(ws_n, 1, hints.2[2 * line]),
+                cx.fold(ws_n, -1, hints.2[2 * line + 1]),
+            ]
+        } else {
+            [0.0, 0.0]
+        };
+        hints.2[2 * line] = fold[0];
+        hints.2[2 * line + 1] = fold[1];
+        let energy = if folds {
+            cx.stored_energy(ws_n, fold)
+        } else {
+            0.0
+        };
+        if best.as_ref().is_none_or(|b| energy < b.0) {
+            best = Some((energy, line, ws, fold));
+        }
+    }
+    let (_, line, walls, fold) = best.expect("one fold line at least");
     let walls = &walls[..inf.n];
+    let (sin_phi, cos_phi) = (PI * line as f64 / FOLD_LINES as f64).sin_cos();
     let cx = Ctx {
         inf,
         body,
         w,
         t,
-        g: rm * Vec3::y(),
-        z: rm * Vec3::z(),
+        g: rm * Vec3::new(-sin_phi, cos_phi, 0.0),
+        z,
     };
-    let fold = if folds {
-        [
-            cx.fold(walls, 1, hints.2[0]),
-            cx.fold(walls, -1, hints.2[1]),
-        ]
-    } else {
-        [0.0, 0.0]
-    };
-    hints.2 = fold;
     let trig = fold.map(|b| b.sin_cos());
     let mut report = Report {
         fold_rad: fold,
@@ -694,14 +757,18 @@ mod tests {
         }
     }
 
-    /// The raft thrown flat at `v0` against a flat wall (the side of a tube
+    /// The raft, held flat, thrown flat at `v0` against a flat wall (the side of a tube
     /// of 100 km, its ring's plane on the wall; gravity along the wall, no
     /// friction, no air): the bounce as ridden.
     fn thrown(chi: f64, v0: f64, dt: f64) -> (Landing, f64, f64) {
         let radius = 1e5;
         let axis = wide_straight(radius);
         let mut rider = Rider::preset("raft").expect("raft");
-        rider.inflated.as_mut().expect("inflated").damping_s_per_m = chi;
+        let inflated = rider.inflated.as_mut().expect("inflated");
+        inflated.damping_s_per_m = chi;
+        // Held flat: the closed form is the patches' law alone, and a ring
+        // landing flat folds its halves against its crossings' moment.
+        inflated.fold_hinges = 0;
         let mut rc = RiderConsts::for_model(&rider, Model::Full);
         rc.full = false;
         let inf = rc.inflated.expect("inflated");

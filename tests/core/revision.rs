@@ -21,8 +21,8 @@ use slidecheck::sim::NoObserver;
 
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
-    6,
-    "dc7a243f251df2962d8397cf27bbf4790c5f598410e12096f6661e4d7ca2b9f7",
+    7,
+    "dcaec9d60c9607ea9434160c1d217c7088dcc7f6d40b4a6bd4d6128630fc9be3",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");

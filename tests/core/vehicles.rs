@@ -140,3 +140,46 @@ fn a_ring_in_a_tube_a_tenth_wider_than_itself_rides_without_wedging() {
     assert!((v40 / v40_want - 1.0).abs() < 0.015, "speed at 40 m");
     assert!((exit / exit_want - 1.0).abs() < 0.03, "exit speed");
 }
+
+#[test]
+fn a_ring_turned_on_its_seat_folds_as_freely_as_one_facing_down_the_chute() {
+    // The ring at rest in a tube 1.1 times its width, then turned about its
+    // own axis by psi where it lies, not settled again. Its 16 samples
+    // repeat every 22.5 deg, so the tube presses the wall where it did; what
+    // turns is the body and the fold lines in it. The ring folds about the
+    // line of least stored energy among eight through its centre, every
+    // 22.5 deg (sim::inflated::FOLD_LINES): turned by a multiple of that,
+    // one of them runs down the chute again and the normal forces are those
+    // facing down the chute (1e-6 of them); turned between, the nearest line
+    // 11.25 deg off the chute at most, they are higher but below the rigid
+    // ring's 1.5 times m g cos a at rest.
+    let tube = Rider::preset("tube").expect("tube");
+    let d = straight_and_bend(1.1 * 1.08 / 2.0, 0.1);
+    let axis = &d.axis;
+    let rc = RiderConsts::for_model(&tube, Model::Full);
+    let rest = rest_pose(axis, &rc, 5.0, 0.0).expect("rest pose");
+    let cos_a = (1.0 - axis.frame_at(5.0).t.z.powi(2)).sqrt();
+    let weight = tube.mass_kg * G * cos_a;
+    let turned = |psi_deg: f64| {
+        let mut body = rest.body;
+        let up = nalgebra::Unit::new_normalize(body.rot * slidecheck::geometry::Vec3::z());
+        body.rot = nalgebra::UnitQuaternion::from_axis_angle(&up, psi_deg.to_radians()) * body.rot;
+        let mut h = rest.hints;
+        normal_force_n(axis, &rc, None, &body, &mut h) / weight
+    };
+    let f0 = turned(0.0);
+    for psi in [5.0, 11.25, 22.5, 45.0, 67.5, 90.0, 101.25, 135.0, 180.0] {
+        let f = turned(psi);
+        eprintln!(
+            "ring turned {psi} deg: normal forces {f:.4} m g cos a (facing down the chute {f0:.4})"
+        );
+        if psi % 22.5 == 0.0 {
+            assert!(
+                (f / f0 - 1.0).abs() < 1e-6,
+                "turned {psi} deg: f {f} against {f0}"
+            );
+        } else {
+            assert!(f < 1.5, "turned {psi} deg: f {f}");
+        }
+    }
+}
