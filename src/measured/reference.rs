@@ -147,7 +147,7 @@ impl Reference {
 /// What a sensor on the rider reads at rest in the start pose of `opts`:
 /// the world's up in the body frame (g).
 pub fn rest_reading(axis: &Axis, opts: &SimOptions) -> Result<[f64; 3], RunError> {
-    let rc = RiderConsts::for_model(&opts.rider, opts.model);
+    let rc = RiderConsts::for_options(opts);
     let rest = rest_pose(axis, &rc, opts.start_s_m, opts.start_speed_mps)?;
     Ok(rest
         .body

@@ -1,6 +1,6 @@
 //! The rider's rigid-body state and the rider constants the force model needs.
 
-use super::options::Model;
+use super::options::{Model, SimOptions};
 use super::water;
 use crate::geometry::Vec3;
 use crate::math::{F4, LANES, Points4};
@@ -95,6 +95,9 @@ pub struct RiderConsts {
     /// The water's drag per unit mass and depth, `½ ρ_w C_w w / m` (1/m²)
     /// ([`super::water`]).
     pub water_drag_per_kg: f64,
+    /// The share of that drag a rider faster than the water feels
+    /// ([`water::PLANING_FACTOR`] unless the options say otherwise).
+    pub planing_factor: f64,
     /// Deepest the body reaches under the water (m), and half its width (m).
     pub body_depth_m: f64,
     pub half_width_m: f64,
@@ -155,6 +158,7 @@ impl RiderConsts {
             full: false,
             friction_factor: 1.0,
             water_drag_per_kg: 0.0,
+            planing_factor: water::PLANING_FACTOR,
             body_depth_m: r.body_depth_m,
             half_width_m: 0.5 * r.wetted_width_m,
             hold_max_nm: 0.0,
@@ -193,6 +197,14 @@ impl RiderConsts {
             rc.hold_k = r.hold_torque_nm / crate::rider::HOLD_FULL_EFFORT_RAD;
             rc.hold_c = 2.0 * crate::rider::HOLD_DAMPING_RATIO * (rc.hold_k * rc.inertia.x).sqrt();
         }
+        rc
+    }
+
+    /// The constants of `opts.rider` under `opts.model`
+    /// ([`RiderConsts::for_model`]) with the options' planing share.
+    pub fn for_options(opts: &SimOptions) -> Self {
+        let mut rc = Self::for_model(&opts.rider, opts.model);
+        rc.planing_factor = opts.planing_factor;
         rc
     }
 

@@ -460,7 +460,7 @@ pub fn add_full_model(rc: &RiderConsts, water: &Water, body: &Body, e: &mut Eval
                     side * (k * side.norm()) + w.t * (push * rc.inv_mass)
                 } else {
                     // Faster than the water, the body planes on it (sim::water).
-                    dv * (k * water::PLANING_FACTOR * dv.norm())
+                    dv * (k * rc.planing_factor * dv.norm())
                 };
                 acc += a;
                 e.water_power_w = rc.mass_kg * a.dot(&v);

@@ -85,6 +85,12 @@ pub struct SimOptions {
     /// of their own: they come from the rule set judging the ride.
     pub stall_window_s: f64,
     pub stall_min_advance_m: f64,
+    /// The share of the water's drag a rider faster than the water feels
+    /// ([`super::water::PLANING_FACTOR`] by default). Not an option of the
+    /// request: nothing reads it from user JSON or writes it into a result;
+    /// it is a knob for fitting the model to the validation set
+    /// ([`crate::validation`]) without recompiling.
+    pub planing_factor: f64,
 }
 
 impl Default for SimOptions {
@@ -101,6 +107,7 @@ impl Default for SimOptions {
             sample_interval_s: DEFAULT_SAMPLE_INTERVAL_S,
             stall_window_s: STALL_WINDOW_S,
             stall_min_advance_m: STALL_MIN_ADVANCE_M,
+            planing_factor: super::water::PLANING_FACTOR,
         }
     }
 }

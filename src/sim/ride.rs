@@ -111,7 +111,7 @@ const OBSERVE_EVERY: usize = 512;
 pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Ride, RunError> {
     opts.validate()?;
     opts.validate_for(axis)?;
-    let rc = RiderConsts::for_model(&opts.rider, opts.model);
+    let rc = RiderConsts::for_options(opts);
     let rest = rest_pose(axis, &rc, opts.start_s_m, opts.start_speed_mps)?;
     let dt = opts.dt_s;
     let length = axis.length_m();
