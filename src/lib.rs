@@ -52,3 +52,6 @@ pub mod service;
 pub mod sim;
 #[cfg(test)]
 mod test_support;
+/// The validation set as a least-squares problem: the model's free
+/// parameters fitted to the real slides' published figures.
+pub mod validation;

@@ -1,0 +1,429 @@
+//! One least-squares fit of the full model's free parameters ([`Params`])
+//! over every published figure of the set, and leave-one-slide-out: each
+//! slide's figures predicted by a fit to all the others.
+//!
+//! The fit is in the logarithms of the parameters (each is a positive
+//! scale, and a step of 2 % means as much for a friction of 0.06 as for a
+//! drag factor of 1), with central differences of ±2 % for the Jacobian
+//! ([`STEP`]): a smaller step would see the ride's discrete end (a ride
+//! time moves in steps of `dt`) more than the parameter. The uncertainty is
+//! `s² (JᵀJ)⁻¹` in those logarithms, so a parameter's σ is relative. A
+//! parameter whose relative σ is above
+//! [`calibrate::MAX_RELATIVE_SIGMA`](crate::measured::calibrate::MAX_RELATIVE_SIGMA),
+//! or correlated above
+//! [`calibrate::MAX_CORRELATION`](crate::measured::calibrate::MAX_CORRELATION)
+//! with a better-known one, is reported as one the set does not determine,
+//! as a calibration against measured runs reports it.
+//!
+//! Leave-one-out refits from the full fit without the slide's figures
+//! (every figure of a slide out together: a slide's figures share its
+//! design's assumptions) and compares the slide's figures at that fit with
+//! the published ones: the out-of-sample spread is what a new slide's
+//! figure can be expected to meet.
+
+use super::lm::{self, Settings, Solution};
+use super::{Evaluator, Params, Set};
+use crate::measured::calibrate::{MAX_CORRELATION, MAX_RELATIVE_SIGMA};
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+use std::fmt::Write;
+
+/// The finite-difference step, in the parameters' logarithms: ±2 %.
+pub const STEP: f64 = 0.02;
+/// Most iterations of one fit.
+pub const MAX_ITERATIONS: usize = 30;
+/// A fit stops when an accepted step lowers `|r|²` by less than this
+/// share, or moves no parameter by more than [`XTOL`] (0.1 %): the
+/// residuals move in small steps of their own (a ride's discrete end), and
+/// a finer optimum is not a better one.
+pub const FTOL: f64 = 1e-4;
+pub const XTOL: f64 = 1e-3;
+/// The two bands counted: within 15 % and within a third (either way).
+pub const BANDS: [(f64, f64); 2] = [(0.85, 1.15), (0.75, 1.33)];
+
+/// The fit's box and steps in the parameters' logarithms.
+pub fn settings() -> Settings {
+    Settings {
+        lower: Params::BOUNDS.iter().map(|b| b.0.ln()).collect(),
+        upper: Params::BOUNDS.iter().map(|b| b.1.ln()).collect(),
+        step: vec![STEP; Params::N],
+        central: true,
+        max_iterations: MAX_ITERATIONS,
+        ftol: FTOL,
+        xtol: XTOL,
+    }
+}
+
+fn from_logs(x: &[f64]) -> Params {
+    Params::from_array(&x.iter().map(|v| v.exp()).collect::<Vec<_>>())
+}
+
+fn to_logs(p: &Params) -> Vec<f64> {
+    p.to_array().iter().map(|v| v.ln()).collect()
+}
+
+/// Fits the parameters to `figures` (indices into the set's) from `start`.
+pub fn fit_figures(ev: &Evaluator<'_>, figures: &[usize], start: &Params) -> Solution {
+    let f = |xs: &[Vec<f64>]| {
+        let points: Vec<Params> = xs.iter().map(|x| from_logs(x)).collect();
+        ev.residuals(&points, figures)
+    };
+    lm::solve(&f, &to_logs(start), &settings())
+}
+
+/// What the set says about a fit's figures: the spread of their
+/// log-ratios and how many lie within each of [`BANDS`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stats {
+    /// Figures, and how many of them failed (no ratio).
+    pub n: usize,
+    pub failed: usize,
+    /// The root mean square of `ln(simulated / published)` over the rest.
+    pub rms: f64,
+    /// How many ratios lie within each band.
+    pub within: [usize; 2],
+}
+
+impl Stats {
+    pub fn of(log_ratios: &[Option<f64>]) -> Stats {
+        let ok: Vec<f64> = log_ratios.iter().flatten().copied().collect();
+        let rms = (ok.iter().map(|v| v * v).sum::<f64>() / ok.len().max(1) as f64).sqrt();
+        let within =
+            BANDS.map(|(lo, hi)| ok.iter().filter(|l| (lo..=hi).contains(&l.exp())).count());
+        Stats {
+            n: log_ratios.len(),
+            failed: log_ratios.len() - ok.len(),
+            rms,
+            within,
+        }
+    }
+
+    /// The RMS as a ±% 1σ: `exp(rms) − 1`.
+    pub fn percent(&self) -> f64 {
+        100.0 * self.rms.exp_m1()
+    }
+}
+
+/// One slide left out.
+#[derive(Debug, Clone)]
+pub struct LeftOut {
+    pub slide: usize,
+    /// The fit without its figures.
+    pub params: Params,
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+/// The fit, its uncertainty and leave-one-out.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// Where the fit started, and each figure's log-ratio there.
+    pub start: Params,
+    pub start_log_ratios: Vec<Option<f64>>,
+    pub params: Params,
+    /// The fit in the parameters' logarithms.
+    pub solution: Solution,
+    /// Each figure's log-ratio at the fit.
+    pub log_ratios: Vec<Option<f64>>,
+    /// Parameters the set does not determine, with why.
+    pub undetermined: Vec<(usize, String)>,
+    /// Leave-one-out, one per slide (empty when not asked), and each
+    /// figure's log-ratio predicted by the fit without its slide.
+    pub left_out: Vec<LeftOut>,
+    pub loo_log_ratios: Vec<Option<f64>>,
+    /// Rides ridden.
+    pub rides: usize,
+}
+
+impl Study {
+    /// Each parameter's relative σ (the σ of its logarithm).
+    pub fn relative_sigma(&self) -> Vec<f64> {
+        self.solution.sigma()
+    }
+
+    pub fn correlation(&self) -> Option<DMatrix<f64>> {
+        self.solution.correlation()
+    }
+}
+
+/// Fits the parameters to every figure of `set` from `start`, then, if
+/// `loo`, each slide left out in turn (those refits in parallel).
+pub fn study(set: &Set, start: &Params, loo: bool) -> Study {
+    let ev = Evaluator::new(set);
+    let all: Vec<usize> = (0..set.figures.len()).collect();
+    let start_log_ratios = ev.log_ratios(start, &all);
+    let solution = fit_figures(&ev, &all, start);
+    let params = from_logs(&solution.x);
+    let log_ratios = ev.log_ratios(&params, &all);
+    let undetermined = undetermined(&solution);
+    let mut loo_log_ratios = vec![None; set.figures.len()];
+    let left_out: Vec<LeftOut> = if loo {
+        (0..set.slides.len())
+            .into_par_iter()
+            .map(|s| {
+                let rest: Vec<usize> = all
+                    .iter()
+                    .copied()
+                    .filter(|&i| set.figures[i].slide != s)
+                    .collect();
+                let sol = fit_figures(&ev, &rest, &params);
+                LeftOut {
+                    slide: s,
+                    params: from_logs(&sol.x),
+                    iterations: sol.iterations,
+                    converged: sol.converged,
+                }
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    for l in &left_out {
+        let mine = set.figures_of(l.slide);
+        for (i, r) in mine.iter().zip(ev.log_ratios(&l.params, &mine)) {
+            loo_log_ratios[*i] = r;
+        }
+    }
+    Study {
+        start: *start,
+        start_log_ratios,
+        params,
+        solution,
+        log_ratios,
+        undetermined,
+        left_out,
+        loo_log_ratios,
+        rides: ev.rides(),
+    }
+}
+
+/// The parameters the fit does not determine: all of them without a
+/// covariance (`JᵀJ` singular) or the ones whose relative σ is too large,
+/// or that are too correlated with a better-known one.
+pub fn undetermined(sol: &Solution) -> Vec<(usize, String)> {
+    let n = sol.x.len();
+    let Some(cov) = &sol.covariance else {
+        return (0..n)
+            .map(|k| {
+                (
+                    k,
+                    "JᵀJ is singular: some parameter moves no figure, or two move them alike"
+                        .to_string(),
+                )
+            })
+            .collect();
+    };
+    let rel = sol.sigma();
+    let mut out = Vec::new();
+    for a in 0..n {
+        if rel[a] > MAX_RELATIVE_SIGMA {
+            out.push((
+                a,
+                format!(
+                    "its uncertainty is {:.0} % of its value (more than {:.0} %)",
+                    rel[a] * 100.0,
+                    MAX_RELATIVE_SIGMA * 100.0
+                ),
+            ));
+            continue;
+        }
+        for b in 0..n {
+            let c = cov[(a, b)] / (cov[(a, a)] * cov[(b, b)]).sqrt();
+            if a != b && c.abs() > MAX_CORRELATION && rel[a] >= rel[b] {
+                out.push((
+                    a,
+                    format!(
+                        "it moves with {} (correlation {c:.3}): the set cannot tell them apart",
+                        Params::NAMES[b]
+                    ),
+                ));
+                break;
+            }
+        }
+    }
+    out
+}
+
+fn ratio(l: Option<f64>) -> String {
+    l.map_or("failed".to_string(), |l| format!("{:.2}", l.exp()))
+}
+
+fn stats_row(name: &str, s: &Stats) -> String {
+    format!(
+        "| {name} | {:.3} | ±{:.1} % | {} | {} | {} |\n",
+        s.rms,
+        s.percent(),
+        s.within[0],
+        s.within[1],
+        s.failed
+    )
+}
+
+/// The study as a markdown report; `header` (the model revision, the
+/// commit, the wall time) goes below the title.
+pub fn markdown(set: &Set, st: &Study, header: &str) -> String {
+    let mut o = String::new();
+    let sol = &st.solution;
+    let rel = st.relative_sigma();
+    let fitted = st.params.to_array();
+    let start = st.start.to_array();
+    let _ = writeln!(o, "# The validation set's global fit\n\n{header}\n");
+    let _ = writeln!(
+        o,
+        "The full model's five free parameters fitted by least squares to all {} published figures of the {} slides of `examples/real/` (`src/validation/`): residuals `ln(simulated / published) / σ`, Levenberg-Marquardt in the parameters' logarithms, central differences of ±{:.0} %, bounds {}. σ per figure is in the table below and explained in `src/validation/mod.rs` (a `sigma` given in the figure's JSON, else 0.5 for a loop's G-load, 0.2 for a miss, 0.1 for a rounded figure). The parameters' σ are `s² (JᵀJ)⁻¹` (relative: the σ of their logarithms).\n",
+        set.figures.len(),
+        set.slides.len(),
+        STEP * 100.0,
+        Params::NAMES
+            .iter()
+            .zip(Params::BOUNDS)
+            .map(|(n, (lo, hi))| format!("{n} {lo}-{hi}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let _ = writeln!(o, "## Parameters\n");
+    let _ = writeln!(o, "| parameter | now | fitted | σ | σ (relative) | note |");
+    let _ = writeln!(o, "|---|---|---|---|---|---|");
+    for k in 0..Params::N {
+        let mut note = Vec::new();
+        if sol.at_bound[k] {
+            note.push("at its bound".to_string());
+        }
+        for (i, why) in &st.undetermined {
+            if *i == k {
+                note.push(format!("not determined: {why}"));
+            }
+        }
+        let _ = writeln!(
+            o,
+            "| {} | {} | {:.4} | {:.4} | {:.1} % | {} |",
+            Params::NAMES[k],
+            start[k],
+            fitted[k],
+            fitted[k] * rel[k],
+            rel[k] * 100.0,
+            note.join("; ")
+        );
+    }
+    let m = sol.r.len();
+    let _ = writeln!(
+        o,
+        "\nχ² = {:.2} over {m} figures, {} degrees of freedom: s² = {:.2} (the σ above are scaled by it). {} iterations, {}; {} rides in all.\n",
+        sol.cost,
+        m.saturating_sub(Params::N),
+        sol.s2,
+        sol.iterations,
+        if sol.converged {
+            "converged"
+        } else {
+            "stopped at the iteration limit"
+        },
+        st.rides
+    );
+    let _ = writeln!(o, "## Correlations\n");
+    match st.correlation() {
+        Some(c) => {
+            let _ = writeln!(o, "| | {} |", Params::NAMES.join(" | "));
+            let _ = writeln!(o, "|---{}|", "|---".repeat(Params::N));
+            for a in 0..Params::N {
+                let row: Vec<String> = (0..Params::N)
+                    .map(|b| format!("{:.2}", c[(a, b)]))
+                    .collect();
+                let _ = writeln!(o, "| {} | {} |", Params::NAMES[a], row.join(" | "));
+            }
+        }
+        None => {
+            let _ = writeln!(o, "None: JᵀJ is singular.");
+        }
+    }
+    let _ = writeln!(o, "\n## How well the figures are met\n");
+    let _ = writeln!(
+        o,
+        "RMS of `ln(simulated / published)` over the figures (unweighted), as a ±% 1σ (`exp(rms) − 1`), and how many of the {} lie within 0.85-1.15 and 0.75-1.33:\n",
+        set.figures.len()
+    );
+    let _ = writeln!(o, "| | RMS ln | ±% | 0.85-1.15 | 0.75-1.33 | failed |");
+    let _ = writeln!(o, "|---|---|---|---|---|---|");
+    o += &stats_row("the model now", &Stats::of(&st.start_log_ratios));
+    o += &stats_row("fitted (in-sample)", &Stats::of(&st.log_ratios));
+    if !st.left_out.is_empty() {
+        o += &stats_row("leave-one-slide-out", &Stats::of(&st.loo_log_ratios));
+    }
+    let _ = writeln!(o, "\n## Per figure\n");
+    let _ = writeln!(
+        o,
+        "Ratios simulated / published: with the model's parameters now, at the fit, and predicted by the fit without the figure's slide (LOO).\n"
+    );
+    let _ = writeln!(
+        o,
+        "| slide | rider | figure | published | σ | now | fitted | LOO | miss | σ because |"
+    );
+    let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|---|");
+    for (i, f) in set.figures.iter().enumerate() {
+        let s = &set.slides[f.slide];
+        let _ = writeln!(
+            o,
+            "| {} | {} | {} | {} ({}) | {} | {} | {} | {} | {} | {} |",
+            s.slug,
+            f.rider,
+            f.kind.as_str(),
+            f.published,
+            f.as_published,
+            f.sigma,
+            ratio(st.start_log_ratios[i]),
+            ratio(st.log_ratios[i]),
+            if st.left_out.is_empty() {
+                "-".to_string()
+            } else {
+                ratio(st.loo_log_ratios[i])
+            },
+            if f.miss { "miss" } else { "" },
+            f.sigma_reason
+        );
+    }
+    let _ = writeln!(o, "\n## Sensitivities\n");
+    let _ = writeln!(
+        o,
+        "`d ln(simulated) / d ln(parameter)` of each figure at the fit (the Jacobian's row times the figure's σ): which figures can tell the parameters apart.\n"
+    );
+    let _ = writeln!(o, "| slide | figure | {} |", Params::NAMES.join(" | "));
+    let _ = writeln!(o, "|---|---{}|", "|---".repeat(Params::N));
+    for (i, f) in set.figures.iter().enumerate() {
+        let v: Vec<String> = (0..Params::N)
+            .map(|k| format!("{:+.3}", sol.j[(i, k)] * f.sigma))
+            .collect();
+        let _ = writeln!(
+            o,
+            "| {} | {} | {} |",
+            set.slides[f.slide].slug,
+            f.kind.as_str(),
+            v.join(" | ")
+        );
+    }
+    if !st.left_out.is_empty() {
+        let _ = writeln!(o, "\n## Leave-one-slide-out fits\n");
+        let _ = writeln!(
+            o,
+            "| left out | {} | iterations |",
+            Params::NAMES.join(" | ")
+        );
+        let _ = writeln!(o, "|---{}|---|", "|---".repeat(Params::N));
+        for l in &st.left_out {
+            let v: Vec<String> = l
+                .params
+                .to_array()
+                .iter()
+                .map(|x| format!("{x:.4}"))
+                .collect();
+            let _ = writeln!(
+                o,
+                "| {} | {} | {}{} |",
+                set.slides[l.slide].slug,
+                v.join(" | "),
+                l.iterations,
+                if l.converged { "" } else { " (limit)" }
+            );
+        }
+    }
+    o
+}
