@@ -5,9 +5,13 @@
 //!
 //! `cargo run --release --example global_fit [-- --no-loo] [-- --commit REV]`
 //! (the commit is read from git when not given).
+//!
+//! Two fits: all five parameters, then, if the set does not determine some
+//! of them, the ones it does, the others held at the model's values now.
 
 use slidecheck::revision::MODEL_REVISION;
 use slidecheck::validation::{Params, Set, global};
+use std::fmt::Write;
 use std::time::Instant;
 
 fn main() {
@@ -23,15 +27,50 @@ fn main() {
         std::process::exit(1)
     });
     let t0 = Instant::now();
-    let study = global::study(&set, &Params::current(), loo);
-    let wall = t0.elapsed().as_secs_f64();
-    let header = format!(
-        "Run on model revision {MODEL_REVISION}, commit {commit}, in {wall:.1} s wall time on {} threads (`cargo run --release --example global_fit`{}; `bash .ci/validation-fit` rebuilds this file). Generated: do not edit.",
-        rayon::current_num_threads(),
-        if loo { "" } else { " -- --no-loo" }
+    let now = Params::current();
+    let all: Vec<usize> = (0..Params::N).collect();
+    let first = global::study(&set, &now, &all, loo);
+    eprintln!(
+        "global_fit: all five in {:.1} s (+{:.1} s leave-one-out)",
+        first.fit_wall_s, first.loo_wall_s
     );
-    print!("{}", global::markdown(&set, &study, &header));
-    eprintln!("global_fit: {wall:.1} s, {} rides", study.rides);
+    let pruned = global::prune(&set, &now, &first, loo);
+    let wall = t0.elapsed().as_secs_f64();
+    let mut body = global::markdown(&set, &first, "All five parameters");
+    let mut summary = String::new();
+    match &pruned {
+        Some((held, last)) => {
+            let _ = writeln!(
+                summary,
+                "The set does not determine all five. Held at the model's values now, one at a time, the worst first:\n"
+            );
+            for (k, why) in held {
+                let _ = writeln!(summary, "- **{}**: {why}", Params::NAMES[*k]);
+            }
+            let names: Vec<&str> = last.free.iter().map(|&k| Params::NAMES[k]).collect();
+            let _ = writeln!(
+                summary,
+                "\nThe parameters it determines, {}, are fitted again with the others held (the second section).\n",
+                names.join(", ")
+            );
+            body += "\n";
+            body += &global::markdown(
+                &set,
+                last,
+                &format!("The parameters the set determines: {}", names.join(", ")),
+            );
+        }
+        None => {
+            let _ = writeln!(summary, "The set determines all five parameters.\n");
+        }
+    }
+    print!(
+        "# The validation set's global fit\n\nRun on model revision {MODEL_REVISION}, commit {commit}, in {wall:.1} s wall time on {} threads (`cargo run --release --example global_fit`{}; `bash .ci/validation-fit` rebuilds this file). Generated: do not edit.\n\n{}\n{summary}{body}",
+        rayon::current_num_threads(),
+        if loo { "" } else { " -- --no-loo" },
+        global::method(&set)
+    );
+    eprintln!("global_fit: {wall:.1} s");
 }
 
 /// The worktree's commit, marked when it has changes.

@@ -41,12 +41,13 @@ pub const XTOL: f64 = 1e-3;
 /// The two bands counted: within 15 % and within a third (either way).
 pub const BANDS: [(f64, f64); 2] = [(0.85, 1.15), (0.75, 1.33)];
 
-/// The fit's box and steps in the parameters' logarithms.
-pub fn settings() -> Settings {
+/// The fit's box and steps in the logarithms of the `free` parameters
+/// (indices into [`Params::NAMES`]).
+pub fn settings(free: &[usize]) -> Settings {
     Settings {
-        lower: Params::BOUNDS.iter().map(|b| b.0.ln()).collect(),
-        upper: Params::BOUNDS.iter().map(|b| b.1.ln()).collect(),
-        step: vec![STEP; Params::N],
+        lower: free.iter().map(|&k| Params::BOUNDS[k].0.ln()).collect(),
+        upper: free.iter().map(|&k| Params::BOUNDS[k].1.ln()).collect(),
+        step: vec![STEP; free.len()],
         central: true,
         max_iterations: MAX_ITERATIONS,
         ftol: FTOL,
@@ -54,21 +55,30 @@ pub fn settings() -> Settings {
     }
 }
 
-fn from_logs(x: &[f64]) -> Params {
-    Params::from_array(&x.iter().map(|v| v.exp()).collect::<Vec<_>>())
+/// `base` with the `free` parameters at the logarithms `x`.
+fn params_at(base: &Params, free: &[usize], x: &[f64]) -> Params {
+    let mut a = base.to_array();
+    for (&k, v) in free.iter().zip(x) {
+        a[k] = v.exp();
+    }
+    Params::from_array(&a)
 }
 
-fn to_logs(p: &Params) -> Vec<f64> {
-    p.to_array().iter().map(|v| v.ln()).collect()
-}
-
-/// Fits the parameters to `figures` (indices into the set's) from `start`.
-pub fn fit_figures(ev: &Evaluator<'_>, figures: &[usize], start: &Params) -> Solution {
+/// Fits the `free` parameters to `figures` (indices into the set's) from
+/// `start`, the others held at their values there.
+pub fn fit_figures(
+    ev: &Evaluator<'_>,
+    figures: &[usize],
+    start: &Params,
+    free: &[usize],
+) -> Solution {
     let f = |xs: &[Vec<f64>]| {
-        let points: Vec<Params> = xs.iter().map(|x| from_logs(x)).collect();
+        let points: Vec<Params> = xs.iter().map(|x| params_at(start, free, x)).collect();
         ev.residuals(&points, figures)
     };
-    lm::solve(&f, &to_logs(start), &settings())
+    let a = start.to_array();
+    let x0: Vec<f64> = free.iter().map(|&k| a[k].ln()).collect();
+    lm::solve(&f, &x0, &settings(free))
 }
 
 /// What the set says about a fit's figures: the spread of their
@@ -117,11 +127,15 @@ pub struct LeftOut {
 /// The fit, its uncertainty and leave-one-out.
 #[derive(Debug, Clone)]
 pub struct Study {
-    /// Where the fit started, and each figure's log-ratio there.
+    /// The parameters fitted (indices into [`Params::NAMES`]); the others
+    /// are held at their values in `start`.
+    pub free: Vec<usize>,
+    /// Where the fit started, each figure's log-ratio and `|r|²` there.
     pub start: Params,
     pub start_log_ratios: Vec<Option<f64>>,
+    pub start_cost: f64,
     pub params: Params,
-    /// The fit in the parameters' logarithms.
+    /// The fit in the free parameters' logarithms.
     pub solution: Solution,
     /// Each figure's log-ratio at the fit.
     pub log_ratios: Vec<Option<f64>>,
@@ -131,14 +145,18 @@ pub struct Study {
     /// figure's log-ratio predicted by the fit without its slide.
     pub left_out: Vec<LeftOut>,
     pub loo_log_ratios: Vec<Option<f64>>,
-    /// Rides ridden.
+    /// Rides ridden, and the wall time of the fit and of leave-one-out (s).
     pub rides: usize,
+    pub fit_wall_s: f64,
+    pub loo_wall_s: f64,
 }
 
 impl Study {
-    /// Each parameter's relative σ (the σ of its logarithm).
-    pub fn relative_sigma(&self) -> Vec<f64> {
-        self.solution.sigma()
+    /// Each parameter's relative σ (the σ of its logarithm); `None` for
+    /// one held.
+    pub fn relative_sigma(&self) -> [Option<f64>; Params::N] {
+        let sigma = self.solution.sigma();
+        std::array::from_fn(|k| self.free.iter().position(|&f| f == k).map(|i| sigma[i]))
     }
 
     pub fn correlation(&self) -> Option<DMatrix<f64>> {
@@ -146,65 +164,142 @@ impl Study {
     }
 }
 
-/// Fits the parameters to every figure of `set` from `start`, then, if
-/// `loo`, each slide left out in turn (those refits in parallel).
-pub fn study(set: &Set, start: &Params, loo: bool) -> Study {
+/// Fits the `free` parameters to every figure of `set` from `start` (the
+/// others held there), then, if `loo`, each slide left out in turn
+/// ([`leave_one_out`]).
+pub fn study(set: &Set, start: &Params, free: &[usize], loo: bool) -> Study {
+    let t0 = std::time::Instant::now();
     let ev = Evaluator::new(set);
     let all: Vec<usize> = (0..set.figures.len()).collect();
     let start_log_ratios = ev.log_ratios(start, &all);
-    let solution = fit_figures(&ev, &all, start);
-    let params = from_logs(&solution.x);
+    let start_cost = ev.residuals(std::slice::from_ref(start), &all)[0]
+        .iter()
+        .map(|r| r * r)
+        .sum();
+    let solution = fit_figures(&ev, &all, start, free);
+    let params = params_at(start, free, &solution.x);
     let log_ratios = ev.log_ratios(&params, &all);
-    let undetermined = undetermined(&solution);
-    let mut loo_log_ratios = vec![None; set.figures.len()];
-    let left_out: Vec<LeftOut> = if loo {
-        (0..set.slides.len())
-            .into_par_iter()
-            .map(|s| {
-                let rest: Vec<usize> = all
-                    .iter()
-                    .copied()
-                    .filter(|&i| set.figures[i].slide != s)
-                    .collect();
-                let sol = fit_figures(&ev, &rest, &params);
-                LeftOut {
-                    slide: s,
-                    params: from_logs(&sol.x),
-                    iterations: sol.iterations,
-                    converged: sol.converged,
-                }
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
-    for l in &left_out {
-        let mine = set.figures_of(l.slide);
-        for (i, r) in mine.iter().zip(ev.log_ratios(&l.params, &mine)) {
-            loo_log_ratios[*i] = r;
-        }
-    }
-    Study {
+    let undetermined = undetermined(&solution, free);
+    let mut st = Study {
+        free: free.to_vec(),
         start: *start,
         start_log_ratios,
+        start_cost,
         params,
         solution,
         log_ratios,
         undetermined,
-        left_out,
-        loo_log_ratios,
+        left_out: Vec::new(),
+        loo_log_ratios: vec![None; set.figures.len()],
         rides: ev.rides(),
+        fit_wall_s: t0.elapsed().as_secs_f64(),
+        loo_wall_s: 0.0,
+    };
+    if loo {
+        leave_one_out(&ev, &mut st);
     }
+    st
 }
 
-/// The parameters the fit does not determine: all of them without a
-/// covariance (`JᵀJ` singular) or the ones whose relative σ is too large,
-/// or that are too correlated with a better-known one.
-pub fn undetermined(sol: &Solution) -> Vec<(usize, String)> {
+/// Leave-one-slide-out for the fit `st`: each slide's figures predicted by
+/// the fit to the others, started from `st`'s (the refits in parallel).
+pub fn leave_one_out(ev: &Evaluator<'_>, st: &mut Study) {
+    let t0 = std::time::Instant::now();
+    let set = ev.set;
+    let rides0 = ev.rides();
+    st.left_out = (0..set.slides.len())
+        .into_par_iter()
+        .map(|s| {
+            let rest: Vec<usize> = (0..set.figures.len())
+                .filter(|&i| set.figures[i].slide != s)
+                .collect();
+            let sol = fit_figures(ev, &rest, &st.params, &st.free);
+            LeftOut {
+                slide: s,
+                params: params_at(&st.params, &st.free, &sol.x),
+                iterations: sol.iterations,
+                converged: sol.converged,
+            }
+        })
+        .collect();
+    for l in &st.left_out {
+        let mine = set.figures_of(l.slide);
+        for (i, r) in mine.iter().zip(ev.log_ratios(&l.params, &mine)) {
+            st.loo_log_ratios[*i] = r;
+        }
+    }
+    st.rides += ev.rides() - rides0;
+    st.loo_wall_s = t0.elapsed().as_secs_f64();
+}
+
+/// The parameters the set determines: from the fit `first`, the worst
+/// undetermined parameter (the largest relative σ, or the one that moves
+/// the figures least when `JᵀJ` is singular) is held at its value in
+/// `start` and the rest refitted, until every one left is determined (as
+/// a calibration drops the parameters its runs cannot tell apart). Returns
+/// the parameters held, each with why, and the last fit, with
+/// leave-one-out if `loo` (`None` when `first` holds nothing back).
+pub fn prune(
+    set: &Set,
+    start: &Params,
+    first: &Study,
+    loo: bool,
+) -> Option<(Vec<(usize, String)>, Study)> {
+    let mut held: Vec<(usize, String)> = Vec::new();
+    let mut last = first.clone();
+    while !last.undetermined.is_empty() && last.free.len() > 1 {
+        let worst = match last.solution.covariance {
+            Some(_) => {
+                let rel = last.relative_sigma();
+                last.undetermined
+                    .iter()
+                    .max_by(|a, b| {
+                        rel[a.0]
+                            .unwrap_or(f64::INFINITY)
+                            .total_cmp(&rel[b.0].unwrap_or(f64::INFINITY))
+                    })
+                    .cloned()
+            }
+            None => {
+                let j = &last.solution.j;
+                (0..last.free.len())
+                    .min_by(|&a, &b| j.column(a).norm().total_cmp(&j.column(b).norm()))
+                    .map(|i| {
+                        (
+                            last.free[i],
+                            "it moves the figures least, and JᵀJ is singular".to_string(),
+                        )
+                    })
+            }
+        }?;
+        let free: Vec<usize> = last
+            .free
+            .iter()
+            .copied()
+            .filter(|&k| k != worst.0)
+            .collect();
+        held.push(worst);
+        last = study(set, start, &free, false);
+    }
+    if held.is_empty() {
+        return None;
+    }
+    if loo {
+        leave_one_out(&Evaluator::new(set), &mut last);
+    }
+    Some((held, last))
+}
+
+/// The parameters the fit does not determine (indices into
+/// [`Params::NAMES`]; `sol` is over the `free` ones): all of them without
+/// a covariance (`JᵀJ` singular) or the ones whose relative σ is too
+/// large, or that are too correlated with a better-known one.
+pub fn undetermined(sol: &Solution, free: &[usize]) -> Vec<(usize, String)> {
     let n = sol.x.len();
     let Some(cov) = &sol.covariance else {
-        return (0..n)
-            .map(|k| {
+        return free
+            .iter()
+            .map(|&k| {
                 (
                     k,
                     "JᵀJ is singular: some parameter moves no figure, or two move them alike"
@@ -218,7 +313,7 @@ pub fn undetermined(sol: &Solution) -> Vec<(usize, String)> {
     for a in 0..n {
         if rel[a] > MAX_RELATIVE_SIGMA {
             out.push((
-                a,
+                free[a],
                 format!(
                     "its uncertainty is {:.0} % of its value (more than {:.0} %)",
                     rel[a] * 100.0,
@@ -231,10 +326,10 @@ pub fn undetermined(sol: &Solution) -> Vec<(usize, String)> {
             let c = cov[(a, b)] / (cov[(a, a)] * cov[(b, b)]).sqrt();
             if a != b && c.abs() > MAX_CORRELATION && rel[a] >= rel[b] {
                 out.push((
-                    a,
+                    free[a],
                     format!(
                         "it moves with {} (correlation {c:.3}): the set cannot tell them apart",
-                        Params::NAMES[b]
+                        Params::NAMES[free[b]]
                     ),
                 ));
                 break;
@@ -259,18 +354,10 @@ fn stats_row(name: &str, s: &Stats) -> String {
     )
 }
 
-/// The study as a markdown report; `header` (the model revision, the
-/// commit, the wall time) goes below the title.
-pub fn markdown(set: &Set, st: &Study, header: &str) -> String {
-    let mut o = String::new();
-    let sol = &st.solution;
-    let rel = st.relative_sigma();
-    let fitted = st.params.to_array();
-    let start = st.start.to_array();
-    let _ = writeln!(o, "# The validation set's global fit\n\n{header}\n");
-    let _ = writeln!(
-        o,
-        "The full model's five free parameters fitted by least squares to all {} published figures of the {} slides of `examples/real/` (`src/validation/`): residuals `ln(simulated / published) / σ`, Levenberg-Marquardt in the parameters' logarithms, central differences of ±{:.0} %, bounds {}. σ per figure is in the table below and explained in `src/validation/mod.rs` (a `sigma` given in the figure's JSON, else 0.5 for a loop's G-load, 0.2 for a miss, 0.1 for a rounded figure). The parameters' σ are `s² (JᵀJ)⁻¹` (relative: the σ of their logarithms).\n",
+/// The method, once for a report: what is fitted to what, and how.
+pub fn method(set: &Set) -> String {
+    format!(
+        "The full model's free parameters fitted by least squares to all {} published figures of the {} slides of `examples/real/` (`src/validation/`): residuals `ln(simulated / published) / σ`, Levenberg-Marquardt in the parameters' logarithms, central differences of ±{:.0} %, bounds {}. Each figure's σ is in the tables below and explained in `src/validation/mod.rs` (a `sigma` given in the figure's JSON with its reason, else 0.5 for a loop's G-load, 0.2 for a figure flagged as a miss, 0.1 for a rounded figure). The parameters' σ are `s² (JᵀJ)⁻¹` (relative: the σ of their logarithms); a parameter is not determined by the set when its relative σ is above {:.0} % or its correlation with a better-known one above {} (as `src/measured/calibrate.rs` judges a calibration). Leave-one-slide-out (LOO) refits without all of a slide's figures, from the full fit, and predicts them.\n",
         set.figures.len(),
         set.slides.len(),
         STEP * 100.0,
@@ -279,14 +366,39 @@ pub fn markdown(set: &Set, st: &Study, header: &str) -> String {
             .zip(Params::BOUNDS)
             .map(|(n, (lo, hi))| format!("{n} {lo}-{hi}"))
             .collect::<Vec<_>>()
-            .join(", ")
-    );
-    let _ = writeln!(o, "## Parameters\n");
+            .join(", "),
+        MAX_RELATIVE_SIGMA * 100.0,
+        MAX_CORRELATION
+    )
+}
+
+/// One study as a section of a markdown report, titled `title`.
+pub fn markdown(set: &Set, st: &Study, title: &str) -> String {
+    let mut o = String::new();
+    let sol = &st.solution;
+    let rel = st.relative_sigma();
+    let fitted = st.params.to_array();
+    let start = st.start.to_array();
+    let names: Vec<&str> = st.free.iter().map(|&k| Params::NAMES[k]).collect();
+    let _ = writeln!(o, "## {title}\n");
+    let _ = writeln!(o, "### Parameters\n");
     let _ = writeln!(o, "| parameter | now | fitted | σ | σ (relative) | note |");
     let _ = writeln!(o, "|---|---|---|---|---|---|");
     for k in 0..Params::N {
         let mut note = Vec::new();
-        if sol.at_bound[k] {
+        let (sigma, relative) = match rel[k] {
+            Some(r) => (
+                format!("{:.4}", fitted[k] * r),
+                format!("{:.1} %", r * 100.0),
+            ),
+            None => {
+                note.push("held (not fitted)".to_string());
+                ("-".into(), "-".into())
+            }
+        };
+        if let Some(i) = st.free.iter().position(|&f| f == k)
+            && sol.at_bound[i]
+        {
             note.push("at its bound".to_string());
         }
         for (i, why) in &st.undetermined {
@@ -296,21 +408,20 @@ pub fn markdown(set: &Set, st: &Study, header: &str) -> String {
         }
         let _ = writeln!(
             o,
-            "| {} | {} | {:.4} | {:.4} | {:.1} % | {} |",
+            "| {} | {} | {:.4} | {sigma} | {relative} | {} |",
             Params::NAMES[k],
             start[k],
             fitted[k],
-            fitted[k] * rel[k],
-            rel[k] * 100.0,
             note.join("; ")
         );
     }
     let m = sol.r.len();
     let _ = writeln!(
         o,
-        "\nχ² = {:.2} over {m} figures, {} degrees of freedom: s² = {:.2} (the σ above are scaled by it). {} iterations, {}; {} rides in all.\n",
+        "\nχ² = {:.2} (at the model's parameters now {:.2}) over {m} figures, {} degrees of freedom: s² = {:.2} (the σ above are scaled by it). {} iterations, {}; {} rides in all; {:.1} s for the fit, {:.1} s for leave-one-out.\n",
         sol.cost,
-        m.saturating_sub(Params::N),
+        st.start_cost,
+        m.saturating_sub(st.free.len()),
         sol.s2,
         sol.iterations,
         if sol.converged {
@@ -318,25 +429,27 @@ pub fn markdown(set: &Set, st: &Study, header: &str) -> String {
         } else {
             "stopped at the iteration limit"
         },
-        st.rides
+        st.rides,
+        st.fit_wall_s,
+        st.loo_wall_s
     );
-    let _ = writeln!(o, "## Correlations\n");
+    let _ = writeln!(o, "### Correlations\n");
     match st.correlation() {
         Some(c) => {
-            let _ = writeln!(o, "| | {} |", Params::NAMES.join(" | "));
-            let _ = writeln!(o, "|---{}|", "|---".repeat(Params::N));
-            for a in 0..Params::N {
-                let row: Vec<String> = (0..Params::N)
+            let _ = writeln!(o, "| | {} |", names.join(" | "));
+            let _ = writeln!(o, "|---{}|", "|---".repeat(names.len()));
+            for (a, name) in names.iter().enumerate() {
+                let row: Vec<String> = (0..names.len())
                     .map(|b| format!("{:.2}", c[(a, b)]))
                     .collect();
-                let _ = writeln!(o, "| {} | {} |", Params::NAMES[a], row.join(" | "));
+                let _ = writeln!(o, "| {name} | {} |", row.join(" | "));
             }
         }
         None => {
             let _ = writeln!(o, "None: JᵀJ is singular.");
         }
     }
-    let _ = writeln!(o, "\n## How well the figures are met\n");
+    let _ = writeln!(o, "\n### How well the figures are met\n");
     let _ = writeln!(
         o,
         "RMS of `ln(simulated / published)` over the figures (unweighted), as a ±% 1σ (`exp(rms) − 1`), and how many of the {} lie within 0.85-1.15 and 0.75-1.33:\n",
@@ -349,7 +462,7 @@ pub fn markdown(set: &Set, st: &Study, header: &str) -> String {
     if !st.left_out.is_empty() {
         o += &stats_row("leave-one-slide-out", &Stats::of(&st.loo_log_ratios));
     }
-    let _ = writeln!(o, "\n## Per figure\n");
+    let _ = writeln!(o, "\n### Per figure\n");
     let _ = writeln!(
         o,
         "Ratios simulated / published: with the model's parameters now, at the fit, and predicted by the fit without the figure's slide (LOO).\n"
@@ -381,15 +494,15 @@ pub fn markdown(set: &Set, st: &Study, header: &str) -> String {
             f.sigma_reason
         );
     }
-    let _ = writeln!(o, "\n## Sensitivities\n");
+    let _ = writeln!(o, "\n### Sensitivities\n");
     let _ = writeln!(
         o,
         "`d ln(simulated) / d ln(parameter)` of each figure at the fit (the Jacobian's row times the figure's σ): which figures can tell the parameters apart.\n"
     );
-    let _ = writeln!(o, "| slide | figure | {} |", Params::NAMES.join(" | "));
-    let _ = writeln!(o, "|---|---{}|", "|---".repeat(Params::N));
+    let _ = writeln!(o, "| slide | figure | {} |", names.join(" | "));
+    let _ = writeln!(o, "|---|---{}|", "|---".repeat(names.len()));
     for (i, f) in set.figures.iter().enumerate() {
-        let v: Vec<String> = (0..Params::N)
+        let v: Vec<String> = (0..names.len())
             .map(|k| format!("{:+.3}", sol.j[(i, k)] * f.sigma))
             .collect();
         let _ = writeln!(
@@ -401,20 +514,12 @@ pub fn markdown(set: &Set, st: &Study, header: &str) -> String {
         );
     }
     if !st.left_out.is_empty() {
-        let _ = writeln!(o, "\n## Leave-one-slide-out fits\n");
-        let _ = writeln!(
-            o,
-            "| left out | {} | iterations |",
-            Params::NAMES.join(" | ")
-        );
-        let _ = writeln!(o, "|---{}|---|", "|---".repeat(Params::N));
+        let _ = writeln!(o, "\n### Leave-one-slide-out fits\n");
+        let _ = writeln!(o, "| left out | {} | iterations |", names.join(" | "));
+        let _ = writeln!(o, "|---{}|---|", "|---".repeat(names.len()));
         for l in &st.left_out {
-            let v: Vec<String> = l
-                .params
-                .to_array()
-                .iter()
-                .map(|x| format!("{x:.4}"))
-                .collect();
+            let a = l.params.to_array();
+            let v: Vec<String> = st.free.iter().map(|&k| format!("{:.4}", a[k])).collect();
             let _ = writeln!(
                 o,
                 "| {} | {} | {}{} |",
