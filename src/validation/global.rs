@@ -278,7 +278,14 @@ pub fn prune(
             .copied()
             .filter(|&k| k != worst.0)
             .collect();
-        held.push(worst);
+        let others: Vec<&str> = free.iter().map(|&k| Params::NAMES[k]).collect();
+        let why = format!(
+            "{} (fitted {:.4} beside {})",
+            worst.1,
+            last.params.to_array()[worst.0],
+            others.join(", ")
+        );
+        held.push((worst.0, why));
         last = study(set, start, &free, false);
     }
     if held.is_empty() {
