@@ -280,7 +280,7 @@ pub fn prune(
             .collect();
         let others: Vec<&str> = free.iter().map(|&k| Params::NAMES[k]).collect();
         let why = format!(
-            "{} (fitted {:.4} beside {})",
+            "{}; fitted {:.4} beside {}",
             worst.1,
             last.params.to_array()[worst.0],
             others.join(", ")
@@ -535,6 +535,40 @@ pub fn markdown(set: &Set, st: &Study, title: &str) -> String {
                 l.iterations,
                 if l.converged { "" } else { " (limit)" }
             );
+        }
+        let mut flags = Vec::new();
+        for l in &st.left_out {
+            let a = l.params.to_array();
+            for &k in &st.free {
+                let (lo, hi) = Params::BOUNDS[k];
+                if a[k] <= lo || a[k] >= hi {
+                    flags.push(format!(
+                        "without {}, {} goes to its bound {}",
+                        set.slides[l.slide].slug,
+                        Params::NAMES[k],
+                        a[k]
+                    ));
+                }
+            }
+        }
+        let (lo, hi) = BANDS[1];
+        for (i, f) in set.figures.iter().enumerate() {
+            if let Some(r) = st.loo_log_ratios[i].map(f64::exp)
+                && !(lo..=hi).contains(&r)
+            {
+                flags.push(format!(
+                    "{} {}: predicted {r:.2} of the published figure without its slide (in-sample {})",
+                    set.slides[f.slide].slug,
+                    f.kind.as_str(),
+                    ratio(st.log_ratios[i])
+                ));
+            }
+        }
+        if !flags.is_empty() {
+            let _ = writeln!(o, "\nTo look at:\n");
+            for f in flags {
+                let _ = writeln!(o, "- {f}");
+            }
         }
     }
     o
