@@ -41,13 +41,14 @@ pub struct Eval {
 }
 
 /// Per-sphere warm starts for the axis projection, then per sample of an
-/// inflated vehicle's tube, and its halves' last folds (rad;
-/// [`super::inflated`]).
+/// inflated vehicle's tube, its halves' last folds about each fold line
+/// (rad) and the fold line last chosen ([`super::inflated`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Hints(
     pub [Hint; MAX_SPHERES],
     pub [Hint; MAX_SAMPLES],
     pub [f64; 2 * super::inflated::FOLD_LINES],
+    pub usize,
 );
 
 impl Hints {
@@ -56,6 +57,7 @@ impl Hints {
             [h; MAX_SPHERES],
             [h; MAX_SAMPLES],
             [0.0; 2 * super::inflated::FOLD_LINES],
+            0,
         )
     }
 }

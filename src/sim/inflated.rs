@@ -484,50 +484,92 @@ pub fn contacts(
     // ring's centre (module docs, "The fold"); the first, body x, when the
     // ring does not fold or nothing presses it.
     let mut best: Option<(f64, usize, [Wall; MAX_SAMPLES], [f64; 2])> = None;
-    for line in 0..if folds { FOLD_LINES } else { 1 } {
-        let (sin_phi, cos_phi) = (PI * line as f64 / FOLD_LINES as f64).sin_cos();
-        let across_dir = Vec3::new(-sin_phi, cos_phi, 0.0);
-        let mut ws = walls;
-        for (wall, p) in ws.iter_mut().zip(inf.samples()) {
-            let y = (p - inf.centre).dot(&across_dir);
-            wall.across = y;
-            wall.half = if !folds || y.abs() < 1e-9 {
-                0
-            } else if y > 0.0 {
-                1
-            } else {
-                -1
-            };
-        }
+    // Nothing folds where no sample reaches the wall unfolded: a fold can
+    // only press a half into it, which stores energy. Otherwise the lines
+    // are searched from the last one chosen to its neighbours, on either
+    // side, while the energy falls: the energy over the lines has one
+    // valley (the line down the chute), so this finds its least.
+    let pressed = folds && {
         let cx = Ctx {
             inf,
             body,
             w,
             t,
-            g: rm * across_dir,
+            g: rm * Vec3::y(),
             z,
         };
-        let ws_n = &ws[..inf.n];
-        let fold = if folds {
-            [
-                cx.fold(ws_n, 1, hints.2[2 * line]),
-                cx.fold(ws_n, -1, hints.2[2 * line + 1]),
-            ]
-        } else {
-            [0.0, 0.0]
+        walls[..inf.n]
+            .iter()
+            .any(|wall| cx.reach(wall, 1.0, 0.0).is_some())
+    };
+    if folds && !pressed {
+        hints.2 = [0.0; 2 * FOLD_LINES];
+    }
+    let mut try_line =
+        |line: usize, best: &mut Option<(f64, usize, [Wall; MAX_SAMPLES], [f64; 2])>| -> f64 {
+            let (sin_phi, cos_phi) = (PI * line as f64 / FOLD_LINES as f64).sin_cos();
+            let across_dir = Vec3::new(-sin_phi, cos_phi, 0.0);
+            let mut ws = walls;
+            for (wall, p) in ws.iter_mut().zip(inf.samples()) {
+                let y = (p - inf.centre).dot(&across_dir);
+                wall.across = y;
+                wall.half = if !folds || y.abs() < 1e-9 {
+                    0
+                } else if y > 0.0 {
+                    1
+                } else {
+                    -1
+                };
+            }
+            let cx = Ctx {
+                inf,
+                body,
+                w,
+                t,
+                g: rm * across_dir,
+                z,
+            };
+            let ws_n = &ws[..inf.n];
+            let fold = if pressed {
+                [
+                    cx.fold(ws_n, 1, hints.2[2 * line]),
+                    cx.fold(ws_n, -1, hints.2[2 * line + 1]),
+                ]
+            } else {
+                [0.0, 0.0]
+            };
+            hints.2[2 * line] = fold[0];
+            hints.2[2 * line + 1] = fold[1];
+            let energy = if pressed {
+                cx.stored_energy(ws_n, fold)
+            } else {
+                0.0
+            };
+            if best.as_ref().is_none_or(|b| energy < b.0) {
+                *best = Some((energy, line, ws, fold));
+            }
+            energy
         };
-        hints.2[2 * line] = fold[0];
-        hints.2[2 * line + 1] = fold[1];
-        let energy = if folds {
-            cx.stored_energy(ws_n, fold)
-        } else {
-            0.0
-        };
-        if best.as_ref().is_none_or(|b| energy < b.0) {
-            best = Some((energy, line, ws, fold));
+    if pressed {
+        let first = hints.3 % FOLD_LINES;
+        let e0 = try_line(first, &mut best);
+        for dir in [1, FOLD_LINES - 1] {
+            let mut last = e0;
+            let mut line = first;
+            for _ in 0..FOLD_LINES / 2 {
+                line = (line + dir) % FOLD_LINES;
+                let e = try_line(line, &mut best);
+                if e >= last {
+                    break;
+                }
+                last = e;
+            }
         }
+    } else {
+        try_line(0, &mut best);
     }
     let (_, line, walls, fold) = best.expect("one fold line at least");
+    hints.3 = line;
     let walls = &walls[..inf.n];
     let (sin_phi, cos_phi) = (PI * line as f64 / FOLD_LINES as f64).sin_cos();
     let cx = Ctx {
