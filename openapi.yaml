@@ -1701,7 +1701,7 @@ components:
         wetted_width_m: {type: number, exclusiveMinimum: 0, maximum: 10, description: Width in the water (full model).}
         body_depth_m: {type: number, exclusiveMinimum: 0, maximum: 10, description: Deepest the body reaches under water (full model).}
         hold_torque_nm: {type: number, minimum: 0, maximum: 1000, description: 'Most effort to stay on the back (full model); default 0.5 N·m/kg on the body, 0 in a tube or on a raft.'}
-        friction_factor: {type: number, minimum: 0, maximum: 5, description: 'Friction against the slide''s coefficient (full model); default 1, 0.5 in a tube.'}
+        friction_factor: {type: number, minimum: 0, maximum: 5, description: 'Friction against the slide''s coefficient (full model); default 1, 0.5 in a tube, 1.25 on a raft.'}
         inflation_pressure_kpa: {type: number, exclusiveMinimum: 0, maximum: 100, description: 'A tube''s or a raft''s inflation pressure (full model; `vehicle` must be `tube` or `raft`, with at least 3 spheres): its spheres are then the inflated tube''s cross-sections round the ring, in order (docs/contract.md, "Riders"). Without it a custom vehicle touches with rigid spheres.'}
     SimulationResult:
       type: object

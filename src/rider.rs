@@ -65,7 +65,8 @@
 //!
 //! # Tubes and rafts
 //! `tube`, `double-tube` and `raft`: rigid bodies with their riders' mass, no
-//! bracing, a tube sliding at [`TUBE_FRICTION_FACTOR`] of a body's friction;
+//! bracing, a tube sliding at [`TUBE_FRICTION_FACTOR`] of a body's friction, a raft at
+//! [`RAFT_FRICTION_FACTOR`];
 //! masses, inertias and drag areas with their reasons in docs/model.md,
 //! "Tubes and rafts". The seed model touches with their rigid rings of
 //! spheres (`spheres_m`); the full model with their inflated tube
@@ -137,8 +138,8 @@ pub struct Rider {
     /// the water's form drag acts on.
     pub body_depth_m: f64,
     /// Friction against the slide's coefficient (full model only): 1 on the
-    /// body and on a raft, [`TUBE_FRICTION_FACTOR`] in a ring tube (module
-    /// docs, "Tubes and rafts").
+    /// body, [`TUBE_FRICTION_FACTOR`] in a ring tube, [`RAFT_FRICTION_FACTOR`]
+    /// on a raft (module docs, "Tubes and rafts").
     pub friction_factor: f64,
     /// Most torque the rider puts into staying on the back (N·m), 0 = passive
     /// (module docs, "Holding position"); full model only.
@@ -567,9 +568,7 @@ impl Overrides {
             if v != Vehicle::Body {
                 rider.hold_torque_nm = 0.0;
             }
-            if v == Vehicle::Tube {
-                rider.friction_factor = TUBE_FRICTION_FACTOR;
-            }
+            rider.friction_factor = vehicle_friction_factor(v);
         }
         for (field, x) in [
             (&mut rider.wetted_width_m, self.width),
@@ -616,6 +615,22 @@ pub const HOLD_TORQUE_NM_PER_KG: f64 = 0.5;
 /// A ring tube's friction against the slide's coefficient (which is a
 /// body's): module docs, "Tubes and rafts".
 pub const TUBE_FRICTION_FACTOR: f64 = 0.5;
+/// A raft's friction against the slide's coefficient: 1.25, the validation
+/// set's global fit (docs/validation/fit.md: 1.25 ± 15 % with the friction,
+/// the only two parameters the set determines). No published value exists;
+/// a raft's floor, pressed flat over a patch far larger than a body's, drags
+/// more than a body in the same film. The fit rests on Ricochet Rapids'
+/// two figures alone (docs/validation.md, "The global fit").
+pub const RAFT_FRICTION_FACTOR: f64 = 1.25;
+
+/// The friction factor a vehicle slides with by default.
+pub fn vehicle_friction_factor(v: Vehicle) -> f64 {
+    match v {
+        Vehicle::Body => 1.0,
+        Vehicle::Tube => TUBE_FRICTION_FACTOR,
+        Vehicle::Raft => RAFT_FRICTION_FACTOR,
+    }
+}
 /// One pound per square inch (kPa).
 const PSI_KPA: f64 = 6.894_757;
 /// A ring tube's inflation pressure (kPa): 2.0 psi (module docs, "Tubes and
@@ -704,9 +719,7 @@ fn vehicle_preset(name: &str) -> Option<Rider> {
     r.wetted_width_m = width;
     r.body_depth_m = depth;
     r.hold_torque_nm = 0.0;
-    if vehicle == Vehicle::Tube {
-        r.friction_factor = TUBE_FRICTION_FACTOR;
-    }
+    r.friction_factor = vehicle_friction_factor(vehicle);
     r.inflated = Some(inflated_preset(name)?);
     Some(r)
 }

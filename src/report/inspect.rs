@@ -108,6 +108,13 @@ pub fn identification(h: &mut String, r: &CheckResult) {
     row(h, "Rule set", &rule_set_text(r));
     row(h, "Population", &population_text(r));
     row(h, "Friction", &friction_text(r));
+    if s.model == "full" {
+        row(
+            h,
+            "Model accuracy",
+            &esc(&crate::validation::ACCURACY.text()),
+        );
+    }
     row(
         h,
         "Ride settings",

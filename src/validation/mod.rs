@@ -45,7 +45,7 @@ pub mod lm;
 use crate::geometry::Design;
 use crate::geometry::design::DEFAULT_FRICTION_FULL;
 use crate::ride::{self, RideOptions};
-use crate::rider::{Rider, TUBE_FRICTION_FACTOR, Vehicle};
+use crate::rider::{RAFT_FRICTION_FACTOR, Rider, TUBE_FRICTION_FACTOR, Vehicle};
 use crate::sim::options::Model;
 use crate::sim::water::PLANING_FACTOR;
 use crate::sim::{NoObserver, Outcome, SimOptions};
@@ -68,6 +68,43 @@ pub const FAILED_RESIDUAL: f64 = 10.0;
 /// (as tests/core/real_slides.rs rides them).
 pub const MAX_TIME_S: f64 = 600.0;
 pub const G_FILTER_HZ: f64 = 5.0;
+
+/// The full model's accuracy over the validation set as its global fit
+/// measures it (docs/validation/fit.md, the section of the parameters the
+/// set determines): per kind of figure, the RMS of `ln(simulated /
+/// published)`, each figure predicted by the fit that did not see its
+/// slide (leave-one-slide-out), as ±% (`exp(rms) - 1`, one σ). Written
+/// down from the report; a test holds it to the report.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Accuracy {
+    /// Slides in the set.
+    pub slides: usize,
+    /// Top speeds, and their spread (%).
+    pub top_speeds: usize,
+    pub top_speed_pct: f64,
+    /// Ride times, and their spread (%).
+    pub ride_times: usize,
+    pub ride_time_pct: f64,
+}
+
+/// The accuracy the report states (see [`Accuracy`]).
+pub const ACCURACY: Accuracy = Accuracy {
+    slides: 19,
+    top_speeds: 14,
+    top_speed_pct: 17.4,
+    ride_times: 10,
+    ride_time_pct: 38.8,
+};
+
+impl Accuracy {
+    /// The accuracy in words, for a report.
+    pub fn text(&self) -> String {
+        format!(
+            "top speeds within ±{:.0} % and ride times within ±{:.0} % (1σ) of the published ones over {} real slides ({} and {} figures), each slide predicted by a fit of the model's free parameters that did not see it (docs/validation.md)",
+            self.top_speed_pct, self.ride_time_pct, self.slides, self.top_speeds, self.ride_times
+        )
+    }
+}
 
 /// What a figure is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -317,7 +354,7 @@ impl Params {
             planing: PLANING_FACTOR,
             drag_scale: 1.0,
             tube_factor: TUBE_FRICTION_FACTOR,
-            raft_factor: 1.0,
+            raft_factor: RAFT_FRICTION_FACTOR,
         }
     }
 
@@ -518,6 +555,51 @@ pub fn residuals(set: &Set, p: &Params) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
+    /// [`ACCURACY`] is the report's: the leave-one-out ratios of the
+    /// determined parameters' section of docs/validation/fit.md, their RMS
+    /// of logarithms per kind within 0.5 percentage points.
+    #[test]
+    fn the_stated_accuracy_is_the_fit_reports() {
+        let report = include_str!("../../docs/validation/fit.md");
+        let section = report
+            .split("\n## The parameters the set determines")
+            .nth(1)
+            .expect("the determined parameters' section");
+        let table = section
+            .split("### Per figure")
+            .nth(1)
+            .and_then(|t| t.split("###").next())
+            .expect("its per-figure table");
+        let (mut speeds, mut times) = (Vec::new(), Vec::new());
+        for line in table.lines().filter(|l| l.starts_with("| ")) {
+            let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+            let Some(Ok(loo)) = cells.get(8).map(|c| c.parse::<f64>()) else {
+                continue;
+            };
+            match cells[3] {
+                "top_speed_mps" => speeds.push(loo.ln()),
+                "ride_time_s" => times.push(loo.ln()),
+                _ => {}
+            }
+        }
+        let pct = |v: &[f64]| {
+            let rms = (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+            100.0 * rms.exp_m1()
+        };
+        let (ts, rt) = (pct(&speeds), pct(&times));
+        eprintln!(
+            "leave-one-out: top speeds ±{ts:.1} % over {}, ride times ±{rt:.1} % over {}",
+            speeds.len(),
+            times.len()
+        );
+        assert_eq!(
+            (ACCURACY.top_speeds, ACCURACY.ride_times),
+            (speeds.len(), times.len())
+        );
+        assert!((ACCURACY.top_speed_pct - ts).abs() < 0.5, "top speeds {ts}");
+        assert!((ACCURACY.ride_time_pct - rt).abs() < 0.5, "ride times {rt}");
+    }
+
     use super::*;
 
     /// Every figure's residual is finite, one per figure (27), and the

@@ -22,7 +22,7 @@ use slidecheck::sim::NoObserver;
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
     7,
-    "dcaec9d60c9607ea9434160c1d217c7088dcc7f6d40b4a6bd4d6128630fc9be3",
+    "c342d20aaecfec8ed2d39344da5828aa477fc7cbc26b2153397ba93966015175",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");
