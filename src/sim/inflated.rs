@@ -438,6 +438,10 @@ impl Ctx<'_> {
     }
 }
 
+/// A fold line tried: the energy its fold stores, the line, the samples'
+/// walls across it and the halves' folds.
+type LineChoice = (f64, usize, [Wall; MAX_SAMPLES], [f64; 2]);
+
 /// Forces and accelerations of an inflated vehicle (module docs): its
 /// samples projected from `hints` (updated), each half's fold solved, the
 /// hull at the centre of mass.
@@ -480,24 +484,32 @@ pub fn contacts(
         hints.1[i] = wall.find(axis, rc, friction, &body.pos, hints.1[i]);
     }
     let z = rm * Vec3::z();
+    // The state a sample's force reads, with `across` the body's direction
+    // across the fold line.
+    let ctx = |across: Vec3| Ctx {
+        inf,
+        body,
+        w,
+        t,
+        g: rm * across,
+        z,
+    };
+    // Across fold line `line`, in the ring's plane (body frame).
+    let across = |line: usize| {
+        let (sin_phi, cos_phi) = (PI * line as f64 / FOLD_LINES as f64).sin_cos();
+        Vec3::new(-sin_phi, cos_phi, 0.0)
+    };
     // The fold line of least stored energy among FOLD_LINES through the
     // ring's centre (module docs, "The fold"); the first, body x, when the
     // ring does not fold or nothing presses it.
-    let mut best: Option<(f64, usize, [Wall; MAX_SAMPLES], [f64; 2])> = None;
+    let mut best: Option<LineChoice> = None;
     // Nothing folds where no sample reaches the wall unfolded: a fold can
     // only press a half into it, which stores energy. Otherwise the lines
     // are searched from the last one chosen to its neighbours, on either
     // side, while the energy falls: the energy over the lines has one
     // valley (the line down the chute), so this finds its least.
     let pressed = folds && {
-        let cx = Ctx {
-            inf,
-            body,
-            w,
-            t,
-            g: rm * Vec3::y(),
-            z,
-        };
+        let cx = ctx(Vec3::y());
         walls[..inf.n]
             .iter()
             .any(|wall| cx.reach(wall, 1.0, 0.0).is_some())
@@ -505,51 +517,42 @@ pub fn contacts(
     if folds && !pressed {
         hints.2 = [0.0; 2 * FOLD_LINES];
     }
-    let mut try_line =
-        |line: usize, best: &mut Option<(f64, usize, [Wall; MAX_SAMPLES], [f64; 2])>| -> f64 {
-            let (sin_phi, cos_phi) = (PI * line as f64 / FOLD_LINES as f64).sin_cos();
-            let across_dir = Vec3::new(-sin_phi, cos_phi, 0.0);
-            let mut ws = walls;
-            for (wall, p) in ws.iter_mut().zip(inf.samples()) {
-                let y = (p - inf.centre).dot(&across_dir);
-                wall.across = y;
-                wall.half = if !folds || y.abs() < 1e-9 {
-                    0
-                } else if y > 0.0 {
-                    1
-                } else {
-                    -1
-                };
-            }
-            let cx = Ctx {
-                inf,
-                body,
-                w,
-                t,
-                g: rm * across_dir,
-                z,
-            };
-            let ws_n = &ws[..inf.n];
-            let fold = if pressed {
-                [
-                    cx.fold(ws_n, 1, hints.2[2 * line]),
-                    cx.fold(ws_n, -1, hints.2[2 * line + 1]),
-                ]
+    let mut try_line = |line: usize, best: &mut Option<LineChoice>| -> f64 {
+        let across_dir = across(line);
+        let mut ws = walls;
+        for (wall, p) in ws.iter_mut().zip(inf.samples()) {
+            let y = (p - inf.centre).dot(&across_dir);
+            wall.across = y;
+            wall.half = if !folds || y.abs() < 1e-9 {
+                0
+            } else if y > 0.0 {
+                1
             } else {
-                [0.0, 0.0]
+                -1
             };
-            hints.2[2 * line] = fold[0];
-            hints.2[2 * line + 1] = fold[1];
-            let energy = if pressed {
-                cx.stored_energy(ws_n, fold)
-            } else {
-                0.0
-            };
-            if best.as_ref().is_none_or(|b| energy < b.0) {
-                *best = Some((energy, line, ws, fold));
-            }
-            energy
+        }
+        let cx = ctx(across_dir);
+        let ws_n = &ws[..inf.n];
+        let fold = if pressed {
+            [
+                cx.fold(ws_n, 1, hints.2[2 * line]),
+                cx.fold(ws_n, -1, hints.2[2 * line + 1]),
+            ]
+        } else {
+            [0.0, 0.0]
         };
+        hints.2[2 * line] = fold[0];
+        hints.2[2 * line + 1] = fold[1];
+        let energy = if pressed {
+            cx.stored_energy(ws_n, fold)
+        } else {
+            0.0
+        };
+        if best.as_ref().is_none_or(|b| energy < b.0) {
+            *best = Some((energy, line, ws, fold));
+        }
+        energy
+    };
     if pressed {
         let first = hints.3 % FOLD_LINES;
         let e0 = try_line(first, &mut best);
@@ -571,15 +574,7 @@ pub fn contacts(
     let (_, line, walls, fold) = best.expect("one fold line at least");
     hints.3 = line;
     let walls = &walls[..inf.n];
-    let (sin_phi, cos_phi) = (PI * line as f64 / FOLD_LINES as f64).sin_cos();
-    let cx = Ctx {
-        inf,
-        body,
-        w,
-        t,
-        g: rm * Vec3::new(-sin_phi, cos_phi, 0.0),
-        z,
-    };
+    let cx = ctx(across(line));
     let trig = fold.map(|b| b.sin_cos());
     let mut report = Report {
         fold_rad: fold,
