@@ -1,6 +1,12 @@
 //! One adult ride down the family example at default settings, in the full
 //! model (the default) and in the seed's: the core's speed target is 5,000x
 //! real time on one core (a 15 s ride in at most 3 ms) in either.
+//!
+//! The full model's water profile depends on the axis alone and is shared by
+//! every ride on it (`Water::along`): the rides below after the first reuse
+//! it, as a check's, a calibration's and a population's rides do. The first
+//! ride of an axis works it out: `first ride of the axis` rides a fresh copy
+//! of the axis each time and prices that.
 
 /// The test helpers, shared with the benchmarks.
 #[path = "../tests/support/mod.rs"]
@@ -51,6 +57,33 @@ fn one_model(c: &mut Criterion, model: Model) {
             once.end_t_s / t,
             once.end_t_s / 5000.0 * 1e3
         );
+    }
+    if model == Model::Full {
+        let mut first: Vec<f64> = (0..20)
+            .map(|_| {
+                let t0 = thread_cpu_s();
+                for _ in 0..25 {
+                    let fresh = design.axis.clone();
+                    black_box(sim::run(&fresh, &opts, &mut NoObserver).expect("the ride runs"));
+                }
+                (thread_cpu_s() - t0) / 25.0
+            })
+            .collect();
+        first.sort_by(f64::total_cmp);
+        eprintln!(
+            "family tube, {m} model, first ride of the axis (its water worked out), median batch: {:.3} ms CPU per ride, best {:.3} ms",
+            first[10] * 1e3,
+            first[0] * 1e3
+        );
+    }
+    if model == Model::Full {
+        c.bench_function("family_tube_adult_first_ride_of_the_axis_full", |b| {
+            b.iter(|| {
+                let fresh = design.axis.clone();
+                sim::run(black_box(&fresh), black_box(&opts), &mut NoObserver)
+                    .expect("the ride runs")
+            })
+        });
     }
     c.bench_function(&format!("family_tube_adult_ride_{m}"), |b| {
         b.iter(|| {

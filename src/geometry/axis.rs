@@ -66,6 +66,34 @@ pub struct Axis {
     /// track (contact spheres live inside the tube, at most a few centimetres
     /// into the wall): search globally.
     lost_dist_m: f64,
+    /// What rides work out from the axis alone and share (the water's
+    /// profile for each flow): [`Axis::derived`].
+    derived: Derived,
+}
+
+/// Tables worked out from an axis alone, each under a key, built once and
+/// shared by every ride on it. A clone starts empty: a cloned axis may be
+/// changed ([`Axis::with_default_friction`]) before it is ridden.
+#[derive(Default)]
+struct Derived(std::sync::Mutex<Vec<(u64, DerivedTable)>>);
+
+type DerivedTable = std::sync::Arc<dyn std::any::Any + Send + Sync>;
+
+/// The most tables one axis keeps: one per vehicle's default flow and a few
+/// more; beyond that the oldest is dropped (it is rebuilt if needed).
+const MAX_DERIVED: usize = 8;
+
+impl Clone for Derived {
+    fn clone(&self) -> Self {
+        Derived::default()
+    }
+}
+
+impl std::fmt::Debug for Derived {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let n = self.0.lock().map(|v| v.len()).unwrap_or(0);
+        write!(f, "Derived({n} tables)")
+    }
 }
 
 impl Axis {
@@ -134,7 +162,33 @@ impl Axis {
             spans,
             length_m,
             lost_dist_m: max_r + LOST_MARGIN_M,
+            derived: Derived::default(),
         }
+    }
+
+    /// The table of type `T` under `key` worked out from this axis by
+    /// `build`, built by the first ride that asks and shared by every later
+    /// one (and by rides on other threads, which wait for it). `build` must
+    /// depend on the axis and `key` alone.
+    pub(crate) fn derived<T: Send + Sync + 'static>(
+        &self,
+        key: u64,
+        build: impl FnOnce(&Axis) -> T,
+    ) -> std::sync::Arc<T> {
+        let mut tables = self.derived.0.lock().unwrap_or_else(|e| e.into_inner());
+        let found = tables
+            .iter()
+            .find(|(k, t)| *k == key && t.is::<T>())
+            .map(|(_, t)| t.clone());
+        if let Some(t) = found.and_then(|t| t.downcast::<T>().ok()) {
+            return t;
+        }
+        let t = std::sync::Arc::new(build(self));
+        if tables.len() >= MAX_DERIVED {
+            tables.remove(0);
+        }
+        tables.push((key, t.clone()));
+        t
     }
 
     /// Length of the slide along its axis (m).

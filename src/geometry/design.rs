@@ -118,6 +118,11 @@ pub struct Design {
     pub axis: Axis,
     /// For a points design: how the axis was fitted to the points.
     pub points_fit: Option<PointsFit>,
+    /// `axis` with the full model's default friction where the design gives
+    /// none, made by the first full-model ride that needs it and kept, so
+    /// that every later ride shares it and what it has worked out (the
+    /// water's profile).
+    full_axis: std::sync::OnceLock<Axis>,
 }
 
 const TOP_FIELDS: &[&str] = &[
@@ -169,7 +174,10 @@ impl Design {
     /// default friction where the design gives none.
     pub fn axis_for(&self, model_is_full: bool) -> std::borrow::Cow<'_, Axis> {
         if model_is_full && self.axis.sections().any(|(_, s)| s.friction_is_default) {
-            std::borrow::Cow::Owned(self.axis.with_default_friction(DEFAULT_FRICTION_FULL))
+            std::borrow::Cow::Borrowed(
+                self.full_axis
+                    .get_or_init(|| self.axis.with_default_friction(DEFAULT_FRICTION_FULL)),
+            )
         } else {
             std::borrow::Cow::Borrowed(&self.axis)
         }
@@ -211,6 +219,7 @@ impl Design {
             spec,
             axis,
             points_fit,
+            full_axis: std::sync::OnceLock::new(),
         })
     }
 }

@@ -244,14 +244,17 @@ fn critical_level<S: Shape>(n: &Node<S>, guess: f64) -> f64 {
             hi = x;
         }
         let df = 3.0 * c * w.area_m2 * w.area_m2 * w.d_area - q2 * w.d_top_width;
-        let mut next = x - fx / df;
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
+        let newton = x - fx / df;
+        // Converged before the bracket is asked: at the root `x` has just
+        // become one of its ends, and a step onto it is no reason to bisect.
+        if (newton - x).abs() <= 1e-12 * max {
+            return newton;
         }
-        if (next - x).abs() <= 1e-12 * max {
-            return next;
-        }
-        x = next;
+        x = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
     }
     x
 }
@@ -280,14 +283,16 @@ fn level_for_energy<S: Shape>(
         } else {
             lo = x;
         }
-        let mut next = x - (ex - e) / de;
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
+        let newton = x - (ex - e) / de;
+        // Converged before the bracket is asked (as in `critical_level`).
+        if (newton - x).abs() <= 1e-12 * hi.max(1e-9) {
+            return newton;
         }
-        if (next - x).abs() <= 1e-12 * hi.max(1e-9) {
-            return next;
-        }
-        x = next;
+        x = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
     }
     x
 }

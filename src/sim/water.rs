@@ -113,9 +113,21 @@ pub struct WaterAt {
     pub sin_half_width: f64,
 }
 
-/// The water along the whole chute, tabulated every [`DS_M`].
+/// The water along the whole chute, tabulated every [`DS_M`], for one
+/// rider: the profile the axis shares between its rides and the angle the
+/// rider's half width spans at the wall at each node.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Water {
+    table: std::sync::Arc<Table>,
+    /// `(cos, sin)` of the rider's half width over the tube radius, node by
+    /// node of `table`.
+    width: Vec<(f64, f64)>,
+}
+
+/// The water's profile along an axis, every `ds_m`, whoever rides it (the
+/// rider's half-width fields of [`WaterAt`] are left at 0).
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Table {
     at: Vec<WaterAt>,
     /// Spacing of `at` (m).
     ds_m: f64,
@@ -160,14 +172,17 @@ pub(crate) fn half_arc_for_area(r: f64, area: f64, beta_max: f64, guess: f64) ->
             hi = beta;
         }
         let slope = 2.0 * r * r * sin * sin;
-        let mut next = beta - f / slope;
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
+        let newton = beta - f / slope;
+        // Converged before the bracket is asked: at the root `beta` has just
+        // become one of its ends, and a step onto it is no reason to bisect.
+        if (newton - beta).abs() <= 1e-13 * beta.max(1e-3) {
+            return newton;
         }
-        if (next - beta).abs() <= 1e-13 * beta.max(1e-3) {
-            return next;
-        }
-        beta = next;
+        beta = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
     }
     beta
 }
@@ -196,28 +211,88 @@ pub fn normal_speed(q: f64, r: f64, slope: f64, beta_max: f64) -> f64 {
     q / segment(r, 0.5 * (lo + hi)).0
 }
 
-/// No water anywhere: the seed model's.
-pub static DRY: Water = Water {
-    at: Vec::new(),
-    ds_m: DS_M,
-};
-
 impl Water {
-    /// No water anywhere.
+    /// No water anywhere: the seed model's.
     pub fn dry() -> Water {
-        DRY.clone()
+        Water {
+            table: std::sync::Arc::new(Table {
+                at: Vec::new(),
+                ds_m: DS_M,
+            }),
+            width: Vec::new(),
+        }
     }
 
     /// Whether there is no water anywhere.
     pub fn is_dry(&self) -> bool {
-        self.at.iter().all(|w| w.speed_mps == 0.0)
+        self.table.at.iter().all(|w| w.speed_mps == 0.0)
     }
 
     /// The water down `axis`, each section carrying its own `water_flow_lps`
     /// or `default_lps` where it gives none, for a rider `half_width_m` wide
     /// on each side in the water: the profile of [`super::profile`] on the
     /// circular sections, every [`DS_M`].
+    ///
+    /// The profile depends on the axis and `default_lps` alone: it is worked
+    /// out by the first ride that asks and shared by every later ride on the
+    /// same axis ([`Axis::derived`]); each ride adds only its width's angles.
     pub fn along(axis: &Axis, default_lps: f64, half_width_m: f64) -> Water {
+        let table = axis.derived(default_lps.to_bits(), |axis| {
+            Table::along(axis, default_lps)
+        });
+        // The angle changes only where the radius does: most nodes reuse it.
+        let mut last = (f64::NAN, (0.0, 0.0));
+        let width = table
+            .at
+            .iter()
+            .map(|w| {
+                if w.tube_radius_m != last.0 {
+                    let (sin, cos) = (half_width_m / w.tube_radius_m).sin_cos();
+                    last = (w.tube_radius_m, (cos, sin));
+                }
+                last.1
+            })
+            .collect();
+        Water { table, width }
+    }
+
+    /// The water at chute length `s`, interpolated; the ends' beyond the ends.
+    #[inline]
+    pub fn at(&self, s: f64) -> WaterAt {
+        let at = &self.table.at;
+        let n = at.len();
+        if n == 0 {
+            return WaterAt::default();
+        }
+        let x = (s / self.table.ds_m).clamp(0.0, (n - 1) as f64);
+        let i = (x as usize).min(n.saturating_sub(2));
+        let j = (i + 1).min(n - 1);
+        let lam = x - i as f64;
+        let (a, b) = (&at[i], &at[j]);
+        let ((ca, sa), (cb, sb)) = (self.width[i], self.width[j]);
+        let l = |p: f64, q: f64| p + (q - p) * lam;
+        WaterAt {
+            speed_mps: l(a.speed_mps, b.speed_mps),
+            depth_m: l(a.depth_m, b.depth_m),
+            bank_rad: l(a.bank_rad, b.bank_rad),
+            half_arc_rad: l(a.half_arc_rad, b.half_arc_rad),
+            tube_radius_m: l(a.tube_radius_m, b.tube_radius_m),
+            down: a.down + (b.down - a.down) * lam,
+            t: a.t + (b.t - a.t) * lam,
+            across: a.across + (b.across - a.across) * lam,
+            area_m2: l(a.area_m2, b.area_m2),
+            surface_half_width_m: l(a.surface_half_width_m, b.surface_half_width_m),
+            cos_half_arc: l(a.cos_half_arc, b.cos_half_arc),
+            cos_half_width: l(ca, cb),
+            sin_half_width: l(sa, sb),
+        }
+    }
+}
+
+impl Table {
+    /// The profile down `axis`, each section carrying its own
+    /// `water_flow_lps` or `default_lps` where it gives none.
+    fn along(axis: &Axis, default_lps: f64) -> Table {
         use super::profile::{self, Circle, Node, Roughness};
         let length = axis.length_m();
         let n = (length / DS_M).ceil() as usize + 1;
@@ -258,14 +333,10 @@ impl Water {
             .map(|(i, ((node, t), flow))| {
                 let s = i as f64 * ds;
                 let r = node.shape.radius_m;
-                let a = half_width_m / r;
-                let (sin_a, cos_a) = a.sin_cos();
                 if flow.speed_mps <= 0.0 {
                     return WaterAt {
                         tube_radius_m: r,
                         cos_half_arc: 1.0,
-                        cos_half_width: cos_a,
-                        sin_half_width: sin_a,
                         t: *t,
                         ..WaterAt::default()
                     };
@@ -273,7 +344,7 @@ impl Water {
                 let v = flow.speed_mps;
                 let beta = flow.level;
                 let f = axis.frame_at(s);
-                let bank = bank(axis, s, v);
+                let bank = bank(axis, &f, s, v);
                 let (sin_b, cos_b) = bank.sin_cos();
                 let down = f.l * sin_b - f.u * cos_b;
                 WaterAt {
@@ -290,49 +361,19 @@ impl Water {
                     area_m2: node.flow_m3s / v,
                     surface_half_width_m: r * beta.sin(),
                     cos_half_arc: beta.cos(),
-                    cos_half_width: cos_a,
-                    sin_half_width: sin_a,
+                    ..WaterAt::default()
                 }
             })
             .collect();
-        Water { at, ds_m: ds }
-    }
-
-    /// The water at chute length `s`, interpolated; the ends' beyond the ends.
-    #[inline]
-    pub fn at(&self, s: f64) -> WaterAt {
-        let n = self.at.len();
-        if n == 0 {
-            return WaterAt::default();
-        }
-        let x = (s / self.ds_m).clamp(0.0, (n - 1) as f64);
-        let i = (x as usize).min(n.saturating_sub(2));
-        let lam = x - i as f64;
-        let (a, b) = (&self.at[i], &self.at[(i + 1).min(n - 1)]);
-        let l = |p: f64, q: f64| p + (q - p) * lam;
-        WaterAt {
-            speed_mps: l(a.speed_mps, b.speed_mps),
-            depth_m: l(a.depth_m, b.depth_m),
-            bank_rad: l(a.bank_rad, b.bank_rad),
-            half_arc_rad: l(a.half_arc_rad, b.half_arc_rad),
-            tube_radius_m: l(a.tube_radius_m, b.tube_radius_m),
-            down: a.down + (b.down - a.down) * lam,
-            t: a.t + (b.t - a.t) * lam,
-            across: a.across + (b.across - a.across) * lam,
-            area_m2: l(a.area_m2, b.area_m2),
-            surface_half_width_m: l(a.surface_half_width_m, b.surface_half_width_m),
-            cos_half_arc: l(a.cos_half_arc, b.cos_half_arc),
-            cos_half_width: l(a.cos_half_width, b.cos_half_width),
-            sin_half_width: l(a.sin_half_width, b.sin_half_width),
-        }
+        Table { at, ds_m: ds }
     }
 }
 
 /// The angle the water's surface is tilted by in the cross-section at `s` for
 /// water at speed `v`: apparent gravity `g − v² κ N` in the plane of the
-/// section, measured from the section's lowest point, positive to the left.
-fn bank(axis: &Axis, s: f64, v: f64) -> f64 {
-    let f = axis.frame_at(s);
+/// section, measured from the section's lowest point, positive to the left;
+/// `f` is the section's frame there.
+fn bank(axis: &Axis, f: &crate::geometry::Frame, s: f64, v: f64) -> f64 {
     let h = 0.05;
     let dt = (axis.tangent_at(s + h) - axis.tangent_at(s - h)) / (2.0 * h);
     // dt/ds = κ N; the water feels -v² κ N besides gravity.

@@ -486,9 +486,10 @@ fn energy_is_conserved_without_friction_and_damping() {
     let worst = |dt: f64| {
         let rc = slidecheck::sim::body::RiderConsts::new(&rider);
         let rest = slidecheck::sim::rest::rest_pose(&d.axis, &rc, 0.0, 1.0).unwrap();
+        let dry = slidecheck::sim::water::Water::dry();
         let mut sim = slidecheck::sim::Simulator::new(
             &d.axis,
-            &slidecheck::sim::water::DRY,
+            &dry,
             rc,
             Some(0.0),
             dt,
@@ -522,15 +523,9 @@ fn damping_and_friction_only_remove_energy() {
     let rc = slidecheck::sim::body::RiderConsts::new(&rider);
     let release = rider.mass_kg * G * d.axis.drop_m();
     let rest = slidecheck::sim::rest::rest_pose(&d.axis, &rc, 0.0, 1.0).unwrap();
-    let mut sim = slidecheck::sim::Simulator::new(
-        &d.axis,
-        &slidecheck::sim::water::DRY,
-        rc,
-        None,
-        0.002,
-        rest.body,
-        rest.hints,
-    );
+    let dry = slidecheck::sim::water::Water::dry();
+    let mut sim =
+        slidecheck::sim::Simulator::new(&d.axis, &dry, rc, None, 0.002, rest.body, rest.hints);
     let mut low = sim.energy_j();
     let start = low;
     while sim.eval().com.s < d.axis.length_m() && sim.time_s() < 60.0 {

@@ -21,8 +21,8 @@ use slidecheck::sim::NoObserver;
 
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
-    7,
-    "c342d20aaecfec8ed2d39344da5828aa477fc7cbc26b2153397ba93966015175",
+    8,
+    "5b822db5c1778468ffeb94615b5e6a5d7a64f7234acadb056b9fada1ece829bb",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");
