@@ -1425,7 +1425,7 @@ components:
           description: One row per rule of the set, passed rules too.
           items:
             type: object
-            required: [rule, requirement, limit, unit, worst, worst_at_m, case, margin, status, source, clause, confidence]
+            required: [rule, requirement, limit, unit, worst, worst_at_m, case, margin, status, source, clause, confidence, basis, basis_note, changed]
             additionalProperties: false
             properties:
               rule: {type: string}
@@ -1440,6 +1440,18 @@ components:
               source: {type: string}
               clause: {type: [string, 'null']}
               confidence: {type: string}
+              basis: {type: string, enum: [clause, reported, own, unstated], description: 'What kind of rule it is: a clause of the named standard read in its text, a limit a secondary source (named in `source`) reports the standard sets, not verified, the rule set''s own limit (its reasoning in `source`), or a rule file that does not say.'}
+              basis_note: {type: [string, 'null'], description: The few words the verdict names the basis by.}
+              changed:
+                type: array
+                description: 'The limits of this rule the request changed (options `limits`, `--limit`): the path, the value applied and the rule file''s.'
+                items:
+                  type: object
+                  required: [path, value, was]
+                  properties:
+                    path: {type: string}
+                    value: {type: number}
+                    was: {type: number}
         software:
           type: object
           required: [name, version, model_revision]
@@ -1450,9 +1462,21 @@ components:
         rule_set: {$ref: '#/components/schemas/RuleSetInfo'}
         verdict:
           type: object
-          required: [pass, standard, rule_set, rule_set_version, informative, modified, cases_run, cases_failed, reasons, warnings]
+          required: [pass, standard, rule_set, rule_set_version, informative, modified, cases_run, cases_failed, reasons, warnings, outcome, headline, failing_rules]
           properties:
-            pass: {type: boolean, description: True when no ride of the population fails.}
+            pass: {type: boolean, description: 'True when no ride of the population fails (for an informative set: within its envelopes, not an acceptance).'}
+            outcome: {type: string, enum: [pass, fail, within, outside], description: '`pass` or `fail` for a set that judges acceptance; `within` or `outside` the envelopes of an informative set (a second opinion outside its standard''s scope), neither an acceptance. The command line exits 0, 1, 0 and 3 for them.'}
+            headline: {type: string, description: 'The verdict in one sentence, naming each failing rule and what kind of limit it is (`FAIL: 1 of 9 rules, run-out speed, slidecheck''s limit (after DIN EN 1069-1:2010, not verified against EN 1069-1:2017)`); "under" an edition only where every rule is a clause of it the rule file names.'}
+            failing_rules:
+              type: array
+              items:
+                type: object
+                required: [rule, label, basis, basis_text]
+                properties:
+                  rule: {type: string}
+                  label: {type: string}
+                  basis: {type: string, enum: [clause, reported, own, unstated]}
+                  basis_text: {type: string}
             standard: {type: string}
             rule_set: {type: string}
             rule_set_version: {type: string}
@@ -1733,8 +1757,9 @@ components:
     RuleSetInfo:
       type: object
       description: The rule set a result was judged by, its G limits (null for body-axis sets, which judge envelopes) and the limits the request changed.
-      required: [id, standard, version, title, informative, overrides]
+      required: [id, standard, version, title, informative, overrides, built_in]
       properties:
+        built_in: {type: boolean, description: 'True for one of slidecheck''s built-in sets (with the request''s changes to its limits, if any); false for a rule file the request gave.'}
         id: {type: string}
         standard: {type: string}
         edition: {type: [string, 'null'], description: 'The standard''s edition the set applies (`EN 1069-1:2017`); `version` is the rule file''s own revision, not an edition.'}

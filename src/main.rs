@@ -22,7 +22,8 @@ enum Command {
     /// Simulate one rider down a design and print the result JSON.
     Simulate(Box<cli::simulate::SimulateArgs>),
     /// The acceptance check over the rider population: exit 0 pass, 1 fail,
-    /// 2 invalid input.
+    /// 2 invalid input; with an informative rule set (astm-f2291) 0 within
+    /// its envelopes and 3 outside them, neither an acceptance.
     Check(Box<cli::check::CheckArgs>),
     /// Measured runs against the design, the measurement judged, the model
     /// calibrated: exit 0 pass, 1 a measured run fails, 2 invalid input, 4

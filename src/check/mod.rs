@@ -37,7 +37,7 @@ mod values;
 use crate::check::result::Budget;
 pub use population::{Case, Population};
 pub use request::{CheckOptions, CheckRequest};
-pub use result::CheckResult;
+pub use result::{CheckResult, basis_text, rule_label};
 
 use crate::geometry::audit::{AuditOptions, Finding, audit_with};
 use crate::rides::Rides;
@@ -354,19 +354,20 @@ impl Tally {
         for z in &mut danger_zones {
             z.zone.locate(&req.design);
         }
-        let verdict = CheckVerdict::new(&rule_set, &cases_out, &danger_zones, &audit);
-        let envelope = self.envelope.finish(axis);
-        let (population, sample_count, sample_seed) = match &o.population {
-            Population::Grid { .. } => ("grid", None, None),
-            Population::Sample { count, seed, .. } => ("sample", Some(*count), Some(*seed)),
-        };
         let rule_table = rule_table::table(
             &o.rules,
             o.sim.g_filter_hz,
             &cases_out,
             &self.reached,
             &danger_zones,
+            &rule_set.overrides,
         );
+        let verdict = CheckVerdict::new(&rule_set, &cases_out, &danger_zones, &audit, &rule_table);
+        let envelope = self.envelope.finish(axis);
+        let (population, sample_count, sample_seed) = match &o.population {
+            Population::Grid { .. } => ("grid", None, None),
+            Population::Sample { count, seed, .. } => ("sample", Some(*count), Some(*seed)),
+        };
         CheckResult {
             checked_at: identity::checked_at(),
             design: DesignInfo {

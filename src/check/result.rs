@@ -260,6 +260,210 @@ pub struct CheckVerdict {
     pub reasons: Vec<String>,
     /// Warning zones and the audit's warnings, one line each.
     pub warnings: Vec<String>,
+    /// What the verdict is: `pass` or `fail` for a set that judges
+    /// acceptance, `within` or `outside` for an informative set (a second
+    /// opinion outside its standard's scope, never an acceptance).
+    pub outcome: &'static str,
+    /// The verdict in one sentence, naming each failing rule and its kind
+    /// (`FAIL: 1 of 9 rules, run-out speed, slidecheck's limit (...)`).
+    pub headline: String,
+    /// The rules broken, in the rule table's order.
+    pub failing_rules: Vec<FailingRule>,
+}
+
+/// One rule broken, as the headline names it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FailingRule {
+    /// The rule-set entry (`run_out`).
+    pub rule: String,
+    /// Its name in words (`run-out speed`).
+    pub label: String,
+    /// The rule table's `basis` (`clause`, `reported`, `own`, `unstated`).
+    pub basis: &'static str,
+    /// What kind of limit it is, in words, with the source's few words and
+    /// any change the user made to it.
+    pub basis_text: String,
+}
+
+/// A rule's name in words.
+pub fn rule_label(rule: &str) -> String {
+    match rule {
+        "g_safe" => "safe G level".into(),
+        "g_brief" => "time above the safe G level".into(),
+        "g_never" => "never-exceed G".into(),
+        "filter" => "G filter".into(),
+        "run_out" => "run-out speed".into(),
+        "airborne" => "time without contact".into(),
+        "ejection" => "ejection from an open section".into(),
+        "stall" => "stall".into(),
+        "rollover" => "rollover".into(),
+        other => format!("{other} envelope"),
+    }
+}
+
+/// The standard's name without a parenthesis (`ASTM F2291`).
+fn standard_name(rules: &RuleSetInfo) -> &str {
+    rules.standard.split(" (").next().unwrap_or(&rules.standard)
+}
+
+/// What kind of limit `row` is, in words: a clause, a limit reported and
+/// not verified, the set's own, or one the user changed.
+pub fn basis_text(rules: &RuleSetInfo, row: &RuleRow) -> String {
+    let note = |s: String| match &row.basis_note {
+        Some(n) => format!("{s} ({n})"),
+        None => s,
+    };
+    let standard = standard_name(rules);
+    let kind = match row.basis {
+        "clause" => format!(
+            "{}, clause {}",
+            rules.edition.as_deref().unwrap_or(standard),
+            row.clause.as_deref().unwrap_or("?")
+        ),
+        "reported" => note(format!(
+            "a limit {standard} is reported to set, not verified against its text"
+        )),
+        "own" if rules.built_in => note("slidecheck's limit".to_string()),
+        "own" => note(format!("the rule file {}'s own limit", rules.id)),
+        _ => "its basis is not stated in the rule file".to_string(),
+    };
+    if row.changed.is_empty() {
+        return kind;
+    }
+    let changes: Vec<String> = row
+        .changed
+        .iter()
+        .map(|c| format!("{} = {} (the rule file's {})", c.path, c.value, c.was))
+        .collect();
+    format!(
+        "a limit changed by the user (options `limits`, `--limit`): {}; the rule file's is {kind}",
+        changes.join(", ")
+    )
+}
+
+/// How many of `rows` are of each basis, in words.
+fn bases(rules: &RuleSetInfo, rows: &[RuleRow]) -> String {
+    let n = |b: &str| rows.iter().filter(|r| r.basis == b).count();
+    let standard = standard_name(rules);
+    let mut parts = Vec::new();
+    if n("clause") > 0 {
+        parts.push(format!(
+            "{} clauses of {}",
+            n("clause"),
+            rules.edition.as_deref().unwrap_or(standard)
+        ));
+    }
+    if n("reported") > 0 {
+        parts.push(format!(
+            "{} limits {standard} is reported to set, not verified against its text",
+            n("reported")
+        ));
+    }
+    if n("own") > 0 {
+        let whose = if rules.built_in {
+            "slidecheck's own".to_string()
+        } else {
+            format!("the rule file {}'s own", rules.id)
+        };
+        parts.push(format!("{} {whose}", n("own")));
+    }
+    if n("unstated") > 0 {
+        parts.push(format!("{} of unstated basis", n("unstated")));
+    }
+    let changed = rows.iter().filter(|r| !r.changed.is_empty()).count();
+    if changed > 0 {
+        parts.push(format!("{changed} changed by the user"));
+    }
+    parts.join("; ")
+}
+
+/// The verdict's outcome, its failing rules and its headline.
+fn headline(
+    rules: &RuleSetInfo,
+    pass: bool,
+    rows: &[RuleRow],
+    zones: &[CheckZone],
+) -> (&'static str, String, Vec<FailingRule>) {
+    let mut failing: Vec<FailingRule> = rows
+        .iter()
+        .filter(|r| r.status == "fail")
+        .map(|r| FailingRule {
+            rule: r.rule.clone(),
+            label: rule_label(&r.rule),
+            basis: r.basis,
+            basis_text: basis_text(rules, r),
+        })
+        .collect();
+    // A failing zone whose rule has no row (never, by construction) still
+    // names its rule.
+    for z in zones.iter().filter(|z| z.zone.severity == Severity::Fail) {
+        if !failing.iter().any(|f| f.rule == z.zone.rule) {
+            failing.push(FailingRule {
+                rule: z.zone.rule.to_string(),
+                label: rule_label(z.zone.rule),
+                basis: "unstated",
+                basis_text: "its basis is not in the rule table".into(),
+            });
+        }
+    }
+    let total = rows.len();
+    // Rules of one kind named together: "a and b, <kind>; c, <kind>".
+    let mut groups: Vec<(Vec<&str>, &str)> = Vec::new();
+    for f in &failing {
+        match groups.iter_mut().find(|g| g.1 == f.basis_text) {
+            Some(g) => g.0.push(&f.label),
+            None => groups.push((vec![&f.label], &f.basis_text)),
+        }
+    }
+    let named = groups
+        .iter()
+        .map(|(labels, kind)| format!("{}, {kind}", labels.join(" and ")))
+        .collect::<Vec<_>>()
+        .join("; ");
+    let standard = standard_name(rules);
+    if rules.informative {
+        return if pass {
+            (
+                "within",
+                format!(
+                    "INFORMATIVE: within {standard}'s envelopes ({total} rules; not an acceptance: {standard} does not cover water slides)"
+                ),
+                failing,
+            )
+        } else {
+            (
+                "outside",
+                format!(
+                    "INFORMATIVE: outside {standard}'s envelopes: {} of {total} rules, {named} (not an acceptance: {standard} does not cover water slides)",
+                    failing.len()
+                ),
+                failing,
+            )
+        };
+    }
+    let all_clauses = rows
+        .iter()
+        .all(|r| r.basis == "clause" && r.changed.is_empty());
+    let under = match (&rules.edition, all_clauses) {
+        (Some(ed), true) => format!(" under {ed}"),
+        _ => String::new(),
+    };
+    if pass {
+        (
+            "pass",
+            format!(
+                "PASS{under}: none of {total} rules broken ({})",
+                bases(rules, rows)
+            ),
+            failing,
+        )
+    } else {
+        (
+            "fail",
+            format!("FAIL{under}: {} of {total} rules, {named}", failing.len()),
+            failing,
+        )
+    }
 }
 
 impl CheckVerdict {
@@ -268,6 +472,7 @@ impl CheckVerdict {
         cases: &[CaseResult],
         zones: &[CheckZone],
         audit: &[Finding],
+        rows: &[RuleRow],
     ) -> CheckVerdict {
         let line = |z: &CheckZone| {
             format!(
@@ -298,8 +503,13 @@ impl CheckVerdict {
                 .filter(|f| f.severity == FindingSeverity::Warning)
                 .map(|f| format!("audit: {}", f.message)),
         );
+        let pass = reasons.is_empty();
+        let (outcome, headline, failing_rules) = headline(rules, pass, rows, zones);
         CheckVerdict {
-            pass: reasons.is_empty(),
+            outcome,
+            headline,
+            failing_rules,
+            pass,
             standard: rules.standard.clone(),
             rule_set: rules.id.clone(),
             rule_set_version: rules.version.clone(),

@@ -98,6 +98,28 @@ pub struct RuleRow {
     /// The standard's clause, where a source names one.
     pub clause: Option<String>,
     pub confidence: String,
+    /// What kind of rule it is: `clause` (of the named standard, read in
+    /// its text), `reported` (a limit a secondary source says the standard
+    /// sets, not verified), `own` (the rule set's own limit, its reasoning
+    /// in `source`) or `unstated` (a rule file that does not say).
+    pub basis: &'static str,
+    /// The few words the verdict names the basis by, where the file gives them.
+    pub basis_note: Option<String>,
+    /// The limits of this rule the user changed (the options' `limits`, the
+    /// command line's `--limit`): the path, the value applied and the
+    /// rule file's.
+    pub changed: Vec<crate::safety::overrides::Applied>,
+}
+
+/// The rule an override's path changes: its first segment, or an
+/// envelope's id (`envelope.gz_positive.points.2.1`).
+pub fn rule_of_path(path: &str) -> &str {
+    let mut parts = path.split('.');
+    match (parts.next(), parts.next()) {
+        (Some("envelope"), Some(id)) => id,
+        (Some(first), _) => first,
+        _ => path,
+    }
 }
 
 /// Six decimals, and no -0.
@@ -123,6 +145,24 @@ fn worst(
 
 /// The table's rows for every rule of `book`, in the set's order.
 pub fn table(
+    book: &RuleBook,
+    g_filter_hz: f64,
+    cases: &[CaseResult],
+    reached: &[Reached],
+    zones: &[CheckZone],
+    overrides: &[crate::safety::overrides::Applied],
+) -> Vec<RuleRow> {
+    let mut rows = rows(book, g_filter_hz, cases, reached, zones);
+    for o in overrides {
+        let rule = rule_of_path(&o.path);
+        if let Some(row) = rows.iter_mut().find(|r| r.rule == rule) {
+            row.changed.push(o.clone());
+        }
+    }
+    rows
+}
+
+fn rows(
     book: &RuleBook,
     g_filter_hz: f64,
     cases: &[CaseResult],
@@ -171,7 +211,7 @@ impl Row<'_> {
         (limit, unit): (Option<f64>, &'static str),
         worst: Option<(f64, f64, usize)>,
         judge: Judge,
-        cited: (&str, &Option<String>, &str),
+        cited: &Cited,
     ) -> RuleRow {
         let by_value = worst.and_then(|w| judge(w.0));
         let status = match by_value.max((self.judged)(rule)) {
@@ -190,9 +230,12 @@ impl Row<'_> {
             case: worst.map(|w| w.2),
             margin: limit.zip(value).map(|(l, w)| r6(l - w)),
             status,
-            source: cited.0.to_string(),
-            clause: cited.1.clone(),
-            confidence: cited.2.to_string(),
+            source: cited.source.clone(),
+            clause: cited.clause.clone(),
+            confidence: cited.confidence.clone(),
+            basis: cited.basis.as_str(),
+            basis_note: cited.basis_note.clone(),
+            changed: Vec::new(),
         }
     }
 
@@ -205,8 +248,8 @@ impl Row<'_> {
     }
 }
 
-fn cite(c: &Cited) -> (&str, &Option<String>, &str) {
-    (&c.source, &c.clause, &c.confidence)
+fn cite(c: &Cited) -> &Cited {
+    c
 }
 
 /// A count of rides (ejected, stopped) as a row: none allowed, so there is
@@ -267,6 +310,9 @@ fn filter_row(cutoff_hz: f64, applied_hz: f64, c: &Cited) -> RuleRow {
         source: c.source.clone(),
         clause: c.clause.clone(),
         confidence: c.confidence.clone(),
+        basis: c.basis.as_str(),
+        basis_note: c.basis_note.clone(),
+        changed: Vec::new(),
     }
 }
 
@@ -387,7 +433,6 @@ fn axes_rows(r: &AxisRuleSet, g_filter_hz: f64, row: &Row, reached: &[Reached]) 
                 .iter()
                 .map(|p| format!("{} g for {} s", p[1], p[0]))
                 .collect();
-            let no_clause = None;
             row.numeric(
                 (
                     &env.id,
@@ -404,7 +449,7 @@ fn axes_rows(r: &AxisRuleSet, g_filter_hz: f64, row: &Row, reached: &[Reached]) 
                         .and_then(|r| r.envelopes.get(k).copied().flatten())
                 }),
                 &unjudged,
-                (&env.source, &no_clause, &env.confidence),
+                cite(&env.cited),
             )
         })
         .collect();

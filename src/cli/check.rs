@@ -1,5 +1,7 @@
 //! `slidecheck check`: the acceptance check over the rider population; the
-//! exit code is the verdict (0 pass, 1 fail, 2 invalid input).
+//! exit code is the verdict (0 pass, 1 fail, 2 invalid input; with an
+//! informative rule set 0 within its envelopes and 3 outside them, neither an
+//! acceptance).
 
 use super::flags::{CHECK_CMD, OptionFlags};
 use super::{Common, Invalid, print_json};
@@ -84,10 +86,10 @@ pub fn check(a: &CheckArgs) -> Result<ExitCode, Invalid> {
     } else {
         print!("{}", summary(&result));
     }
-    Ok(if result.verdict.pass {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
+    Ok(match result.verdict.outcome {
+        "pass" | "within" => ExitCode::SUCCESS,
+        "outside" => ExitCode::from(3),
+        _ => ExitCode::from(1),
     })
 }
 
@@ -95,13 +97,16 @@ pub fn check(a: &CheckArgs) -> Result<ExitCode, Invalid> {
 fn summary(r: &check::CheckResult) -> String {
     let v = &r.verdict;
     let mut s = format!(
-        "{}: {} under {} ({} {}{}): {} of {} cases fail\n",
+        "{}: {}\n  rule set {} {}{}; {} of {} cases fail\n",
         r.design.name,
-        if v.pass { "PASS" } else { "FAIL" },
-        v.standard,
+        v.headline,
         v.rule_set,
         v.rule_set_version,
-        if v.modified { ", limits modified" } else { "" },
+        if v.modified {
+            ", limits changed by the user"
+        } else {
+            ""
+        },
         v.cases_failed,
         v.cases_run
     );

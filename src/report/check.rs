@@ -30,7 +30,7 @@ pub const STYLE: &str = "body{font-family:system-ui,sans-serif;max-width:60rem;m
 h1{font-size:1.5rem;margin-bottom:.2rem}h2{font-size:1.15rem;border-bottom:1px solid #ccc;margin-top:1.6rem}\
 table{border-collapse:collapse;width:100%;margin:.4rem 0}td,th{border:1px solid #ccc;padding:.2rem .4rem;text-align:left;vertical-align:top}\
 th{background:#f3f3f3}.pass{color:#1b5e20}.fail{color:#b71c1c}.badge{display:inline-block;padding:.2rem .7rem;border-radius:.3rem;color:#fff;font-weight:bold}\
-.badge.pass{background:#2e7d32}.badge.fail{background:#c62828}.badge.inconclusive{background:#e65100}.inconclusive{color:#e65100}.mono{font-family:ui-monospace,monospace;font-size:12px;word-break:break-all}\
+.badge.pass{background:#2e7d32}.badge.fail{background:#c62828}.badge.informative{background:#455a64}.badge.inconclusive{background:#e65100}.inconclusive{color:#e65100}.mono{font-family:ui-monospace,monospace;font-size:12px;word-break:break-all}\
 svg{max-width:100%;height:auto;display:block;margin:.5rem 0}.note{color:#555;font-size:12px}\
 .rules td,.rules th{font-size:12px}.rules tr.cite td{color:#555;font-size:11px;border-top:none}.rules tbody.rule{break-inside:avoid}.approval{break-inside:avoid}.approval td{height:2.2rem;width:70%}.approval td.tall{height:5rem}\
 @media print{body{margin:0;max-width:none}h2{break-after:avoid}tr,svg{break-inside:avoid}}";
@@ -47,27 +47,39 @@ pub fn report(r: &CheckResult) -> String {
 pub fn report_with(r: &CheckResult, notice: Option<&str>, extra: Option<&str>) -> String {
     let mut h = String::new();
     let name = esc(&r.design.name);
-    let (verdict, class) = if r.verdict.pass {
-        ("PASS", "pass")
-    } else {
-        ("FAIL", "fail")
+    let (verdict, class) = match r.verdict.outcome {
+        "pass" => ("PASS", "pass"),
+        "fail" => ("FAIL", "fail"),
+        _ => ("INFORMATIVE", "informative"),
     };
     let _ = write!(
         h,
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>slidecheck: {name}: {verdict}</title><style>{STYLE}{}</style></head><body>",
         inspect::page_css(r)
     );
+    // The headline after its first word, which the badge shows.
+    let headline = r
+        .verdict
+        .headline
+        .split_once(": ")
+        .map_or(r.verdict.headline.as_str(), |(_, rest)| rest);
     let _ = write!(
         h,
-        "<h1>Acceptance check: {name}</h1><p><span class=\"badge {class}\">{verdict}</span> under {}{}: {} of {} cases fail. Checked {}.</p>",
+        "<h1>{}: {name}</h1><p class=\"headline\"><span class=\"badge {class}\">{verdict}</span> {}. {} of {} cases fail. Rule set: {}{}. Checked {}.</p>",
+        if r.rule_set.informative {
+            "Informative check"
+        } else {
+            "Acceptance check"
+        },
+        esc(headline),
+        r.verdict.cases_failed,
+        r.verdict.cases_run,
         inspect::rule_set_line(r),
         if r.rule_set.overrides.is_empty() {
             ""
         } else {
-            " (limits modified)"
+            " (limits changed by the user)"
         },
-        r.verdict.cases_failed,
-        r.verdict.cases_run,
         esc(&r.checked_at)
     );
     if let Some(n) = notice {

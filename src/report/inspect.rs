@@ -45,10 +45,15 @@ pub fn rule_set_line(r: &CheckResult) -> String {
     let rs = &r.rule_set;
     let applies = rs.edition.as_deref().unwrap_or(&rs.standard);
     format!(
-        "{} as applied by slidecheck rule set {}, revision {}",
-        esc(applies),
+        "{} {}, revision {}, after {}",
+        if rs.built_in {
+            "slidecheck's rule set"
+        } else {
+            "the rule file"
+        },
         esc(&rs.id),
-        esc(&rs.version)
+        esc(&rs.version),
+        esc(applies)
     )
 }
 
@@ -276,25 +281,9 @@ fn value(v: Option<f64>, unit: &str, signed: bool) -> String {
 /// The citation of a rule: source, the standard's clause (or that none was
 /// verified), the confidence the rule file records.
 fn citation(r: &CheckResult, row: &RuleRow) -> String {
-    let ed = r.rule_set.edition.as_deref();
-    // A limit from elsewhere (a practice, an older national text, our own
-    // choice) is not cited as a clause of the edition the set applies.
-    if !row.source.contains(r.rule_set.standard.as_str()) {
-        return format!(
-            "Citation: not a clause of {}. Source: {}. Confidence: {}.",
-            esc(ed.unwrap_or(&r.rule_set.standard)),
-            esc(&row.source),
-            esc(&row.confidence)
-        );
-    }
-    let clause = match (&row.clause, ed) {
-        (Some(c), Some(ed)) => format!("{}, clause {}", esc(ed), esc(c)),
-        (Some(c), None) => format!("clause {}", esc(c)),
-        (None, Some(ed)) => format!("{}, clause not verified", esc(ed)),
-        (None, None) => "clause not verified".into(),
-    };
     format!(
-        "Citation: {clause}. Source: {}. Confidence: {}.",
+        "Kind: {}. Source: {}. Confidence: {}.",
+        esc(&crate::check::basis_text(&r.rule_set, row)),
         esc(&row.source),
         esc(&row.confidence)
     )
@@ -330,5 +319,5 @@ pub fn rule_table(h: &mut String, r: &CheckResult) {
 
 /// The approval block: lines for the inspector to fill in by hand.
 pub fn approval(h: &mut String) {
-    h.push_str("<section class=\"approval\"><h2>Approval</h2><table><tr><th>Checked by (name)</th><td></td></tr><tr><th>Date</th><td></td></tr><tr><th>Signature</th><td></td></tr><tr><th>Remarks</th><td class=\"tall\"></td></tr></table></section>");
+    h.push_str("<section class=\"approval\"><h2>Approval</h2><table><tr><th>Decision</th><td>&#9744; accepted &nbsp; &#9744; rejected &nbsp; &#9744; accepted with conditions</td></tr><tr><th>Conditions</th><td class=\"tall\"></td></tr><tr><th>Checked by (name)</th><td></td></tr><tr><th>Role</th><td></td></tr><tr><th>Date</th><td></td></tr><tr><th>Signature</th><td></td></tr><tr><th>Remarks</th><td class=\"tall\"></td></tr></table></section>");
 }

@@ -52,8 +52,8 @@ pub struct Envelope {
     pub direction: Direction,
     /// `[duration_s, limit_g]` in increasing duration, limits not increasing.
     pub points: Vec<[f64; 2]>,
-    pub source: String,
-    pub confidence: String,
+    #[serde(flatten)]
+    pub cited: Cited,
 }
 
 /// A body-axis rule set.
@@ -142,6 +142,16 @@ impl AxisRuleSet {
                 "envelope",
                 "needs at least one [[envelope]]",
             ));
+        }
+        for (path, c) in [
+            ("filter", &rs.filter.cited),
+            ("ejection", &rs.ejection),
+            ("stall", &rs.stall.cited),
+        ] {
+            c.check(path)?;
+        }
+        for e in &rs.envelope {
+            e.cited.check(&format!("envelope.{}", e.id))?;
         }
         for e in &rs.envelope {
             // Paths as an override names them: an envelope by its id.
@@ -315,7 +325,12 @@ impl Breach {
             rule: env.rule_name(),
             reason: format!(
                 "{name} held {:.2} g for {:.2} s, above the {:.2} g allowed for that long ({}; {}, confidence {})",
-                self.level_g, self.duration_s, self.limit_g, standard, env.source, env.confidence
+                self.level_g,
+                self.duration_s,
+                self.limit_g,
+                standard,
+                env.cited.short(),
+                env.cited.confidence
             ),
         }
     }

@@ -48,6 +48,9 @@ pub struct RuleSetInfo {
     pub rollover_max_tilt_deg: Option<f64>,
     /// The limits the user changed, with what they replaced.
     pub overrides: Vec<Applied>,
+    /// True for one of slidecheck's built-in sets (with the user's changes
+    /// to its limits, if any), false for a rule file the user gave.
+    pub built_in: bool,
 }
 
 /// One ride judged.
@@ -101,7 +104,20 @@ impl RuleBook {
             RuleBook::Limits(r) => Some(r),
             RuleBook::BodyAxes(_) => None,
         };
+        // A built-in set is one that reads as the built-in file of its id
+        // with the same limits changed.
+        let again: Vec<LimitOverride> = overrides
+            .iter()
+            .map(|o| LimitOverride {
+                path: o.path.clone(),
+                value: o.value,
+            })
+            .collect();
+        let built_in = Self::built_in_toml(id)
+            .and_then(|t| RuleBook::from_toml(t, &again).ok())
+            .is_some_and(|(b, _)| &b == self);
         RuleSetInfo {
+            built_in,
             g_safe_g,
             g_never_g,
             max_exit_speed_mps: limits.map(|r| r.run_out.max_exit_speed_mps),

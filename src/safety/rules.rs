@@ -14,6 +14,71 @@ pub struct Cited {
     /// The standard's clause the limit stands in, where known (`7.1`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub clause: Option<String>,
+    /// What kind of rule it is: a clause of the named standard, a limit a
+    /// secondary source reports the standard sets, or the rule set's own.
+    #[serde(default)]
+    pub basis: Basis,
+    /// The few words a verdict names the rule's basis by, after its kind
+    /// (`after DIN EN 1069-1:2010, not verified against EN 1069-1:2017`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub basis_note: Option<String>,
+}
+
+/// What kind of rule a limit is, by what its source is.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Basis {
+    /// A clause of the named standard, read in its text (`clause` names it).
+    Clause,
+    /// A limit the standard is reported to set by a secondary source
+    /// (`source` names it), its text not read: not verified.
+    Reported,
+    /// The rule set's own limit, with its reasoning in `source`.
+    Own,
+    /// The rule file does not say (a user's file that gives no `basis`).
+    #[default]
+    Unstated,
+}
+
+impl Basis {
+    /// The basis as results name it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Basis::Clause => "clause",
+            Basis::Reported => "reported",
+            Basis::Own => "own",
+            Basis::Unstated => "unstated",
+        }
+    }
+}
+
+impl Cited {
+    /// The limit's kind and source in a few words, for a zone's reason (the
+    /// rule table and the report give the source whole).
+    pub fn short(&self) -> String {
+        let note = self
+            .basis_note
+            .as_ref()
+            .map_or(String::new(), |n| format!(", {n}"));
+        match self.basis {
+            Basis::Clause => format!("clause {}", self.clause.as_deref().unwrap_or("?")),
+            Basis::Reported => format!("a reported limit{note}"),
+            Basis::Own => format!("the rule set's own limit{note}"),
+            Basis::Unstated => self.source.clone(),
+        }
+    }
+
+    /// A clause basis without the clause it names is refused: a verdict
+    /// would credit the standard with a clause nobody named.
+    pub(crate) fn check(&self, path: &str) -> Result<(), RuleSetError> {
+        if self.basis == Basis::Clause && self.clause.is_none() {
+            return Err(RuleSetError::at(
+                format!("{path}.clause"),
+                "a limit whose basis is `clause` must name the clause",
+            ));
+        }
+        Ok(())
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -186,6 +251,19 @@ impl RuleSet {
                 "stall.min_advance_m",
                 format!("must be a number >= 0, got {}", rs.stall.min_advance_m),
             ));
+        }
+        for (path, c) in [
+            ("g_safe", &rs.g_safe.cited),
+            ("g_brief", &rs.g_brief.cited),
+            ("g_never", &rs.g_never.cited),
+            ("filter", &rs.filter.cited),
+            ("run_out", &rs.run_out.cited),
+            ("airborne", &rs.airborne.cited),
+            ("ejection", &rs.ejection),
+            ("stall", &rs.stall.cited),
+            ("rollover", &rs.rollover.cited),
+        ] {
+            c.check(path)?;
         }
         if rs.g_never.limit_g < rs.g_brief.limit_g {
             return Err(RuleSetError {

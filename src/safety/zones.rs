@@ -266,7 +266,8 @@ fn g_zones(ride: &Ride, g_filtered: &[f64], rules: &RuleSet) -> Vec<DangerZone> 
                 "g_brief",
                 format!(
                     "G above {safe} g for {:.3} s (peak {pk:.2} g); above {safe} g is allowed only for less than {brief_max} s ({})",
-                    run.duration, rules.g_brief.cited.source
+                    run.duration,
+                    rules.g_brief.cited.short()
                 ),
             )
         } else {
@@ -297,7 +298,8 @@ fn g_zones(ride: &Ride, g_filtered: &[f64], rules: &RuleSet) -> Vec<DangerZone> 
         let (pk, at) = peak(g_filtered, s, run.i, run.j);
         let reason = format!(
             "G reached {pk:.2} g, above the never-exceed {never} g for {:.3} s ({})",
-            run.duration, rules.g_never.cited.source
+            run.duration,
+            rules.g_never.cited.short()
         );
         zones.push(run.zone(ZoneKind::GLimit, Severity::Fail, pk, at, "g_never", reason));
     }
@@ -317,7 +319,8 @@ fn airborne_zones(ride: &Ride, g_filtered: &[f64], rules: &RuleSet) -> Vec<Dange
             let fail = duration > rules.airborne.max_duration_s;
             let reason = format!(
                 "no contact with the wall for {duration:.3} s (a warning up to {} s, a failure beyond; {})",
-                rules.airborne.max_duration_s, rules.airborne.cited.source
+                rules.airborne.max_duration_s,
+                rules.airborne.cited.short()
             );
             let (lo, hi) = span(s, i, j);
             zones.push(DangerZone {
@@ -454,7 +457,7 @@ fn exit_speed_zone(ride: &Ride, g_filtered: &[f64], rules: &RuleSet) -> Option<D
             (ZoneKind::ExitSpeed, "run_out"),
             format!(
                 "exit speed {v:.2} m/s exceeds {max_v} m/s into the run-out ({})",
-                rules.run_out.cited.source
+                rules.run_out.cited.short()
             ),
             (ride.slide_length_m, ride.slide_length_m),
             ride.end_t_s,
@@ -479,7 +482,8 @@ pub fn outcome_zones(
             (ZoneKind::Ejection, "ejection"),
             format!(
                 "the rider left the open section over its rim at {:.1} m ({})",
-                e.to_m, ejection.source
+                e.to_m,
+                ejection.short()
             ),
             (e.from_m, e.to_m),
             e.t_from_s,

@@ -381,3 +381,42 @@ fn bank(axis: &Axis, f: &crate::geometry::Frame, s: f64, v: f64) -> f64 {
     let (al, au) = (a.dot(&f.l), a.dot(&f.u));
     al.atan2(-au)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Design;
+
+    fn family_tube() -> Design {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/designs/family-tube.json"
+        ))
+        .unwrap();
+        Design::from_json_str(&text).unwrap()
+    }
+
+    /// Rides on one axis share its profile; each gets its own width's
+    /// angles; a copy of the axis works the profile out again and gets the
+    /// same water, bit for bit.
+    #[test]
+    fn the_profile_is_shared_by_the_rides_of_one_axis_and_the_same_as_anew() {
+        let d = family_tube();
+        let (adult, child) = (
+            Water::along(&d.axis, 25.0, 0.2),
+            Water::along(&d.axis, 25.0, 0.12),
+        );
+        assert!(std::sync::Arc::ptr_eq(&adult.table, &child.table));
+        assert_ne!(adult.width, child.width);
+        let tube = Water::along(&d.axis, 40.0, 0.2);
+        assert!(!std::sync::Arc::ptr_eq(&adult.table, &tube.table));
+        let fresh = d.axis.clone();
+        let again = Water::along(&fresh, 25.0, 0.2);
+        assert!(!std::sync::Arc::ptr_eq(&adult.table, &again.table));
+        assert_eq!(adult, again);
+        for s in [0.0, 10.37, 45.5, 90.0] {
+            assert_eq!(adult.at(s), again.at(s));
+            assert!(adult.at(s).speed_mps > 0.0);
+        }
+    }
+}

@@ -377,13 +377,17 @@ async function openCheck(id) {
   }
 }
 
-function showVerdict(pass, standard, head, lines) {
+// `outcome` is a check's `verdict.outcome` (pass, fail, or within /
+// outside an informative set's envelopes, neither an acceptance) or a
+// ride's pass or fail; `big` the line in large type.
+function showVerdict(outcome, big_text, head, lines) {
   const v = $('verdict');
-  v.dataset.verdict = pass ? 'pass' : 'fail';
+  const pass = outcome === 'pass' || outcome === 'within';
+  v.dataset.verdict = outcome === 'pass' || outcome === 'fail' ? outcome : 'informative';
   v.innerHTML = '';
   const big = document.createElement('p');
   big.className = 'big';
-  big.textContent = `${pass ? 'PASS' : 'FAIL'} (${standard})`;
+  big.textContent = big_text;
   v.appendChild(big);
   if (head) {
     const p = document.createElement('p');
@@ -427,7 +431,13 @@ function showLink(path) {
 // by the worst case's G, the envelope charts, zones with their governing case.
 function showCheck(id, r) {
   const v = r.verdict;
-  showVerdict(v.pass, v.standard, `${v.cases_failed} of ${v.cases_run} cases fail (slidecheck rule set ${v.rule_set}, revision ${v.rule_set_version}).`, v.pass ? v.warnings || [] : v.reasons || []);
+  // The headline's first word in large type, the rest under it: which rules
+  // failed and what kind of limit each is.
+  const cut = v.headline.indexOf(': ');
+  const word = cut < 0 ? v.headline : v.headline.slice(0, cut);
+  const rest = cut < 0 ? '' : v.headline.slice(cut + 2);
+  const ok = v.outcome === 'pass' || v.outcome === 'within';
+  showVerdict(v.outcome, word, `${rest}. ${v.cases_failed} of ${v.cases_run} cases fail (rule set ${v.rule_set}, revision ${v.rule_set_version}${v.modified ? ', limits changed by the user' : ''}).`, ok ? v.warnings || [] : v.reasons || []);
   const d = r.dispatch || {};
   showTiles([
     ['cases', `${v.cases_run} (${v.cases_failed} fail)`],
@@ -463,7 +473,7 @@ function showCheck(id, r) {
 
 function showResult(id, result, series) {
   const pass = result.verdict.pass;
-  showVerdict(pass, result.verdict.standard, null, pass ? result.verdict.warnings || [] : result.verdict.reasons || []);
+  showVerdict(pass ? 'pass' : 'fail', `${pass ? 'PASS' : 'FAIL'} (${result.verdict.standard})`, null, pass ? result.verdict.warnings || [] : result.verdict.reasons || []);
   $('check-links').innerHTML = '';
   const s = result.summary;
   showTiles([

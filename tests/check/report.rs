@@ -74,14 +74,13 @@ fn the_report_identifies_the_check_and_lists_every_rule() {
     assert_eq!(run_out.status, "pass");
     assert!((run_out.margin.unwrap() - (10.0 - fastest)).abs() < 1e-6);
     assert_eq!(by("stall").worst, Some(0.0));
-    // Edition, clause (or that none was verified), confidence; the
-    // rule set's revision is not an edition.
-    assert!(
-        h.contains("EN 1069-1:2017 as applied by slidecheck rule set en1069-1, revision 2026.1")
-    );
+    // The set, its revision (not an edition) and the edition it follows;
+    // each rule's kind and confidence.
+    assert!(h.contains("slidecheck's rule set en1069-1, revision 2026.1, after EN 1069-1:2017"));
     assert!(!h.contains("EN 1069-1 2026.1"));
-    assert!(h.contains("EN 1069-1:2017, clause not verified"));
-    assert!(h.contains("EN 1069-1:2017, clause 7.1"));
+    assert!(h.contains(
+        "Kind: a limit EN 1069-1 is reported to set, not verified against its text (by the seed paper, Sect. 5)."
+    ));
     assert!(h.contains("Confidence: from the seed only."));
     // Print furniture.
     assert!(h.contains("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"));
@@ -89,6 +88,9 @@ fn the_report_identifies_the_check_and_lists_every_rule() {
     assert!(h.contains("@top-left") && h.contains("@bottom-center"));
     for want in [
         "<h2>Approval</h2>",
+        "&#9744; accepted &nbsp; &#9744; rejected &nbsp; &#9744; accepted with conditions",
+        "<th>Conditions</th>",
+        "<th>Role</th>",
         "Checked by (name)",
         "<th>Date</th>",
         "<th>Signature</th>",
@@ -173,4 +175,191 @@ fn an_exit_speed_zone_shows_the_exit_speed_not_a_peak_g() {
     let run_out = r.rule_table.iter().find(|x| x.rule == "run_out").unwrap();
     assert_eq!(run_out.status, "fail");
     assert!(run_out.margin.unwrap() < 0.0);
+}
+
+/// The rule file's table for a rule table's row: the rule's own table, or
+/// the envelope of that id.
+fn rule_entry<'t>(file: &'t toml::Table, rule: &str) -> &'t toml::Table {
+    if let Some(t) = file.get(rule).and_then(|v| v.as_table()) {
+        return t;
+    }
+    file["envelope"]
+        .as_array()
+        .and_then(|a| {
+            a.iter()
+                .filter_map(|e| e.as_table())
+                .find(|e| e["id"].as_str() == Some(rule))
+        })
+        .unwrap_or_else(|| panic!("no entry for {rule} in the rule file"))
+}
+
+#[test]
+fn every_citation_reads_as_the_rule_file_states_it() {
+    // Each built-in set on a design that passes and one that fails: every
+    // row's source, kind and clause are the rule file's, the report prints
+    // each source whole with its kind, and nothing credits the standard
+    // with a clause or an acceptance the file does not state.
+    for (id, text) in slidecheck::safety::rulebook::BUILT_IN {
+        let file: toml::Table = toml::from_str(text).unwrap();
+        for design in ["family-short", "speed-slide"] {
+            let r = run_check(example_json(design), json!({"rule_set": id}));
+            let h = html::report(&r);
+            assert!(r.rule_set.built_in, "{id}");
+            for row in &r.rule_table {
+                let e = rule_entry(&file, &row.rule);
+                assert_eq!(
+                    row.source,
+                    e["source"].as_str().unwrap(),
+                    "{id} {}",
+                    row.rule
+                );
+                assert_eq!(row.basis, e["basis"].as_str().unwrap(), "{id} {}", row.rule);
+                assert_eq!(
+                    row.clause.as_deref(),
+                    e.get("clause").and_then(|c| c.as_str()),
+                    "{id} {}",
+                    row.rule
+                );
+                assert!(
+                    h.contains(&html::esc(&row.source)),
+                    "{id} {}: its source is not in the report",
+                    row.rule
+                );
+                let kind = slidecheck::check::basis_text(&r.rule_set, row);
+                assert!(h.contains(&format!("Kind: {}.", html::esc(&kind))));
+                // No clause is stated in the built-in files (the
+                // standards' texts were not read), so none is claimed.
+                assert_ne!(row.basis, "clause", "{id} {}", row.rule);
+            }
+            assert!(
+                !h.contains(", clause "),
+                "{id} {design}: a clause is claimed"
+            );
+            assert!(!h.contains("under EN 1069-1"), "{id} {design}");
+            assert!(
+                !r.verdict.headline.contains(" under "),
+                "{}",
+                r.verdict.headline
+            );
+        }
+    }
+}
+
+#[test]
+fn the_headline_names_each_failing_rule_and_its_kind() {
+    let r = run_check(example_json("family-tube"), json!({}));
+    assert_eq!(r.verdict.outcome, "fail");
+    assert_eq!(
+        r.verdict.headline,
+        "FAIL: 1 of 9 rules, run-out speed, slidecheck's limit (after DIN EN 1069-1:2010, not verified against EN 1069-1:2017)"
+    );
+    assert_eq!(r.verdict.failing_rules.len(), 1);
+    assert_eq!(r.verdict.failing_rules[0].rule, "run_out");
+    assert_eq!(r.verdict.failing_rules[0].basis, "own");
+    let h = html::report(&r);
+    assert!(h.contains(
+        "<span class=\"badge fail\">FAIL</span> 1 of 9 rules, run-out speed, slidecheck&#39;s limit (after DIN EN 1069-1:2010, not verified against EN 1069-1:2017). 9 of 27 cases fail."
+    ));
+
+    // Several failing rules of one kind are named together.
+    let r = run_check(example_json("speed-slide"), json!({}));
+    assert!(r.verdict.headline.starts_with(
+        "FAIL: 3 of 9 rules, time above the safe G level and never-exceed G, a limit EN 1069-1 is reported to set, not verified against its text (by the seed paper, Sect. 5); time without contact, slidecheck's limit"
+    ), "{}", r.verdict.headline);
+
+    // A limit the user changed is named as changed, with the file's value.
+    let r = run_check(
+        example_json("family-tube"),
+        json!({"limits": {"run_out.max_exit_speed_mps": 9.0}}),
+    );
+    assert!(r.rule_set.built_in);
+    let run_out = r.rule_table.iter().find(|x| x.rule == "run_out").unwrap();
+    assert_eq!(run_out.changed.len(), 1);
+    assert_eq!(
+        (run_out.changed[0].value, run_out.changed[0].was),
+        (9.0, 10.0)
+    );
+    assert!(r.verdict.headline.contains(
+        "run-out speed, a limit changed by the user (options `limits`, `--limit`): run_out.max_exit_speed_mps = 9 (the rule file's 10)"
+    ), "{}", r.verdict.headline);
+
+    // A passing check counts the rules by kind.
+    let r = run_check(example_json("family-short"), json!({}));
+    assert_eq!(
+        r.verdict.headline,
+        "PASS: none of 9 rules broken (3 limits EN 1069-1 is reported to set, not verified against its text; 6 slidecheck's own)"
+    );
+}
+
+#[test]
+fn only_a_set_of_verified_clauses_judges_under_its_edition() {
+    // A rule file of the user's whose every limit is a clause it names:
+    // only then does the headline say "under" the edition. Its basis words
+    // are the file's, not slidecheck's.
+    let mut text = slidecheck::safety::rulebook::BUILT_IN[0].1.to_string();
+    for basis in ["\"reported\"", "\"own\""] {
+        text = text.replace(
+            &format!("basis = {basis}"),
+            "basis = \"clause\"\nclause = \"9.9\"",
+        );
+    }
+    let text = text.replace("id = \"en1069-1\"", "id = \"mine\"");
+    let r = run_check(example_json("family-tube"), json!({"rules_toml": text}));
+    assert!(!r.rule_set.built_in);
+    assert!(
+        r.verdict.headline.starts_with(
+            "FAIL under EN 1069-1:2017: 1 of 9 rules, run-out speed, EN 1069-1:2017, clause 9.9"
+        ),
+        "{}",
+        r.verdict.headline
+    );
+    // One limit left without a basis: no longer all clauses, no "under".
+    let partial = text.replacen("basis = \"clause\"\nclause = \"9.9\"", "", 1);
+    let r = run_check(example_json("family-tube"), json!({"rules_toml": partial}));
+    assert!(
+        r.verdict.headline.starts_with("FAIL: "),
+        "{}",
+        r.verdict.headline
+    );
+    let g_safe = r.rule_table.iter().find(|x| x.rule == "g_safe").unwrap();
+    assert_eq!(g_safe.basis, "unstated");
+    // A clause basis without its clause is refused, naming the field.
+    let bad = slidecheck::safety::rulebook::BUILT_IN[0].1.replacen(
+        "basis = \"reported\"",
+        "basis = \"clause\"",
+        1,
+    );
+    let e = slidecheck::safety::RuleBook::from_toml(&bad, &[]).unwrap_err();
+    assert_eq!(e.paths, ["g_safe.clause"]);
+}
+
+#[test]
+fn an_informative_set_gives_no_acceptance() {
+    let r = run_check(
+        example_json("speed-slide"),
+        json!({"rule_set": "astm-f2291"}),
+    );
+    assert!(r.rule_set.informative);
+    assert_eq!(r.verdict.outcome, "outside");
+    assert!(
+        r.verdict
+            .headline
+            .starts_with("INFORMATIVE: outside ASTM F2291's envelopes: "),
+        "{}",
+        r.verdict.headline
+    );
+    let h = html::report(&r);
+    assert!(h.contains("<span class=\"badge informative\">INFORMATIVE</span>"));
+    assert!(!h.contains("badge pass") && !h.contains("badge fail"));
+    assert!(h.contains("<h1>Informative check: "));
+    let r = run_check(
+        example_json("family-short"),
+        json!({"rule_set": "astm-f2291"}),
+    );
+    assert_eq!(r.verdict.outcome, "within");
+    assert!(
+        r.verdict
+            .headline
+            .starts_with("INFORMATIVE: within ASTM F2291's envelopes")
+    );
 }

@@ -16,6 +16,27 @@ fn exit_0_when_it_passes_and_1_when_it_fails() {
 }
 
 #[test]
+fn an_informative_set_exits_0_within_and_3_outside_its_envelopes() {
+    let within = slidecheck(&[
+        "check",
+        &example_path("family-short"),
+        "--rule-set",
+        "astm-f2291",
+    ]);
+    assert_eq!(within.status.code(), Some(0), "{}", text(&within.stderr));
+    assert!(text(&within.stdout).contains("INFORMATIVE: within ASTM F2291's envelopes"));
+    let outside = slidecheck(&[
+        "check",
+        &example_path("speed-slide"),
+        "--rule-set",
+        "astm-f2291",
+    ]);
+    assert_eq!(outside.status.code(), Some(3), "{}", text(&outside.stderr));
+    assert!(text(&outside.stdout).contains("INFORMATIVE: outside ASTM F2291's envelopes"));
+    assert!(!text(&outside.stdout).contains("FAIL"));
+}
+
+#[test]
 fn exit_2_on_invalid_input_naming_the_field() {
     let mut d = example_json("family-short");
     d["elements"][1]["bend_radius_m"] = serde_json::json!(0.4);

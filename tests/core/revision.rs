@@ -21,8 +21,8 @@ use slidecheck::sim::NoObserver;
 
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
-    8,
-    "5b822db5c1778468ffeb94615b5e6a5d7a64f7234acadb056b9fada1ece829bb",
+    9,
+    "a70cfd1ce9f6a5ed909e8c6221062e84d11faeb12ea362e4d31133c7e17a9142",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");
