@@ -53,8 +53,11 @@ fn allocations_for(design: &Design, max_time_s: f64) -> (usize, usize) {
         max_time_s,
         ..SimOptions::default()
     };
+    // A fresh copy of the axis: each ride works out the water's table (the
+    // rides of one axis share it, so a second ride on it would allocate less).
+    let axis = design.axis.clone();
     let before = allocs();
-    let ride = sim::run(&design.axis, &opts, &mut NoObserver).expect("the ride runs");
+    let ride = sim::run(&axis, &opts, &mut NoObserver).expect("the ride runs");
     (allocs() - before, ride.steps.len())
 }
 
@@ -66,4 +69,23 @@ fn a_longer_ride_allocates_no_more() {
     eprintln!("allocations: {short} for {n_short} steps, {long} for {n_long} steps");
     assert!(n_long > 2 * n_short);
     assert_eq!(short, long, "allocations grew with the number of steps");
+}
+
+#[test]
+fn a_ride_on_an_axis_already_ridden_allocates_less() {
+    // The second ride shares the first one's water table.
+    let design = support::example("family-tube");
+    let opts = SimOptions {
+        max_time_s: 4.0,
+        ..SimOptions::default()
+    };
+    let axis = design.axis.clone();
+    let ride = |axis: &slidecheck::geometry::Axis| {
+        let before = allocs();
+        sim::run(axis, &opts, &mut NoObserver).expect("the ride runs");
+        allocs() - before
+    };
+    let (first, second) = (ride(&axis), ride(&axis));
+    eprintln!("allocations: {first} for the first ride of the axis, {second} for the next");
+    assert!(second < first, "{second} >= {first}");
 }
