@@ -36,10 +36,13 @@ impl RuleChoice {
 impl Default for RuleChoice {
     /// The default built-in set, unchanged.
     fn default() -> Self {
-        let text = RuleBook::built_in_toml(rulebook::DEFAULT_ID).unwrap_or_default();
-        let (book, overrides) =
-            RuleBook::from_toml(text, &[]).expect("the default built-in rule set reads");
-        RuleChoice { book, overrides }
+        let book = RuleBook::built_in_unchanged(rulebook::DEFAULT_ID)
+            .expect("the default built-in rule set reads")
+            .clone();
+        RuleChoice {
+            book,
+            overrides: Vec::new(),
+        }
     }
 }
 
@@ -49,6 +52,19 @@ impl Default for RuleChoice {
 pub fn read(r: &mut Reader, obj: &Map<String, Value>) -> Option<RuleChoice> {
     let (text, field) = source(r, obj)?;
     let overrides = read_overrides(r, obj)?;
+    // A built-in set unchanged: the copy parsed once per process.
+    if field == "rule_set" && overrides.is_empty() {
+        let id = obj
+            .get("rule_set")
+            .and_then(Value::as_str)
+            .unwrap_or(rulebook::DEFAULT_ID);
+        if let Some(book) = RuleBook::built_in_unchanged(id) {
+            return Some(RuleChoice {
+                book: book.clone(),
+                overrides: Vec::new(),
+            });
+        }
+    }
     match RuleBook::from_toml(text, &overrides) {
         Ok((book, overrides)) => Some(RuleChoice { book, overrides }),
         Err(e) => {

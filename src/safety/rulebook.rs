@@ -63,6 +63,17 @@ pub struct Judged {
 }
 
 impl RuleBook {
+    /// A built-in set as its file reads, each parsed once per process
+    /// (when first asked for).
+    pub fn built_in_unchanged(id: &str) -> Option<&'static RuleBook> {
+        type Slot = std::sync::OnceLock<Option<RuleBook>>;
+        static BOOKS: [Slot; BUILT_IN.len()] = [const { Slot::new() }; BUILT_IN.len()];
+        let k = BUILT_IN.iter().position(|(i, _)| *i == id)?;
+        BOOKS[k]
+            .get_or_init(|| RuleBook::from_toml(BUILT_IN[k].1, &[]).ok().map(|(b, _)| b))
+            .as_ref()
+    }
+
     /// The TOML of a built-in set.
     pub fn built_in_toml(id: &str) -> Option<&'static str> {
         BUILT_IN.iter().find(|(i, _)| *i == id).map(|(_, t)| *t)
@@ -113,9 +124,13 @@ impl RuleBook {
                 value: o.value,
             })
             .collect();
-        let built_in = Self::built_in_toml(id)
-            .and_then(|t| RuleBook::from_toml(t, &again).ok())
-            .is_some_and(|(b, _)| &b == self);
+        let built_in = if again.is_empty() {
+            Self::built_in_unchanged(id).is_some_and(|b| b == self)
+        } else {
+            Self::built_in_toml(id)
+                .and_then(|t| RuleBook::from_toml(t, &again).ok())
+                .is_some_and(|(b, _)| &b == self)
+        };
         RuleSetInfo {
             built_in,
             g_safe_g,

@@ -230,24 +230,46 @@ fn critical_level<S: Shape>(n: &Node<S>, guess: f64) -> f64 {
     if f(max).0 <= 0.0 {
         return max;
     }
-    let (mut lo, mut hi) = (0.0, max);
-    let mut x = if guess > 0.0 && guess < max {
+    let x = if guess > 0.0 && guess < max {
         guess
     } else {
         0.5 * max
     };
+    bracketed_newton(
+        (0.0, max),
+        x,
+        |x| {
+            let (fx, w) = f(x);
+            let df = 3.0 * c * w.area_m2 * w.area_m2 * w.d_area - q2 * w.d_top_width;
+            (fx / df, fx < 0.0)
+        },
+        |_, _| 1e-12 * max,
+    )
+}
+
+/// Newton's method kept inside the bracket `(lo, hi)` from `x`: `step(x)`
+/// gives the Newton step's length (residual over derivative) and whether
+/// the root lies above `x`; a step that would leave the bracket bisects
+/// it instead. It returns once a step is within `tol(x, hi)` (`hi` as
+/// narrowed by that step's `x`), before the bracket is asked: at the root
+/// `x` has just become one of its ends, and a step onto it is no reason to
+/// bisect. After 100 steps it returns where it is.
+#[inline(always)]
+pub(crate) fn bracketed_newton(
+    (mut lo, mut hi): (f64, f64),
+    mut x: f64,
+    mut step: impl FnMut(f64) -> (f64, bool),
+    tol: impl Fn(f64, f64) -> f64,
+) -> f64 {
     for _ in 0..100 {
-        let (fx, w) = f(x);
-        if fx < 0.0 {
+        let (delta, root_above) = step(x);
+        if root_above {
             lo = x;
         } else {
             hi = x;
         }
-        let df = 3.0 * c * w.area_m2 * w.area_m2 * w.d_area - q2 * w.d_top_width;
-        let newton = x - fx / df;
-        // Converged before the bracket is asked: at the root `x` has just
-        // become one of its ends, and a step onto it is no reason to bisect.
-        if (newton - x).abs() <= 1e-12 * max {
+        let newton = x - delta;
+        if (newton - x).abs() <= tol(x, hi) {
             return newton;
         }
         x = if newton > lo && newton < hi {
@@ -269,32 +291,21 @@ fn level_for_energy<S: Shape>(
     rising: bool,
     guess: f64,
 ) -> f64 {
-    let (mut lo, mut hi) = (lo, hi);
-    let mut x = if guess > lo && guess < hi {
+    let x = if guess > lo && guess < hi {
         guess
     } else {
         0.5 * (lo + hi)
     };
-    for _ in 0..100 {
-        let (ex, de) = energy(n, x);
-        let above = ex > e;
-        if above == rising {
-            hi = x;
-        } else {
-            lo = x;
-        }
-        let newton = x - (ex - e) / de;
-        // Converged before the bracket is asked (as in `critical_level`).
-        if (newton - x).abs() <= 1e-12 * hi.max(1e-9) {
-            return newton;
-        }
-        x = if newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-    }
-    x
+    bracketed_newton(
+        (lo, hi),
+        x,
+        |x| {
+            let (ex, de) = energy(n, x);
+            let above = ex > e;
+            ((ex - e) / de, above != rising)
+        },
+        |_, hi| 1e-12 * hi.max(1e-9),
+    )
 }
 
 /// The total head and Manning's friction slope at level `x`, from one look

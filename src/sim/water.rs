@@ -157,34 +157,21 @@ pub(crate) fn half_arc_for_area(r: f64, area: f64, beta_max: f64, guess: f64) ->
     if segment(r, beta_max).0 <= area {
         return beta_max;
     }
-    let (mut lo, mut hi) = (0.0, beta_max);
-    let mut beta = if guess > 0.0 && guess < beta_max {
+    let beta = if guess > 0.0 && guess < beta_max {
         guess
     } else {
         0.5 * beta_max
     };
-    for _ in 0..100 {
-        let (sin, cos) = beta.sin_cos();
-        let f = r * r * (beta - sin * cos) - area;
-        if f < 0.0 {
-            lo = beta;
-        } else {
-            hi = beta;
-        }
-        let slope = 2.0 * r * r * sin * sin;
-        let newton = beta - f / slope;
-        // Converged before the bracket is asked: at the root `beta` has just
-        // become one of its ends, and a step onto it is no reason to bisect.
-        if (newton - beta).abs() <= 1e-13 * beta.max(1e-3) {
-            return newton;
-        }
-        beta = if newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-    }
-    beta
+    super::profile::bracketed_newton(
+        (0.0, beta_max),
+        beta,
+        |beta| {
+            let (sin, cos) = beta.sin_cos();
+            let f = r * r * (beta - sin * cos) - area;
+            (f / (2.0 * r * r * sin * sin), f < 0.0)
+        },
+        |beta, _| 1e-13 * beta.max(1e-3),
+    )
 }
 
 /// Manning's normal flow of `q` (m³/s) in a section of radius `r` at slope
