@@ -32,7 +32,7 @@ table{border-collapse:collapse;width:100%;margin:.4rem 0}td,th{border:1px solid 
 th{background:#f3f3f3}.pass{color:#1b5e20}.fail{color:#b71c1c}.badge{display:inline-block;padding:.2rem .7rem;border-radius:.3rem;color:#fff;font-weight:bold}\
 .badge.pass{background:#2e7d32}.badge.fail{background:#c62828}.badge.informative{background:#455a64}.badge.inconclusive{background:#e65100}.inconclusive{color:#e65100}.mono{font-family:ui-monospace,monospace;font-size:12px;word-break:break-all}\
 svg{max-width:100%;height:auto;display:block;margin:.5rem 0}.note{color:#555;font-size:12px}\
-.rules td,.rules th{font-size:12px}.rules tr.cite td{color:#555;font-size:11px;border-top:none}.rules tbody.rule{break-inside:avoid}.approval{break-inside:avoid}.approval td{height:2.2rem;width:70%}.approval td.tall{height:5rem}\
+.rules td,.rules th{font-size:12px}table.cases{table-layout:fixed}.cases td,.cases th{font-size:10px;padding:.1rem .2rem;overflow-wrap:anywhere;hyphens:auto}.cases th:first-child{width:1.8rem}.rules tr.cite td{color:#555;font-size:11px;border-top:none}.rules tbody.rule{break-inside:avoid}.approval{break-inside:avoid}.approval td{height:2.2rem;width:70%}.approval td.tall{height:5rem}\
 @media print{body{margin:0;max-width:none}h2{break-after:avoid}tr,svg{break-inside:avoid}}";
 
 /// The report for `r`.
@@ -98,14 +98,14 @@ pub fn report_with(r: &CheckResult, notice: Option<&str>, extra: Option<&str>) -
     audit_section(&mut h, r);
     cases_section(&mut h, &r.cases);
     inspect::approval(&mut h);
+    inspect::identifiers(&mut h, r);
     let _ = writeln!(
         h,
-        "<p class=\"note\">Made by {} {} on {} from the design with SHA-256 {} (as submitted; resolved {}). The same result as JSON: <code>slidecheck check DESIGN --json</code>.</p></body></html>",
+        "<p class=\"note\">Made by {} {} on {} from the design with SHA-256 {} (as submitted). The same result as JSON: <code>slidecheck check DESIGN --json</code>.</p></body></html>",
         r.software.name,
         r.software.version,
         esc(&r.checked_at),
-        r.design_sha256.submitted,
-        r.design_sha256.resolved
+        r.design_sha256.submitted
     );
     h
 }
@@ -390,7 +390,7 @@ fn cases_section(h: &mut String, cases: &[CaseResult]) {
             c.max_speed_mps
         );
     }
-    h.push_str("<table><tr><th>#</th><th>rider</th><th>mass (kg)</th><th>friction</th><th>push-off (m/s)</th><th>outcome</th><th>time (s)</th><th>average speed (m/s)</th><th>max speed (m/s)</th><th>exit (m/s)</th><th>max G at (m)</th><th>result</th></tr>");
+    h.push_str("<table class=\"cases\"><tr><th>#</th><th>rider</th><th>mass (kg)</th><th>friction</th><th>push-off (m/s)</th><th>outcome</th><th>time (s)</th><th>average speed (m/s)</th><th>max speed (m/s)</th><th>exit (m/s)</th><th>max G at (m)</th><th>result</th></tr>");
     for (i, c) in cases.iter().enumerate() {
         let _ = write!(
             h,

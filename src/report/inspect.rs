@@ -147,22 +147,46 @@ fn metadata_text(m: &serde_json::Value) -> String {
 
 /// The rows of the design's three hashes: as submitted, as resolved and of
 /// its canonical JSON.
+/// The one hash a filed report cites: the design as submitted.
 fn hash_rows(h: &mut String, r: &CheckResult) {
     row(
         h,
-        "SHA-256 of the design as submitted",
+        "SHA-256 to cite (the design as submitted; the other identifiers are in the appendix)",
         &mono(&r.design_sha256.submitted),
+    );
+}
+
+/// The appendix of identifiers: every hash the result carries and what each
+/// covers.
+pub fn identifiers(h: &mut String, r: &CheckResult) {
+    h.push_str(
+        "<section class=\"identifiers\"><h2>Appendix: identifiers</h2><table class=\"ident\">",
     );
     row(
         h,
-        "SHA-256 of the resolved design (the axis and cross-sections ridden; the same for the same geometry as CSV or JSON)",
-        &mono(&r.design_sha256.resolved),
+        "SHA-256 of the design as submitted (cited on page 1)",
+        &format!(
+            "{}<br><span class=\"note\">the file's bytes as given to the command line (<code>sha256sum FILE</code> gives it), or the canonical JSON of the request's <code>design</code> over HTTP</span>",
+            mono(&r.design_sha256.submitted)
+        ),
+    );
+    row(
+        h,
+        "SHA-256 of the resolved design",
+        &format!(
+            "{}<br><span class=\"note\">the axis and cross-sections ridden, after CSV reading and defaults: the same for the same geometry posted as CSV or JSON</span>",
+            mono(&r.design_sha256.resolved)
+        ),
     );
     row(
         h,
         "SHA-256 of the design's canonical JSON",
-        &mono(&r.design.sha256),
+        &format!(
+            "{}<br><span class=\"note\">the design as slidecheck reads it, keys sorted: name, description and metadata included</span>",
+            mono(&r.design.sha256)
+        ),
     );
+    h.push_str("</table></section>");
 }
 
 /// The rule set as HTML: what it applies and its title, whether it is

@@ -31,6 +31,26 @@ fn the_report_identifies_the_check_and_lists_every_rule() {
     assert!(h.contains(&r.checked_at));
     assert!(h.contains(&format!("slidecheck version {}", env!("CARGO_PKG_VERSION"))));
     assert!(h.contains(&r.design_sha256.submitted) && h.contains(&r.design_sha256.resolved));
+    // One hash to cite on page 1 (the identification), every hash with
+    // what it covers in the appendix after the approval block.
+    assert_eq!(h.matches("SHA-256 to cite").count(), 1);
+    let cite = h.find("SHA-256 to cite").unwrap();
+    let appendix = h
+        .find("<h2>Appendix: identifiers</h2>")
+        .expect("the appendix");
+    assert!(cite < h.find("<h2>Verdict</h2>").unwrap());
+    assert!(h.find("<h2>Approval</h2>").unwrap() < appendix);
+    for hash in [
+        &r.design_sha256.submitted,
+        &r.design_sha256.resolved,
+        &r.design.sha256,
+    ] {
+        assert!(h[appendix..].contains(hash.as_str()));
+        assert_eq!(
+            h[..appendix].matches(hash.as_str()).count(),
+            usize::from(hash == &r.design_sha256.submitted)
+        );
+    }
     assert_eq!(r.design_sha256.resolved.len(), 64);
     let desc = r
         .design

@@ -21,8 +21,8 @@ use slidecheck::sim::NoObserver;
 
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
-    9,
-    "a70cfd1ce9f6a5ed909e8c6221062e84d11faeb12ea362e4d31133c7e17a9142",
+    10,
+    "798d698a502e16d12a06d5b214cb7e41ce99f082469527606ce3c9773f927878",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");
