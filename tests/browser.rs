@@ -1197,3 +1197,71 @@ async fn the_page_asks_for_the_token_when_the_service_does() {
     no_page_errors(c).await;
     sess.end().await;
 }
+
+/// The report's printable text box in CSS px (96 per inch): its `@page`
+/// margins are 18 mm top and bottom, 14 mm left and right.
+fn text_box_px(page_w_mm: f64, page_h_mm: f64) -> (f64, f64) {
+    let px = 96.0 / 25.4;
+    ((page_w_mm - 28.0) * px, (page_h_mm - 36.0) * px)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_printed_report_keeps_every_element_inside_the_page() {
+    // The speed slide's report (every rule, many zones, 27 cases) laid out
+    // with its print rules at the text width of A4 and of Letter: no
+    // element's box reaches past either side, the document is no wider
+    // than the page, and nothing that must not break across pages (a row,
+    // a chart, a rule, the approval block) is taller than one page.
+    let sess = session().await;
+    let c = &sess.c;
+    pick_example(c, "speed-slide").await;
+    let job = run_and_wait(c, "#run-check").await;
+    let id = job.strip_prefix("checks/").expect("a check").to_string();
+    for (paper, w_mm, h_mm) in [("a4", 210.0, 297.0), ("letter", 215.9, 279.4)] {
+        let (w, h) = text_box_px(w_mm, h_mm);
+        c.set_window_size(w.ceil() as u32 + 40, 1000)
+            .await
+            .expect("resize");
+        c.goto(&format!("{}/api/v1/checks/{id}/report", sess.base))
+            .await
+            .expect("the report loads");
+        let out = js(
+            c,
+            &format!(
+                "const w = {w};
+                 for (const s of document.styleSheets) for (const r of s.cssRules)
+                   if (r.media && r.media.mediaText === 'print') r.media.mediaText = 'all';
+                 document.documentElement.style.width = w + 'px';
+                 document.documentElement.style.overflow = 'hidden';
+                 const outside = [];
+                 for (const el of document.body.querySelectorAll('*')) {{
+                   const b = el.getBoundingClientRect();
+                   if (b.width === 0 && b.height === 0) continue;
+                   if (b.left < -0.5 || b.right > w + 0.5)
+                     outside.push(el.tagName + (el.className ? '.' + el.className : '') + ' ' + b.left.toFixed(1) + '..' + b.right.toFixed(1));
+                 }}
+                 const tall = [];
+                 for (const el of document.querySelectorAll('tr, svg, tbody.rule, .approval')) {{
+                   const b = el.getBoundingClientRect();
+                   if (b.height > {h}) tall.push(el.tagName + ' ' + b.height.toFixed(0));
+                 }}
+                 return {{outside, tall, width: document.body.scrollWidth,
+                          elements: document.body.querySelectorAll('*').length}};"
+            ),
+        )
+        .await;
+        eprintln!(
+            "{paper}: text box {w:.0} x {h:.0} px, {} elements, document {} px wide",
+            out["elements"], out["width"]
+        );
+        assert!(out["elements"].as_u64().unwrap_or(0) > 200, "{out}");
+        assert_eq!(out["outside"], json!([]), "{paper}: elements past the page");
+        assert_eq!(out["tall"], json!([]), "{paper}: taller than a page");
+        assert!(
+            out["width"].as_f64().unwrap_or(f64::MAX) <= w.ceil() + 0.5,
+            "{out}"
+        );
+        screenshot(c, &format!("report-print-{paper}.png")).await;
+    }
+    sess.end().await;
+}
