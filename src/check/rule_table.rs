@@ -248,21 +248,11 @@ impl Row<'_> {
     }
 }
 
-fn cite(c: &Cited) -> &Cited {
-    c
-}
-
 /// A count of rides (ejected, stopped) as a row: none allowed, so there is
 /// no margin to tell.
 fn count_row(row: &Row, rule: (&str, String), outcomes: &[&str], c: &Cited) -> RuleRow {
     let fails = |n: f64| (n > 0.0).then_some(Severity::Fail);
-    let mut r = row.numeric(
-        rule,
-        (Some(0.0), "rides"),
-        row.count(outcomes),
-        &fails,
-        cite(c),
-    );
+    let mut r = row.numeric(rule, (Some(0.0), "rides"), row.count(outcomes), &fails, c);
     r.margin = None;
     r
 }
@@ -336,7 +326,7 @@ fn g_rows(r: &RuleSet, g_filter_hz: f64, row: &Row, reached: &[Reached]) -> [Rul
         (Some(safe), "g"),
         max_g,
         &unjudged,
-        cite(&r.g_safe.cited),
+        &r.g_safe.cited,
     );
     if max_g.is_some_and(|w| w.0 > safe) {
         g_safe.status = "exceeded";
@@ -356,14 +346,14 @@ fn g_rows(r: &RuleSet, g_filter_hz: f64, row: &Row, reached: &[Reached]) -> [Rul
                     .then_some(Severity::Fail)
                     .or((v > 0.0).then_some(Severity::Warning))
             },
-            cite(&r.g_brief.cited),
+            &r.g_brief.cited,
         ),
         row.numeric(
             ("g_never", format!("G never above {never} g")),
             (Some(never), "g"),
             max_g,
             &|v| (v > never).then_some(Severity::Fail),
-            cite(&r.g_never.cited),
+            &r.g_never.cited,
         ),
         filter_row(r.filter.cutoff_hz, g_filter_hz, &r.filter.cited),
     ]
@@ -388,7 +378,7 @@ fn ride_rows(r: &RuleSet, row: &Row, reached: &[Reached]) -> [RuleRow; 5] {
             (Some(r.run_out.max_exit_speed_mps), "m/s"),
             exit,
             &|v| (v > r.run_out.max_exit_speed_mps).then_some(Severity::Fail),
-            cite(&r.run_out.cited),
+            &r.run_out.cited,
         ),
         row.numeric(
             (
@@ -405,7 +395,7 @@ fn ride_rows(r: &RuleSet, row: &Row, reached: &[Reached]) -> [RuleRow; 5] {
                     .then_some(Severity::Fail)
                     .or((v >= r.airborne.report_min_duration_s).then_some(Severity::Warning))
             },
-            cite(&r.airborne.cited),
+            &r.airborne.cited,
         ),
         ejected,
         stopped,
@@ -417,7 +407,7 @@ fn ride_rows(r: &RuleSet, row: &Row, reached: &[Reached]) -> [RuleRow; 5] {
             (Some(tilt), "°"),
             worst(row.cases, |i, _| reached.get(i).and_then(|r| r.tilt)),
             &|v| (v > tilt).then_some(r.rollover.severity),
-            cite(&r.rollover.cited),
+            &r.rollover.cited,
         ),
     ]
 }
@@ -449,7 +439,7 @@ fn axes_rows(r: &AxisRuleSet, g_filter_hz: f64, row: &Row, reached: &[Reached]) 
                         .and_then(|r| r.envelopes.get(k).copied().flatten())
                 }),
                 &unjudged,
-                cite(&env.cited),
+                &env.cited,
             )
         })
         .collect();
