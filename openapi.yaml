@@ -52,6 +52,7 @@ tags:
   - name: simulations
   - name: checks
   - name: comparisons
+  - name: diffs
   - name: geometry
   - name: defaults
   - name: examples
@@ -610,6 +611,165 @@ paths:
               schema: {$ref: '#/components/schemas/Design'}
         '404': {$ref: '#/components/responses/NotFound'}
         default: {$ref: '#/components/responses/Internal'}
+  /api/v1/diffs:
+    post:
+      tags: [diffs]
+      operationId: submitDiff
+      summary: Submit two revisions of a design to compare.
+      description: |
+        `design` is the new revision, `old_design` the old. The two axes are
+        compared by their shape along the chute (slope, curvature, bank,
+        tube radius and opening, every `geometry.sample_m`), aligned so that
+        a stretch moved along the chute is found as moved, not as removed
+        and added: `geometry.changed` lists the stretches that differ (from-to
+        in both chute lengths, what differs, the largest displacement),
+        `geometry.moved` those of the same shape that now lie elsewhere. With
+        `"check": true` both are checked with the same `options` (a check's)
+        and compared rule by rule (worst value and margin in both), zone by
+        zone (appeared, disappeared, moved, unchanged; the old zone carried to
+        the new chute by the alignment) and by verdict. The same request
+        `slidecheck diff OLD NEW [--check]` builds; the life cycle of the
+        other jobs: `202` and the `Location`, `?wait=S`, deduplicated by
+        content hash, `check_wall_time_s` of wall time, the caps of a check on
+        each design's population.
+      security: [{}, {bearerAuth: []}]
+      parameters:
+        - $ref: '#/components/parameters/Wait'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/DiffRequest'}
+      responses:
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The diff ended within `?wait=S`.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/DiffJob'}
+        '202':
+          description: Accepted; poll the `Location`.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/DiffJob'}
+          links:
+            GetDiff:
+              operationId: getDiff
+              parameters: {id: '$response.body#/id'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '408': {$ref: '#/components/responses/RequestTimeout'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/InvalidInput'}
+        '429': {$ref: '#/components/responses/QueueFull'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+        default: {$ref: '#/components/responses/Internal'}
+    get:
+      tags: [diffs]
+      operationId: listDiffs
+      summary: The most recent diffs, newest first.
+      parameters:
+        - $ref: '#/components/parameters/ListLimit'
+        - $ref: '#/components/parameters/ListStatus'
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The diffs, without their results.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/DiffJobList'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/diffs/{id}:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [diffs]
+      operationId: getDiff
+      summary: A diff's status, progress and, once done, its result.
+      parameters:
+        - $ref: '#/components/parameters/Wait'
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The diff.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/DiffJob'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        default: {$ref: '#/components/responses/Internal'}
+    delete:
+      tags: [diffs]
+      operationId: cancelDiff
+      summary: Cancel a queued or running diff.
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The diff, now `cancelled` (also when it already was).
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/DiffJob'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/Conflict'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/diffs/{id}/report:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [diffs]
+      operationId: getDiffReport
+      summary: The printable report of a done diff.
+      description: |
+        One self-contained HTML page: the two designs, where the chute
+        changed and what moved; when checked, the verdicts, every rule's
+        worst value and margin in both, the zones that appeared, disappeared
+        or moved, and both designs' G along the chute on one chart.
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The report.
+          content:
+            text/html:
+              schema: {type: string}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/Conflict'}
+        default: {$ref: '#/components/responses/Internal'}
+  /api/v1/diffs/{id}/design:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [diffs]
+      operationId: getDiffDesign
+      summary: The new design a diff was submitted with, as posted.
+      security: [{}, {bearerAuth: []}]
+      responses:
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '421': {$ref: '#/components/responses/HostNotAllowed'}
+        '200':
+          description: The design.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Design'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        default: {$ref: '#/components/responses/Internal'}
   /api/v1/geometry:
     post:
       tags: [geometry]
@@ -1104,6 +1264,160 @@ components:
           properties:
             self: {type: string}
             report: {type: string, description: The HTML report, once done.}
+    DiffJob:
+      type: object
+      description: A diff job; the fields of `Job`, with the diff's result and report link.
+      required: [id, kind, design_name, status, progress, created_unix_ms, started_unix_ms, finished_unix_ms, attempts, links]
+      additionalProperties: false
+      properties:
+        id: {type: string}
+        kind: {type: string, enum: [diff]}
+        design_name: {type: string, description: The new design's name.}
+        status: {$ref: '#/components/schemas/JobStatus'}
+        progress: {type: number, minimum: 0, maximum: 1}
+        created_unix_ms: {type: integer}
+        started_unix_ms: {type: [integer, 'null']}
+        finished_unix_ms: {type: [integer, 'null']}
+        attempts: {type: integer, minimum: 0}
+        reused: {type: boolean}
+        result: {$ref: '#/components/schemas/DiffResult'}
+        error: {$ref: '#/components/schemas/Problem'}
+        links:
+          type: object
+          required: [self]
+          additionalProperties: false
+          properties:
+            self: {type: string}
+            report: {type: string, description: The HTML report, once done.}
+    DiffJobList:
+      type: object
+      required: [jobs, limit]
+      additionalProperties: false
+      properties:
+        jobs:
+          type: array
+          items: {$ref: '#/components/schemas/DiffJob'}
+        limit: {type: integer}
+    DiffRequest:
+      type: object
+      required: [design, old_design]
+      additionalProperties: false
+      description: docs/contract.md, "Diffs"; `slidecheck diff OLD NEW` builds the same.
+      properties:
+        design: {$ref: '#/components/schemas/Design'}
+        old_design: {$ref: '#/components/schemas/Design'}
+        check: {type: boolean, default: false, description: Check both designs with `options` and compare them rule by rule.}
+        options: {$ref: '#/components/schemas/CheckOptions'}
+    DiffStretch:
+      type: object
+      required: [old_from_m, old_to_m, new_from_m, new_to_m]
+      additionalProperties: false
+      properties:
+        old_from_m: {type: number}
+        old_to_m: {type: number}
+        new_from_m: {type: number}
+        new_to_m: {type: number}
+        what: {type: array, items: {type: string, enum: [axis, cross_section]}}
+        max_displacement_m: {type: number, minimum: 0, description: The largest distance from a point of either axis in the stretch to the other axis.}
+        description: {type: string}
+        shift_m: {type: number, description: How much further along the chute a moved stretch lies in the new design.}
+        max_offset_m: {type: number, minimum: 0, description: The largest distance between matched points of a moved stretch.}
+    DiffRuleState:
+      type: object
+      required: [worst, worst_at_m, margin, status]
+      additionalProperties: false
+      properties:
+        worst: {type: [number, 'null']}
+        worst_at_m: {type: [number, 'null']}
+        margin: {type: [number, 'null']}
+        status: {type: string, description: 'The rule table''s status (`pass`, `fail`, `warning`, ...), `absent` where the old check has no such rule.'}
+    DiffVerdict:
+      type: object
+      required: [outcome, headline, cases_failed, cases_run]
+      additionalProperties: false
+      properties:
+        outcome: {type: string, enum: [pass, fail, within, outside]}
+        headline: {type: string}
+        cases_failed: {type: integer}
+        cases_run: {type: integer}
+    DiffResult:
+      type: object
+      description: docs/contract.md, "Diffs".
+      required: [model_revision, old, new, geometry, check, g_envelope]
+      additionalProperties: false
+      properties:
+        model_revision: {type: integer, minimum: 1}
+        old: {$ref: '#/components/schemas/DiffSide'}
+        new: {$ref: '#/components/schemas/DiffSide'}
+        geometry:
+          type: object
+          required: [old_length_m, new_length_m, sample_m, same_shape, changed, moved, unchanged_m]
+          additionalProperties: false
+          properties:
+            old_length_m: {type: number}
+            new_length_m: {type: number}
+            sample_m: {type: number, description: The spacing the axes were compared at.}
+            same_shape: {type: boolean}
+            changed: {type: array, items: {$ref: '#/components/schemas/DiffStretch'}}
+            moved: {type: array, items: {$ref: '#/components/schemas/DiffStretch'}}
+            unchanged_m: {type: number, description: How much of the new chute has the old one's shape.}
+        check:
+          type: [object, 'null']
+          description: Both checks compared, when `check` was asked for.
+          required: [old_verdict, new_verdict, rules, zones]
+          additionalProperties: false
+          properties:
+            old_verdict: {$ref: '#/components/schemas/DiffVerdict'}
+            new_verdict: {$ref: '#/components/schemas/DiffVerdict'}
+            rules:
+              type: array
+              items:
+                type: object
+                required: [rule, limit, unit, old, new, margin_change]
+                additionalProperties: false
+                properties:
+                  rule: {type: string}
+                  limit: {type: [number, 'null']}
+                  unit: {type: string}
+                  old: {$ref: '#/components/schemas/DiffRuleState'}
+                  new: {$ref: '#/components/schemas/DiffRuleState'}
+                  margin_change: {type: [number, 'null'], description: New margin minus old (positive is more room).}
+            zones:
+              type: array
+              items:
+                type: object
+                required: [change, kind, rule]
+                additionalProperties: false
+                properties:
+                  change: {type: string, enum: [appeared, disappeared, moved, unchanged]}
+                  kind: {type: string}
+                  rule: {type: string}
+                  old_from_m: {type: [number, 'null']}
+                  old_to_m: {type: [number, 'null']}
+                  new_from_m: {type: [number, 'null']}
+                  new_to_m: {type: [number, 'null']}
+                  old_on_new_from_m: {type: [number, 'null'], description: The old zone's start carried to the new chute by the alignment.}
+                  old_on_new_to_m: {type: [number, 'null']}
+                  old_severity: {type: [string, 'null'], enum: [warning, fail, null]}
+                  new_severity: {type: [string, 'null'], enum: [warning, fail, null]}
+        g_envelope:
+          type: [object, 'null']
+          description: Each design's worst filtered G per bin of its envelope, along its own chute, when checked.
+          required: [old_from_m, old_g_filtered, new_from_m, new_g_filtered]
+          additionalProperties: false
+          properties:
+            old_from_m: {type: array, items: {type: number}}
+            old_g_filtered: {type: array, items: {type: [number, 'null']}}
+            new_from_m: {type: array, items: {type: number}}
+            new_g_filtered: {type: array, items: {type: [number, 'null']}}
+    DiffSide:
+      type: object
+      required: [name, sha256, length_m]
+      additionalProperties: false
+      properties:
+        name: {type: string}
+        sha256: {type: string, description: SHA-256 of the design as submitted.}
+        length_m: {type: number}
     ComparisonJobList:
       type: object
       required: [jobs, limit]

@@ -22,6 +22,9 @@
 
 /// The acceptance check: the rider population, envelope, dispatch interval.
 pub mod check;
+/// What changed between two revisions of a design: the geometry aligned,
+/// both checks compared.
+pub mod diff;
 /// Whether a rider fits the chute, decided when a request is read.
 pub mod fit;
 /// Pure geometry: design document, axis, frames, projection, audit.

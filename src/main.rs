@@ -29,6 +29,12 @@ enum Command {
     /// calibrated: exit 0 pass, 1 a measured run fails, 2 invalid input, 4
     /// inconclusive (a recording cannot be of the design).
     Compare(Box<cli::compare::CompareArgs>),
+    /// What changed between two revisions of a design (OLD, then NEW): the
+    /// stretches of the chute that changed or moved; with --check both
+    /// checked and compared rule by rule, the exit code then the new
+    /// design's verdict (0 pass, 1 fail, 3 outside an informative set's
+    /// envelopes); 2 invalid input.
+    Diff(Box<cli::diff::DiffArgs>),
     /// Run the HTTP service (and the review page) until ctrl-c or SIGTERM.
     Serve(Box<cli::serve::ServeArgs>),
     /// Create, list and revoke the service's API keys (works while it runs).
@@ -47,6 +53,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => cli::simulate::simulate(&a),
         Command::Check(a) => cli::check::check(&a),
         Command::Compare(a) => cli::compare::compare(&a),
+        Command::Diff(a) => cli::diff::diff(&a),
         Command::Serve(a) => cli::serve::serve(*a),
         Command::Healthcheck(a) => cli::healthcheck::healthcheck(&a),
         Command::Keys(a) => cli::keys::keys(&a),

@@ -15,6 +15,8 @@ use std::time::{Duration, Instant};
 
 #[path = "browser/measured.rs"]
 mod measured;
+#[path = "browser/print.rs"]
+mod print;
 #[path = "browser/views.rs"]
 mod views;
 

@@ -8,6 +8,8 @@
 pub mod check;
 /// `slidecheck compare`: measured runs against the design.
 pub mod compare;
+/// `slidecheck diff`: what changed between two revisions.
+pub mod diff;
 /// The one flag table of `simulate` and `check`.
 pub mod flags;
 /// `slidecheck healthcheck`.
@@ -89,7 +91,7 @@ const CSV_FLAGS: [(&str, &str); 7] = [
 ];
 
 /// What both commands read: the design file and the options.
-#[derive(clap::Args)]
+#[derive(clap::Args, Clone)]
 pub struct Common {
     /// The design: a JSON file, a CAD centreline CSV (x,y,z per line), or `-`
     /// for standard input. CSV when `--format csv`, the file ends in `.csv`,

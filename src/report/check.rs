@@ -33,6 +33,8 @@ th{background:#f3f3f3}.pass{color:#1b5e20}.fail{color:#b71c1c}.badge{display:inl
 .badge.pass{background:#2e7d32}.badge.fail{background:#c62828}.badge.informative{background:#455a64}.badge.inconclusive{background:#e65100}.inconclusive{color:#e65100}.mono{font-family:ui-monospace,monospace;font-size:12px;word-break:break-all}\
 svg{max-width:100%;height:auto;display:block;margin:.5rem 0}.note{color:#555;font-size:12px}\
 .rules td,.rules th{font-size:12px}table.cases{table-layout:fixed}.cases td,.cases th{font-size:10px;padding:.1rem .2rem;overflow-wrap:anywhere;hyphens:auto}.cases th:first-child{width:1.8rem}.rules tr.cite td{color:#555;font-size:11px;border-top:none}.rules tbody.rule{break-inside:avoid}.approval{break-inside:avoid}.approval td{height:2.2rem;width:70%}.approval td.tall{height:5rem}\
+.secno{color:#555;margin-right:.3rem}nav.contents ol{list-style:none;padding-left:0;columns:2;font-size:12px;margin:.2rem 0}nav.contents li{break-inside:avoid}nav.contents a{color:inherit;text-decoration:none}@media (max-width:600px){nav.contents ol{columns:1}}nav.contents h2{margin-top:1rem}\
+p{orphans:3;widows:3}section.identifiers{break-inside:avoid}\
 @media print{body{margin:0;max-width:none}h2{break-after:avoid}tr,svg{break-inside:avoid}}";
 
 /// The report for `r`.
@@ -85,6 +87,8 @@ pub fn report_with(r: &CheckResult, notice: Option<&str>, extra: Option<&str>) -
     if let Some(n) = notice {
         h.push_str(n);
     }
+    let contents_at = h.len();
+    let body_from = h.len();
     inspect::identification(&mut h, r);
     verdict_section(&mut h, r);
     inspect::rule_table(&mut h, r);
@@ -99,15 +103,62 @@ pub fn report_with(r: &CheckResult, notice: Option<&str>, extra: Option<&str>) -
     cases_section(&mut h, &r.cases);
     inspect::approval(&mut h);
     inspect::identifiers(&mut h, r);
-    let _ = writeln!(
-        h,
-        "<p class=\"note\">Made by {} {} on {} from the design with SHA-256 {} (as submitted). The same result as JSON: <code>slidecheck check DESIGN --json</code>.</p></body></html>",
-        r.software.name,
-        r.software.version,
-        esc(&r.checked_at),
-        r.design_sha256.submitted
-    );
+    let (numbered, contents) = number_sections(&h[body_from..]);
+    h.truncate(body_from);
+    h.insert_str(contents_at, &contents);
+    h.push_str(&numbered);
+    h.push_str("</body></html>\n");
     h
+}
+
+/// Numbers every `<h2>` of `body` in order ("3 Rules applied"; a heading
+/// that starts "Appendix: " is lettered, "A Identifiers"), gives each an id
+/// and returns the body with the numbers and the contents list that links
+/// to them. The list names sections, not pages: Chromium, which prints the
+/// report, does not implement CSS `target-counter()`, and a page number
+/// guessed here could be wrong on another printer's paper; every printed
+/// page says "page x of y" at its foot.
+pub fn number_sections(body: &str) -> (String, String) {
+    let mut out = String::with_capacity(body.len() + 256);
+    let mut entries = Vec::new();
+    let (mut number, mut letter) = (0usize, b'A');
+    let mut rest = body;
+    while let Some(at) = rest.find("<h2>") {
+        let Some(len) = rest[at..].find("</h2>") else {
+            break;
+        };
+        let title = &rest[at + 4..at + len];
+        let (label, title) = match title.strip_prefix("Appendix: ") {
+            Some(t) => {
+                let l = format!("Appendix {}", letter as char);
+                letter += 1;
+                (l, t)
+            }
+            None => {
+                number += 1;
+                (number.to_string(), title)
+            }
+        };
+        let id = format!("sec-{}", label.rsplit(' ').next().unwrap_or(&label));
+        out.push_str(&rest[..at]);
+        let _ = write!(
+            out,
+            "<h2 id=\"{id}\"><span class=\"secno\">{label}</span> {title}</h2>"
+        );
+        entries.push((id, label, title.to_string()));
+        rest = &rest[at + len + 5..];
+    }
+    out.push_str(rest);
+    let mut contents =
+        String::from("<nav class=\"contents\"><h2 class=\"contents\">Contents</h2><ol>");
+    for (id, label, title) in &entries {
+        let _ = write!(
+            contents,
+            "<li><a href=\"#{id}\"><span class=\"secno\">{label}</span> {title}</a></li>"
+        );
+    }
+    contents.push_str("</ol></nav>");
+    (out, contents)
 }
 
 fn verdict_section(h: &mut String, r: &CheckResult) {

@@ -24,14 +24,20 @@ pub fn css_string(s: &str) -> String {
     out
 }
 
-/// The printed page: A4 margins, the design and the date at the top, page x
-/// of y at the bottom (CSS margin boxes, which Chromium prints since 131).
+/// The printed page: the printer's paper (A4 and Letter both fit the
+/// report's widest table) with 18 mm and 14 mm margins, the design and the
+/// date at the top, the verdict and page x of y at the bottom (CSS margin
+/// boxes, which Chromium prints since 131).
 pub fn page_css(r: &CheckResult) -> String {
     let top = css_string(&format!("slidecheck acceptance check: {}", r.design.name));
     let date = css_string(&format!("checked {}", r.checked_at));
-    let verdict = css_string(if r.verdict.pass { "PASS" } else { "FAIL" });
+    let verdict = css_string(match r.verdict.outcome {
+        "pass" => "PASS",
+        "fail" => "FAIL",
+        _ => "INFORMATIVE",
+    });
     format!(
-        "@page{{size:A4;margin:18mm 14mm 18mm 14mm;\
+        "@page{{margin:18mm 14mm 18mm 14mm;\
 @top-left{{content:{top};font:9px system-ui,sans-serif;color:#555}}\
 @top-right{{content:{date};font:9px system-ui,sans-serif;color:#555}}\
 @bottom-left{{content:{verdict};font:9px system-ui,sans-serif;color:#555}}\
@@ -160,7 +166,7 @@ fn hash_rows(h: &mut String, r: &CheckResult) {
 /// covers.
 pub fn identifiers(h: &mut String, r: &CheckResult) {
     h.push_str(
-        "<section class=\"identifiers\"><h2>Appendix: identifiers</h2><table class=\"ident\">",
+        "<section class=\"identifiers\"><h2>Appendix: Identifiers</h2><table class=\"ident\">",
     );
     row(
         h,
@@ -186,7 +192,15 @@ pub fn identifiers(h: &mut String, r: &CheckResult) {
             mono(&r.design.sha256)
         ),
     );
-    h.push_str("</table></section>");
+    h.push_str("</table>");
+    let _ = write!(
+        h,
+        "<p class=\"note\">Made by {} {} on {} from the design with SHA-256 {} (as submitted). The same result as JSON: <code>slidecheck check DESIGN --json</code>.</p></section>",
+        r.software.name,
+        r.software.version,
+        esc(&r.checked_at),
+        r.design_sha256.submitted
+    );
 }
 
 /// The rule set as HTML: what it applies and its title, whether it is

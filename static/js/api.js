@@ -68,6 +68,9 @@ export const api = {
   // Measured runs against a design (docs/measured.md).
   submitComparison: (body) => call('POST', '/api/v1/comparisons', body),
   comparison: (id) => call('GET', `/api/v1/comparisons/${encodeURIComponent(id)}`),
+  // Two revisions of a design compared (docs/contract.md, "Diffs").
+  submitDiff: (body) => call('POST', '/api/v1/diffs', body),
+  diff: (id) => call('GET', `/api/v1/diffs/${encodeURIComponent(id)}`),
 };
 
 // The geometry preview's samples as columns: s, x, y, z, tube radius, open angle.

@@ -18,6 +18,7 @@ import { airborneStretches, failureMarkers } from './markers.js';
 import { setZoneKinds } from './kinds.js';
 import { setColourScale } from './colour.js';
 import { initMeasured, clearComparison } from './measured.js';
+import { initRevisions, clearDiff } from './revisions.js';
 
 const $ = (id) => document.getElementById(id);
 const bus = createBus();
@@ -46,8 +47,10 @@ function clearResult() {
   $('share').textContent = '';
   const tbody = document.querySelector('#zones tbody');
   if (tbody) tbody.innerHTML = '';
-  // A measured run was compared with the design that was on screen.
+  // A measured run, or an old revision, was compared with the design that
+  // was on screen.
   clearComparison();
+  clearDiff();
 }
 
 // The design on screen could not be read: say so with `err`, and let no
@@ -626,6 +629,11 @@ async function init() {
     showErrors($('design-errors'), e);
   }
   initMeasured({ design: () => (designBroken ? null : current.design), options, showErrors });
+  initRevisions({
+    design: () => (designBroken ? null : current.design),
+    showErrors,
+    examples: examples.then(({ list }) => (Array.isArray(list) ? list : (list && list.examples) || [])),
+  });
   window.addEventListener('hashchange', route);
   route();
 }

@@ -54,7 +54,7 @@ fn a_logger_file_gives_a_verdict_a_calibration_and_a_report() {
     assert_eq!(rep.status, 200);
     let html = rep.text();
     assert!(
-        html.contains("<h2>Measured against design</h2>"),
+        html.contains("</span> Measured against design</h2>"),
         "no section"
     );
     assert!(html.contains("Acceptance check"), "not the check's report");

@@ -16,6 +16,8 @@ mod crash;
 mod csv;
 /// The defaults endpoint against the library's constants.
 mod defaults;
+/// Two revisions compared: the command line's answer, errors, the report.
+mod diffs;
 /// A full disk under the data directory (a small tmpfs; needs root).
 mod disk;
 /// Each class of bad request and its problem.

@@ -427,6 +427,7 @@ fn every_documented_operation_answers_as_documented() {
 
     check_routes(&mut c);
     comparison_routes(&mut c);
+    diff_routes(&mut c);
 
     let missing: Vec<_> = c.operations().difference(&c.covered).cloned().collect();
     assert!(
@@ -463,6 +464,12 @@ fn check_keys_mode(c: &mut Checker) {
         ("get", "/api/v1/comparisons/{id}/design"),
         ("post", "/api/v1/comparisons"),
         ("delete", "/api/v1/comparisons/{id}"),
+        ("get", "/api/v1/diffs"),
+        ("get", "/api/v1/diffs/{id}"),
+        ("get", "/api/v1/diffs/{id}/report"),
+        ("get", "/api/v1/diffs/{id}/design"),
+        ("post", "/api/v1/diffs"),
+        ("delete", "/api/v1/diffs/{id}"),
     ] {
         let path = template.replace("{id}", job);
         let r = keyed.send(
@@ -519,6 +526,59 @@ fn comparison_routes(c: &mut Checker) {
         "delete",
         CMP,
         &s.send("DELETE", &format!("{CMPS}/nope"), &[], None),
+    );
+}
+
+/// The diff's routes (docs/contract.md, "Diffs"): a done one checked, with
+/// its report and design, an invalid old design, not found, cancelled.
+fn diff_routes(c: &mut Checker) {
+    const DIFFS: &str = "/api/v1/diffs";
+    const DIFF: &str = "/api/v1/diffs/{id}";
+    const REPORT: &str = "/api/v1/diffs/{id}/report";
+    const DESIGN: &str = "/api/v1/diffs/{id}/design";
+    let s = Server::start(|_| {});
+    let body = json!({"design": example_json("family-short"),
+        "old_design": example_json("family-tube"), "check": true,
+        "options": {"riders": ["adult"], "friction": [0.06], "start_speed_mps": [1]}});
+    let done = c.send(
+        &s,
+        ("post", DIFFS),
+        "/api/v1/diffs?wait=600",
+        JSON,
+        body.to_string().as_bytes(),
+    );
+    assert_eq!(done.status, 200, "{}", done.text());
+    assert!(
+        done.json()["result"]["check"]["rules"].is_array(),
+        "{}",
+        done.text()
+    );
+    let id = id_of(&done);
+    let bad = json!({"design": example_json("family-short"),
+        "old_design": {"elements": [{"type": "bend", "bend_radius_m": 0.1, "angle_deg": 90, "turn_deg": 0}]}});
+    let r = c.send(&s, ("post", DIFFS), DIFFS, JSON, bad.to_string().as_bytes());
+    assert_eq!(r.status, 422, "{}", r.text());
+    assert!(
+        r.text().contains("old_design.elements[0].bend_radius_m"),
+        "{}",
+        r.text()
+    );
+    c.check("get", DIFF, &s.get(&format!("{DIFFS}/{id}")));
+    c.check("get", DIFF, &s.get(&format!("{DIFFS}/nope")));
+    c.check("get", REPORT, &s.get(&format!("{DIFFS}/{id}/report")));
+    c.check("get", REPORT, &s.get(&format!("{DIFFS}/nope/report")));
+    c.check("get", DESIGN, &s.get(&format!("{DIFFS}/{id}/design")));
+    c.check("get", DESIGN, &s.get(&format!("{DIFFS}/nope/design")));
+    c.check("get", DIFFS, &s.get(&format!("{DIFFS}?limit=5")));
+    c.check(
+        "delete",
+        DIFF,
+        &s.send("DELETE", &format!("{DIFFS}/{id}"), &[], None),
+    );
+    c.check(
+        "delete",
+        DIFF,
+        &s.send("DELETE", &format!("{DIFFS}/nope"), &[], None),
     );
 }
 

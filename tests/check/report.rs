@@ -36,10 +36,10 @@ fn the_report_identifies_the_check_and_lists_every_rule() {
     assert_eq!(h.matches("SHA-256 to cite").count(), 1);
     let cite = h.find("SHA-256 to cite").unwrap();
     let appendix = h
-        .find("<h2>Appendix: identifiers</h2>")
+        .find("<span class=\"secno\">Appendix A</span> Identifiers</h2>")
         .expect("the appendix");
-    assert!(cite < h.find("<h2>Verdict</h2>").unwrap());
-    assert!(h.find("<h2>Approval</h2>").unwrap() < appendix);
+    assert!(cite < h.find("</span> Verdict</h2>").unwrap());
+    assert!(h.find("</span> Approval</h2>").unwrap() < appendix);
     for hash in [
         &r.design_sha256.submitted,
         &r.design_sha256.resolved,
@@ -52,6 +52,24 @@ fn the_report_identifies_the_check_and_lists_every_rule() {
         );
     }
     assert_eq!(r.design_sha256.resolved.len(), 64);
+    // A contents list before the first section, one entry per section in
+    // order, each linking to its numbered heading.
+    let nav = h.find("<nav class=\"contents\">").expect("a contents list");
+    assert!(nav < h.find("<h2 id=").unwrap());
+    let headings: Vec<&str> = h
+        .split("<h2 id=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap())
+        .collect();
+    let links: Vec<&str> = h[nav..h.find("</nav>").unwrap()]
+        .split("<a href=\"#")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap())
+        .collect();
+    assert_eq!(links, headings);
+    assert_eq!(headings.first(), Some(&"sec-1"));
+    assert_eq!(headings.last(), Some(&"sec-A"));
+    assert!(headings.len() >= 10, "{headings:?}");
     let desc = r
         .design
         .description
@@ -107,7 +125,7 @@ fn the_report_identifies_the_check_and_lists_every_rule() {
     assert!(h.contains("@page{") && h.contains("counter(page)") && h.contains("counter(pages)"));
     assert!(h.contains("@top-left") && h.contains("@bottom-center"));
     for want in [
-        "<h2>Approval</h2>",
+        "</span> Approval</h2>",
         "&#9744; accepted &nbsp; &#9744; rejected &nbsp; &#9744; accepted with conditions",
         "<th>Conditions</th>",
         "<th>Role</th>",

@@ -716,7 +716,7 @@ fn the_written_design_checked_again_gives_the_calibrated_checks_verdict() {
         written["friction"], pf["values"], rc["after"]
     );
     let html = std::fs::read_to_string(&report).unwrap();
-    let top = &html[..html.find("<h2>").unwrap()];
+    let top = &html[..html.find("<h2").unwrap()];
     assert!(top.contains("Rerun with calibrated values."), "{top}");
     assert!(
         top.contains(&format!("friction 0.0800 → {f:.4} ± ")),

@@ -8,6 +8,8 @@ mod cad;
 mod check;
 /// `slidecheck compare`: sample layouts, calibration, exit codes, bad files.
 mod compare;
+/// `slidecheck diff`: stretches changed and moved, both checks compared.
+mod diff;
 /// Docs that cannot drift: help, openapi.yaml and the contract's defaults.
 mod docs;
 /// `slidecheck keys`: create, list, revoke, beside a running service.

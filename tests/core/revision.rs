@@ -21,8 +21,8 @@ use slidecheck::sim::NoObserver;
 
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
-    10,
-    "798d698a502e16d12a06d5b214cb7e41ce99f082469527606ce3c9773f927878",
+    11,
+    "53476f2d241984cb03bd3d050e5b27143ea4d33a3e3269043bc95c38218795f9",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");

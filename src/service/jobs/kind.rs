@@ -129,7 +129,12 @@ impl std::fmt::Display for JobKind {
 
 /// The kinds this build serves, in the order their routes are listed.
 #[cfg(not(test))]
-pub const REGISTERED: &[JobKind] = &[JobKind::SIMULATION, JobKind::CHECK, JobKind::COMPARISON];
+pub const REGISTERED: &[JobKind] = &[
+    JobKind::SIMULATION,
+    JobKind::CHECK,
+    JobKind::COMPARISON,
+    JobKind::DIFF,
+];
 /// The kinds this build serves; the unit tests' build adds a small kind of
 /// their own ([`super::echo`]) to show that a kind is one file.
 #[cfg(test)]
@@ -137,6 +142,7 @@ pub const REGISTERED: &[JobKind] = &[
     JobKind::SIMULATION,
     JobKind::CHECK,
     JobKind::COMPARISON,
+    JobKind::DIFF,
     JobKind(&super::echo::Echo),
 ];
 
@@ -147,6 +153,8 @@ impl JobKind {
     pub const CHECK: JobKind = JobKind(&super::check::Check);
     /// Measured runs against a design (`/api/v1/comparisons`).
     pub const COMPARISON: JobKind = JobKind(&super::comparison::Comparison);
+    /// Two revisions of a design compared (`/api/v1/diffs`).
+    pub const DIFF: JobKind = JobKind(&super::diff::Diff);
     /// A stored job of a kind this build does not serve (a newer build's, on
     /// a shared database): never claimed (claims are by the registered
     /// kinds' names), not listed under any collection, and refused if run.

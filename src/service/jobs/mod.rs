@@ -14,6 +14,8 @@ pub mod check;
 mod claims;
 /// Measured runs against a design: the comparison job.
 pub mod comparison;
+/// Two revisions of a design compared: the diff job.
+pub mod diff;
 /// A job kind of the unit tests only.
 #[cfg(test)]
 mod echo;
