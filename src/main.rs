@@ -34,6 +34,9 @@ enum Command {
     /// checked and compared rule by rule, the exit code then the new
     /// design's verdict (0 pass, 1 fail, 3 outside an informative set's
     /// envelopes); 2 invalid input.
+    #[command(mut_arg("design", |a| a
+        .value_name("NEW")
+        .help("The new revision: a JSON design, a CAD centreline CSV or `-` for standard input, read as DESIGN is by `check`")))]
     Diff(Box<cli::diff::DiffArgs>),
     /// Run the HTTP service (and the review page) until ctrl-c or SIGTERM.
     Serve(Box<cli::serve::ServeArgs>),

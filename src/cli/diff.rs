@@ -21,7 +21,8 @@ pub struct DiffArgs {
     /// The old revision: a JSON design or a CSV centreline (the CSV flags
     /// apply to both files).
     old: PathBuf,
-    /// The new revision (the `design` of the request).
+    /// The new revision (the `design` of the request; its help and name
+    /// are set where the command is declared).
     #[command(flatten)]
     common: Common,
     /// Check both designs with the same options (the population of `check`
@@ -32,8 +33,7 @@ pub struct DiffArgs {
     /// Print the whole result as JSON instead of a summary.
     #[arg(long)]
     json: bool,
-    /// Write the printable HTML report to FILE (with --check, both checks'
-    /// reports follow the comparison).
+    /// Write the printable HTML report of the comparison to FILE.
     #[arg(long, value_name = "FILE")]
     report: Option<PathBuf>,
     #[command(flatten)]
