@@ -223,8 +223,10 @@ pub fn run_on(
         g_envelope: None,
     };
     if req.check {
-        let old = check::run_on(rides, &req.old, obs)?;
-        let new = check::run_on(rides, &req.new, obs)?;
+        // Each check's progress as its half of the diff's, so that what a
+        // client polls never runs backwards.
+        let old = check::run_on(rides, &req.old, &mut Share::new(obs, 0.0, 0.5))?;
+        let new = check::run_on(rides, &req.new, &mut Share::new(obs, 0.5, 0.5))?;
         out.check = Some(compare_checks(&old, &new, &alignment));
         out.g_envelope = Some(Envelopes {
             old_from_m: old.envelope.from_m.clone(),
@@ -235,6 +237,25 @@ pub fn run_on(
         out.checks = Some((old, new));
     }
     Ok(out)
+}
+
+/// An observer that passes on `from + share * fraction`.
+struct Share<'a> {
+    inner: &'a mut dyn Observer,
+    from: f64,
+    share: f64,
+}
+
+impl<'a> Share<'a> {
+    fn new(inner: &'a mut dyn Observer, from: f64, share: f64) -> Share<'a> {
+        Share { inner, from, share }
+    }
+}
+
+impl Observer for Share<'_> {
+    fn progress(&mut self, fraction: f64) -> bool {
+        self.inner.progress(self.from + self.share * fraction)
+    }
 }
 
 fn verdict(r: &CheckResult) -> VerdictState {
@@ -404,5 +425,47 @@ impl DiffResult {
             }
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Records every fraction heard.
+    struct Heard(Vec<f64>);
+
+    impl Observer for Heard {
+        fn progress(&mut self, fraction: f64) -> bool {
+            self.0.push(fraction);
+            true
+        }
+    }
+
+    #[test]
+    fn a_checked_diffs_progress_runs_from_0_to_1_and_never_back() {
+        let design = |len: f64| {
+            json!({"tube_radius_m": 0.5,
+                   "start": {"position_m": [0, 0, 10], "heading_deg": 0, "slope_deg": -12},
+                   "elements": [{"type": "straight", "length_m": len}]})
+        };
+        let body = json!({"design": design(12.0), "old_design": design(10.0), "check": true,
+            "options": {"riders": ["adult"], "friction": [0.06], "start_speed_mps": [1]}});
+        let req = DiffRequest::from_json(&body).expect("a valid request");
+        let mut heard = Heard(Vec::new());
+        let r = run(&req, &mut heard).expect("the diff runs");
+        assert!(r.check.is_some());
+        let h = &heard.0;
+        assert!(h.len() >= 2, "{h:?}");
+        assert!(h.windows(2).all(|w| w[1] >= w[0]), "{h:?}");
+        assert!(h.iter().any(|&f| f > 0.0 && f <= 0.5), "{h:?}");
+        assert_eq!(h.last().copied(), Some(1.0), "{h:?}");
+        // A 2 m longer straight: 2 m added, nothing else.
+        let g = &r.geometry;
+        assert_eq!(g.changed.len(), 1, "{g:?}");
+        assert!(
+            (g.changed[0].new_to_m - g.changed[0].new_from_m - 2.0).abs() < 0.15,
+            "{g:?}"
+        );
     }
 }
