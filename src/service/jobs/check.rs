@@ -17,6 +17,18 @@ use serde_json::Value;
 /// `options.friction[2]`), the service's caps included.
 pub fn parse_request(body: &Value, limits: &Limits) -> Result<CheckRequest, InputError> {
     let req = CheckRequest::from_json(body)?;
+    let errors = beyond_caps(&req, limits);
+    if errors.is_empty() {
+        Ok(req)
+    } else {
+        Err(InputError { errors })
+    }
+}
+
+/// What of a check request read lies beyond the service's caps (the
+/// population's size, the simulated time) or does not fit its design, with
+/// paths under `options`.
+pub fn beyond_caps(req: &CheckRequest, limits: &Limits) -> Vec<FieldError> {
     let o = &req.options;
     let mut errors = Vec::new();
     let rides = o.population.len();
@@ -34,11 +46,7 @@ pub fn parse_request(body: &Value, limits: &Limits) -> Result<CheckRequest, Inpu
     if let Err(e) = o.sim.validate_for(&req.design.axis) {
         errors.extend(e.prefixed("options").errors);
     }
-    if errors.is_empty() {
-        Ok(req)
-    } else {
-        Err(InputError { errors })
-    }
+    errors
 }
 
 /// The acceptance check over the rider population (`/api/v1/checks`): the

@@ -19,19 +19,11 @@ pub fn parse_request(body: &Value, limits: &Limits) -> Result<DiffRequest, Input
     let req = DiffRequest::from_json(body)?;
     let mut errors: Vec<FieldError> = Vec::new();
     if req.check {
-        for name in ["design", "old_design"] {
-            let sub = serde_json::json!({
-                "design": body.get(name).cloned().unwrap_or(Value::Null),
-                "options": body.get("options").cloned().unwrap_or(Value::Null),
-            });
-            if let Err(e) = super::check::parse_request(&sub, limits) {
-                for mut f in e.errors {
-                    if let Some(rest) = f.field.strip_prefix("design") {
-                        f.field = format!("{name}{rest}");
-                    }
-                    if !errors.contains(&f) {
-                        errors.push(f);
-                    }
+        // The options are the same for both: a problem is said once.
+        for part in [&req.new, &req.old] {
+            for f in super::check::beyond_caps(part, limits) {
+                if !errors.contains(&f) {
+                    errors.push(f);
                 }
             }
         }
