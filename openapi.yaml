@@ -150,10 +150,15 @@ paths:
     get:
       tags: [simulations]
       operationId: listSimulations
-      summary: The most recent simulation jobs, newest first.
+      summary: Simulation jobs, newest first, filtered by design name, design hash, time and status, in pages by cursor.
       parameters:
         - $ref: '#/components/parameters/ListLimit'
         - $ref: '#/components/parameters/ListStatus'
+        - $ref: '#/components/parameters/ListDesignName'
+        - $ref: '#/components/parameters/ListDesignSha256'
+        - $ref: '#/components/parameters/ListSince'
+        - $ref: '#/components/parameters/ListUntil'
+        - $ref: '#/components/parameters/ListCursor'
       security: [{}, {bearerAuth: []}]
       responses:
         '401': {$ref: '#/components/responses/Unauthorized'}
@@ -352,10 +357,15 @@ paths:
     get:
       tags: [checks]
       operationId: listChecks
-      summary: The most recent checks, newest first.
+      summary: Checks, newest first, filtered by design name, design hash, time and status, in pages by cursor.
       parameters:
         - $ref: '#/components/parameters/ListLimit'
         - $ref: '#/components/parameters/ListStatus'
+        - $ref: '#/components/parameters/ListDesignName'
+        - $ref: '#/components/parameters/ListDesignSha256'
+        - $ref: '#/components/parameters/ListSince'
+        - $ref: '#/components/parameters/ListUntil'
+        - $ref: '#/components/parameters/ListCursor'
       security: [{}, {bearerAuth: []}]
       responses:
         '401': {$ref: '#/components/responses/Unauthorized'}
@@ -511,10 +521,15 @@ paths:
     get:
       tags: [comparisons]
       operationId: listComparisons
-      summary: The most recent comparisons, newest first.
+      summary: Comparisons, newest first, filtered by design name, design hash, time and status, in pages by cursor.
       parameters:
         - $ref: '#/components/parameters/ListLimit'
         - $ref: '#/components/parameters/ListStatus'
+        - $ref: '#/components/parameters/ListDesignName'
+        - $ref: '#/components/parameters/ListDesignSha256'
+        - $ref: '#/components/parameters/ListSince'
+        - $ref: '#/components/parameters/ListUntil'
+        - $ref: '#/components/parameters/ListCursor'
       security: [{}, {bearerAuth: []}]
       responses:
         '401': {$ref: '#/components/responses/Unauthorized'}
@@ -672,10 +687,15 @@ paths:
     get:
       tags: [diffs]
       operationId: listDiffs
-      summary: The most recent diffs, newest first.
+      summary: Diffs, newest first, filtered by design name, design hash, time and status, in pages by cursor.
       parameters:
         - $ref: '#/components/parameters/ListLimit'
         - $ref: '#/components/parameters/ListStatus'
+        - $ref: '#/components/parameters/ListDesignName'
+        - $ref: '#/components/parameters/ListDesignSha256'
+        - $ref: '#/components/parameters/ListSince'
+        - $ref: '#/components/parameters/ListUntil'
+        - $ref: '#/components/parameters/ListCursor'
       security: [{}, {bearerAuth: []}]
       responses:
         '401': {$ref: '#/components/responses/Unauthorized'}
@@ -1019,6 +1039,31 @@ components:
       name: status
       in: query
       schema: {$ref: '#/components/schemas/JobStatus'}
+    ListDesignName:
+      name: design_name
+      in: query
+      description: Only jobs whose design's `name` is exactly this (decoded from the query; case and spaces count).
+      schema: {type: string, minLength: 1, maxLength: 1000}
+    ListDesignSha256:
+      name: design_sha256
+      in: query
+      description: Only jobs whose design has this SHA-256 (hex, either case) of its canonical JSON (keys sorted, no spaces); a job's `design_sha256`, a check result's `design.sha256` and the hash its report cites.
+      schema: {type: string, pattern: '^[0-9a-fA-F]{64}$'}
+    ListSince:
+      name: since
+      in: query
+      description: Only jobs created at or after this time, in milliseconds since 1970 or RFC 3339 with its offset (`2026-12-25T08:00:00Z`).
+      schema: {type: string, examples: ['1798185386516', '2026-12-25T08:00:00Z']}
+    ListUntil:
+      name: until
+      in: query
+      description: Only jobs created before this time (ms since 1970 or RFC 3339); it must lie after `since`.
+      schema: {type: string, examples: ['2026-12-26T00:00:00+01:00']}
+    ListCursor:
+      name: cursor
+      in: query
+      description: 'The next page: a list''s `next_cursor` as it was given (opaque). The page holds the jobs after the previous page''s last, so that pages neither repeat nor skip a job while others are submitted. `links.next` is the list''s address with every filter and this cursor.'
+      schema: {type: string}
     JobId:
       name: id
       in: path
@@ -1188,6 +1233,7 @@ components:
         id: {type: string}
         kind: {type: string, enum: [simulation]}
         design_name: {type: string, description: 'The name of the design submitted; `unnamed design` when it gives none.'}
+        design_sha256: {type: [string, 'null'], description: 'SHA-256 of the submitted `design` as canonical JSON (keys sorted, no spaces), what lists filter by; null for a job stored without one (an input that no longer parses).'}
         status: {$ref: '#/components/schemas/JobStatus'}
         progress: {type: number, minimum: 0, maximum: 1, description: 'Fraction of the chute covered; for a cancelled job, what it had reached when cancelled.'}
         created_unix_ms: {type: integer}
@@ -1205,15 +1251,23 @@ components:
             self: {type: string}
             series: {type: string}
             series_csv: {type: string}
+    ListLinks:
+      type: object
+      required: [next]
+      additionalProperties: false
+      properties:
+        next: {type: [string, 'null'], description: 'This list''s address with every filter and the next page''s cursor; null on the last page.'}
     JobList:
       type: object
-      required: [jobs, limit]
+      required: [jobs, limit, next_cursor, links]
       additionalProperties: false
       properties:
         jobs:
           type: array
           items: {$ref: '#/components/schemas/Job'}
         limit: {type: integer}
+        next_cursor: {type: [string, 'null'], description: The `cursor` of the next page; null on the last.}
+        links: {$ref: '#/components/schemas/ListLinks'}
     CheckJob:
       type: object
       description: A check job; the fields of `Job`, with the check's result and report link.
@@ -1223,6 +1277,7 @@ components:
         id: {type: string}
         kind: {type: string, enum: [check]}
         design_name: {type: string, description: 'The name of the design submitted; `unnamed design` when it gives none.'}
+        design_sha256: {type: [string, 'null'], description: 'SHA-256 of the submitted `design` as canonical JSON (keys sorted, no spaces), what lists filter by; null for a job stored without one (an input that no longer parses).'}
         status: {$ref: '#/components/schemas/JobStatus'}
         progress: {type: number, minimum: 0, maximum: 1, description: 'Fraction of the rides done; for a cancelled check, what it had reached when cancelled.'}
         created_unix_ms: {type: integer}
@@ -1248,6 +1303,7 @@ components:
         id: {type: string}
         kind: {type: string, enum: [comparison]}
         design_name: {type: string}
+        design_sha256: {type: [string, 'null'], description: 'SHA-256 of the submitted `design` as canonical JSON (keys sorted, no spaces), what lists filter by; null for a job stored without one (an input that no longer parses).'}
         status: {$ref: '#/components/schemas/JobStatus'}
         progress: {type: number, minimum: 0, maximum: 1}
         created_unix_ms: {type: integer}
@@ -1273,6 +1329,7 @@ components:
         id: {type: string}
         kind: {type: string, enum: [diff]}
         design_name: {type: string, description: The new design's name.}
+        design_sha256: {type: [string, 'null'], description: 'SHA-256 of the submitted `design` as canonical JSON (keys sorted, no spaces), what lists filter by; null for a job stored without one (an input that no longer parses).'}
         status: {$ref: '#/components/schemas/JobStatus'}
         progress: {type: number, minimum: 0, maximum: 1}
         created_unix_ms: {type: integer}
@@ -1291,13 +1348,15 @@ components:
             report: {type: string, description: The HTML report, once done.}
     DiffJobList:
       type: object
-      required: [jobs, limit]
+      required: [jobs, limit, next_cursor, links]
       additionalProperties: false
       properties:
         jobs:
           type: array
           items: {$ref: '#/components/schemas/DiffJob'}
         limit: {type: integer}
+        next_cursor: {type: [string, 'null'], description: The `cursor` of the next page; null on the last.}
+        links: {$ref: '#/components/schemas/ListLinks'}
     DiffRequest:
       type: object
       required: [design, old_design]
@@ -1420,13 +1479,15 @@ components:
         length_m: {type: number}
     ComparisonJobList:
       type: object
-      required: [jobs, limit]
+      required: [jobs, limit, next_cursor, links]
       additionalProperties: false
       properties:
         jobs:
           type: array
           items: {$ref: '#/components/schemas/ComparisonJob'}
         limit: {type: integer}
+        next_cursor: {type: [string, 'null'], description: The `cursor` of the next page; null on the last.}
+        links: {$ref: '#/components/schemas/ListLinks'}
     ComparisonRequest:
       type: object
       required: [design, measured]
@@ -1632,13 +1693,15 @@ components:
                 required: [rule, unit, limit, worst_before, worst_after, margin_before, margin_after, status_before, status_after]
     CheckJobList:
       type: object
-      required: [jobs, limit]
+      required: [jobs, limit, next_cursor, links]
       additionalProperties: false
       properties:
         jobs:
           type: array
           items: {$ref: '#/components/schemas/CheckJob'}
         limit: {type: integer}
+        next_cursor: {type: [string, 'null'], description: The `cursor` of the next page; null on the last.}
+        links: {$ref: '#/components/schemas/ListLinks'}
     CheckRequest:
       type: object
       required: [design]

@@ -55,6 +55,9 @@ pub mod service;
 pub mod sim;
 #[cfg(test)]
 mod test_support;
+/// Calendar dates in UTC: RFC 3339 written and read.
+pub mod time;
+
 /// The validation set as a least-squares problem: the model's free
 /// parameters fitted to the real slides' published figures.
 pub mod validation;

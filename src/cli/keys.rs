@@ -65,7 +65,7 @@ enum KeysCommand {
 
 /// Milliseconds since the epoch as `YYYY-MM-DDTHH:MM:SSZ`.
 fn utc(ms: i64) -> String {
-    slidecheck::check::identity::rfc3339(ms.div_euclid(1000))
+    slidecheck::time::rfc3339(ms.div_euclid(1000))
 }
 
 fn line(k: &KeyRow) -> String {

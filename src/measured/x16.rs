@@ -291,19 +291,7 @@ fn start_s(part: &Part<'_>) -> Result<f64, ImportError> {
     if !(1..=12).contains(m) || !(1..=31).contains(day) || !(0.0..60.0).contains(s) {
         return Err(bad());
     }
-    Ok(days_from_civil(*y, *m, *day) as f64 * 86_400.0 + h * 3600.0 + min * 60.0 + s)
-}
-
-/// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant,
-/// "chrono-Compatible Low-Level Date Algorithms", `days_from_civil`).
-fn days_from_civil(y: i64, m: i64, d: i64) -> i64 {
-    let y = if m <= 2 { y - 1 } else { y };
-    let era = y.div_euclid(400);
-    let yoe = y - era * 400;
-    let mp = (m + 9) % 12;
-    let doy = (153 * mp + 2) / 5 + d - 1;
-    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-    era * 146_097 + doe - 719_468
+    Ok(crate::time::days_from_civil(*y, *m, *day) as f64 * 86_400.0 + h * 3600.0 + min * 60.0 + s)
 }
 
 #[cfg(test)]
@@ -351,8 +339,6 @@ mod tests {
             .err()
             .expect("refused");
         assert_eq!((e.line, e.column.as_deref()), (Some(19), Some("time")));
-        assert_eq!(days_from_civil(1970, 1, 1), 0);
-        assert_eq!(days_from_civil(2016, 1, 4), 16_804);
     }
 
     #[test]

@@ -218,3 +218,158 @@ fn cancel_queued_and_running_jobs_and_list_recent() {
         1
     );
 }
+
+/// A 4 m straight named `name`, made distinct by `n` (its start height).
+fn short_design(name: &str, n: usize) -> Value {
+    json!({"name": name, "start": {"position_m": [0, 0, 3.0 + n as f64 * 1e-3],
+           "heading_deg": 0, "slope_deg": -20},
+           "elements": [{"type": "straight", "length_m": 4}]})
+}
+
+/// The SHA-256 lists filter by: the design as canonical JSON.
+fn design_hash(design: &Value) -> String {
+    slidecheck::hash::sha256_hex(design.to_string().as_bytes())
+}
+
+#[test]
+fn lists_filter_by_design_and_time_and_page_past_200() {
+    let s = Server::start(|c| {
+        c.queue_capacity = 1000;
+        c.queue_share = 1.0;
+    });
+    const SIMS: &str = "/api/v1/simulations";
+    let designs: Vec<Value> = (0..210)
+        .map(|n| short_design(if n % 3 == 0 { "Lane B" } else { "Lane A" }, n))
+        .collect();
+    let ids: Vec<String> = designs
+        .iter()
+        .map(|d| {
+            let r = s.post(SIMS, &json!({"design": d}));
+            assert_eq!(r.status, 202, "{}", r.text());
+            id_of(&r)
+        })
+        .collect();
+    let newest_first: Vec<String> = ids.iter().rev().cloned().collect();
+
+    // Past 200: a full page with a cursor and a link, then the rest.
+    let first = s.get(&format!("{SIMS}?limit=200"));
+    assert_eq!(first.status, 200, "{}", first.text());
+    let first = first.json();
+    assert_eq!(first["jobs"].as_array().map(Vec::len), Some(200));
+    let next = first["links"]["next"]
+        .as_str()
+        .expect("a next page")
+        .to_string();
+    assert!(next.contains(&format!(
+        "cursor={}",
+        first["next_cursor"].as_str().unwrap_or("none")
+    )));
+    let second = s.get(&next).json();
+    assert_eq!(second["next_cursor"], Value::Null, "{second}");
+    assert_eq!(second["links"]["next"], Value::Null);
+    let mut paged = strings(&first["jobs"], "id");
+    paged.extend(strings(&second["jobs"], "id"));
+    assert_eq!(paged, newest_first, "every job once, newest first");
+
+    // By name (decoded from the query), with pages that keep the filter.
+    let b: Vec<String> = (0..210)
+        .rev()
+        .filter(|n| n % 3 == 0)
+        .map(|n| ids[n].clone())
+        .collect();
+    let mut by_name = Vec::new();
+    let mut page = s
+        .get(&format!("{SIMS}?design_name=Lane%20B&limit=30"))
+        .json();
+    loop {
+        assert!(
+            page["jobs"]
+                .as_array()
+                .is_some_and(|j| j.iter().all(|j| j["design_name"] == "Lane B"))
+        );
+        by_name.extend(strings(&page["jobs"], "id"));
+        match page["links"]["next"].as_str() {
+            Some(next) => {
+                assert!(next.contains("design_name=Lane%20B"), "{next}");
+                page = s.get(next).json();
+            }
+            None => break,
+        }
+    }
+    assert_eq!(by_name, b);
+    assert_eq!(
+        s.get(&format!("{SIMS}?design_name=Lane+B&limit=200"))
+            .json()["jobs"]
+            .as_array()
+            .map(Vec::len),
+        Some(70),
+        "a + in a query is a space"
+    );
+
+    // By the design's hash, which every job gives as design_sha256 and a
+    // check's result (and report) as the design's SHA-256, in either case
+    // of hex.
+    let hash = design_hash(&designs[7]);
+    assert_eq!(
+        s.get(&format!("{SIMS}/{}", ids[7])).json()["design_sha256"],
+        json!(hash)
+    );
+    let check = s.post("/api/v1/checks?wait=600", &json!({"design": designs[7]}));
+    assert_eq!(check.json()["status"], "done", "{}", check.text());
+    let result = &check.json()["result"];
+    assert_eq!(result["design"]["sha256"], json!(hash));
+    assert_eq!(result["design_sha256"]["submitted"], json!(hash));
+    let checks = s
+        .get(&format!("/api/v1/checks?design_sha256={hash}"))
+        .json();
+    assert_eq!(strings(&checks["jobs"], "id"), [id_of(&check)]);
+    for h in [hash.clone(), hash.to_uppercase()] {
+        let found = s.get(&format!("{SIMS}?design_sha256={h}")).json();
+        assert_eq!(strings(&found["jobs"], "id"), [ids[7].clone()], "{h}");
+    }
+    assert_eq!(
+        s.get(&format!("{SIMS}?design_sha256={hash}&design_name=Lane%20B"))
+            .json()["jobs"],
+        json!([]),
+        "job 7 is Lane A"
+    );
+
+    // By time: since inclusive, until exclusive, in ms or RFC 3339.
+    let all = s.get(&format!("{SIMS}?limit=200")).json();
+    let created = |j: &Value| j["created_unix_ms"].as_i64().unwrap_or(-1);
+    let t = created(&all["jobs"][100]);
+    let since = s.get(&format!("{SIMS}?since={t}&limit=200")).json();
+    let until_iso = slidecheck::time::rfc3339(t.div_euclid(1000));
+    let until = s.get(&format!("{SIMS}?until={until_iso}&limit=200")).json();
+    let since_jobs = since["jobs"].as_array().cloned().unwrap_or_default();
+    assert!(!since_jobs.is_empty() && since_jobs.iter().all(|j| created(j) >= t));
+    let whole_s = t.div_euclid(1000) * 1000;
+    assert!(
+        until["jobs"]
+            .as_array()
+            .is_some_and(|j| j.iter().all(|j| created(j) < whole_s))
+    );
+    let until_ms = s.get(&format!("{SIMS}?until={t}&limit=200")).json();
+    assert_eq!(
+        since_jobs.len() + until_ms["jobs"].as_array().map_or(0, Vec::len),
+        210,
+        "since and until split the list"
+    );
+
+    // Bad filters: a 400 naming the parameter and the reason.
+    for (q, names) in [
+        ("design_sha256=abc", "design_sha256 must be a SHA-256"),
+        ("cursor=12345", "cursor"),
+        ("since=yesterday", "since must be"),
+        ("until=2026-02-30T00:00:00Z", "month 2 of 2026 has 28"),
+        (
+            "since=2000&until=1000",
+            "since (2000 ms) must be before until",
+        ),
+        ("design_name=", "design_name must be"),
+    ] {
+        let r = s.get(&format!("{SIMS}?{q}"));
+        assert_eq!(r.status, 400, "{q}: {}", r.text());
+        assert!(r.text().contains(names), "{q}: {}", r.text());
+    }
+}

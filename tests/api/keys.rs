@@ -119,6 +119,36 @@ fn each_client_sees_only_its_own_jobs_and_the_admin_all() {
         ids(&call(&s, "GET", CHECKS, Some(&root), None)),
         std::slice::from_ref(&c)
     );
+    // A filter by another client's design finds nothing of theirs: a
+    // confidential design's name or hash does not tell that it was checked.
+    let check_hash = a_check.json()["design_sha256"]
+        .as_str()
+        .unwrap_or("")
+        .to_string();
+    let name = a_check.json()["design_name"]
+        .as_str()
+        .unwrap_or("")
+        .replace(' ', "%20");
+    for q in [
+        format!("{CHECKS}?design_sha256={check_hash}"),
+        format!("{CHECKS}?design_name={name}"),
+    ] {
+        assert_eq!(
+            ids(&call(&s, "GET", &q, Some(&alice), None)),
+            std::slice::from_ref(&c),
+            "{q}"
+        );
+        assert_eq!(
+            ids(&call(&s, "GET", &q, Some(&bob), None)),
+            Vec::<String>::new(),
+            "{q}"
+        );
+        assert_eq!(
+            ids(&call(&s, "GET", &q, Some(&root), None)),
+            std::slice::from_ref(&c),
+            "{q}"
+        );
+    }
 
     // Cancel: only the owner (or the admin); others get 404, the job runs on.
     let slow = call(&s, "POST", CHECKS, Some(&alice), Some(&slow_check(7)));

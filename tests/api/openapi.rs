@@ -301,6 +301,14 @@ fn every_documented_operation_answers_as_documented() {
         &s.get(&format!("/api/v1/simulations/{running}/series")),
     );
     c.check("get", SIMS, &s.get("/api/v1/simulations?limit=5"));
+    // A filtered page with a next page, and that next page.
+    let page =
+        s.get("/api/v1/simulations?limit=1&since=0&until=4102444800000&design_name=Family%20Tube");
+    c.check("get", SIMS, &page);
+    let next = page.json()["links"]["next"].as_str().map(str::to_string);
+    assert!(next.is_some(), "{}", page.text());
+    c.check("get", SIMS, &s.get(&next.unwrap_or_default()));
+    c.check("get", SIMS, &s.get("/api/v1/simulations?cursor=x"));
     c.check("get", SIMS, &s.get("/api/v1/simulations?status=nope"));
     for j in [id_of(&queued), running] {
         c.check(

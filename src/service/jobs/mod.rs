@@ -34,7 +34,7 @@ use super::metrics::{Gauges, Metrics};
 use super::problem::Problem;
 use super::queue::Lane;
 use super::store::queue::{Caps, Enqueued, NewJob};
-use super::store::{self, JobRow, JobStatus, Store, StoreError};
+use super::store::{self, JobRow, JobStatus, ListPlace, ListQuery, Store, StoreError};
 use crate::input::FieldError;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -273,12 +273,14 @@ impl Jobs {
         }
         let id = new_id(&hash);
         let input = body.to_string();
+        let design_sha256 = store::packed::design_sha256(body);
         let new = NewJob {
             id: &id,
             kind,
             content_hash: &hash,
             input: &input,
             design_name: store::packed::design_name(body),
+            design_sha256: design_sha256.as_deref(),
             owner,
             client,
         };
@@ -354,27 +356,27 @@ impl Jobs {
         Ok(row)
     }
 
-    /// The newest jobs of `kind`, optionally of one status, as [`Jobs::get`]
-    /// answers each. While some ends are only in memory, the status is
-    /// filtered after they are applied (the list may then hold fewer than
-    /// `limit`).
-    /// `owner`: only that key's jobs (a client key), else everyone's.
-    pub fn recent(
-        &self,
-        kind: JobKind,
-        status: Option<JobStatus>,
-        limit: usize,
-        owner: Option<&str>,
-    ) -> Result<Vec<JobRow>, StoreError> {
-        let stored_status = status.filter(|_| self.shared.lock_unstored().is_empty());
-        let store = &self.shared.store;
-        let mut rows = match owner {
-            Some(own) => store.recent_owned(kind, stored_status, limit, own)?,
-            None => store.recent(kind, stored_status, limit)?,
+    /// The jobs `q` asks for, newest first, as [`Jobs::get`] answers each,
+    /// and the place the next page starts after (`None`: there are no more).
+    /// While some ends are only in memory, the status is filtered after
+    /// they are applied (a page may then hold fewer than `q.limit`).
+    pub fn list(&self, q: &ListQuery<'_>) -> Result<(Vec<JobRow>, Option<ListPlace>), StoreError> {
+        let status = q.status;
+        let stored = ListQuery {
+            status: status.filter(|_| self.shared.lock_unstored().is_empty()),
+            // One more than asked: whether a next page exists.
+            limit: q.limit + 1,
+            ..*q
         };
+        let mut rows = self.shared.store.list(&stored)?;
+        let next = (rows.len() > q.limit).then(|| {
+            rows.truncate(q.limit);
+            rows.last().map(|(_, place)| *place)
+        });
+        let mut rows: Vec<JobRow> = rows.into_iter().map(|(j, _)| j).collect();
         rows.iter_mut().for_each(|j| self.with_unstored_end(j));
         rows.retain(|j| status.is_none_or(|s| s == j.status));
-        Ok(rows)
+        Ok((rows, next.flatten()))
     }
 
     /// `job` as failed when its end is only in memory (not yet stored).

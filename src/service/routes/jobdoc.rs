@@ -21,6 +21,10 @@ pub struct JobDoc {
     pub kind: &'static str,
     /// The name of the design submitted (`unnamed design` when it gives none).
     pub design_name: String,
+    /// SHA-256 of the submitted `design` as canonical JSON (keys sorted, no
+    /// spaces): its result's `design.sha256`, what lists filter by. Null for
+    /// a job stored without one (an input that no longer parses).
+    pub design_sha256: Option<String>,
     /// `queued`, `running`, `done`, `failed` or `cancelled`.
     pub status: &'static str,
     /// 0..1: the fraction of the chute covered (a simulation) or of the
@@ -74,13 +78,12 @@ pub fn build(st: &AppState, job: JobRow, with_result: bool) -> Result<JobDoc, Pr
     } else {
         None
     };
-    let design_name = st
-        .jobs
-        .store()
-        .design_name(&job.id)?
-        .unwrap_or_else(|| crate::geometry::design::UNNAMED.to_string());
+    let design = st.jobs.store().design_key(&job.id)?;
     Ok(JobDoc {
-        design_name,
+        design_name: design
+            .name
+            .unwrap_or_else(|| crate::geometry::design::UNNAMED.to_string()),
+        design_sha256: design.sha256,
         progress: round_to(st.jobs.progress(&job), 1e4).unwrap_or(0.0),
         id: job.id,
         kind: job.kind.as_str(),

@@ -14,7 +14,7 @@ use crate::service::extract::{Client, DesignPayload, JsonOrCsvBody, Params, Quer
 use crate::service::fair::ClientId;
 use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
-use crate::service::store::{JobRow, JobStatus};
+use crate::service::store::{JobRow, JobStatus, ListPlace, ListQuery};
 use axum::extract::State;
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
@@ -215,12 +215,192 @@ async fn cancel(
     Ok(job_response(StatusCode::OK, &doc))
 }
 
-/// `GET /api/v1/{kind}s?limit=N&status=S`.
+/// `GET /api/v1/{kind}s`: `limit`, `status`, `design_name`, `design_sha256`,
+/// `since`, `until`, `cursor` (openapi.yaml, `ListJobs`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ListQuery {
+struct ListParams {
     limit: Option<usize>,
     status: Option<String>,
+    design_name: Option<String>,
+    design_sha256: Option<String>,
+    since: Option<String>,
+    until: Option<String>,
+    cursor: Option<String>,
+}
+
+/// A list's filters as read and checked: exactly the values the store is
+/// asked with.
+#[derive(Debug, Default)]
+struct ListFilters {
+    limit: usize,
+    status: Option<JobStatus>,
+    design_name: Option<String>,
+    design_sha256: Option<String>,
+    since_ms: Option<i64>,
+    until_ms: Option<i64>,
+    after: Option<ListPlace>,
+}
+
+/// Longest `design_name` a list filters by (a design's name is at most this
+/// long too, or it names no job).
+const MAX_NAME_FILTER: usize = 1000;
+
+impl ListParams {
+    fn read(self) -> Result<ListFilters, Problem> {
+        let limit = self.limit.unwrap_or(DEFAULT_LIST_LIMIT);
+        if limit == 0 || limit > MAX_LIST_LIMIT {
+            return Err(Problem::bad_query(format!(
+                "limit must be between 1 and {MAX_LIST_LIMIT}, got {limit}"
+            )));
+        }
+        let status = match self.status.as_deref() {
+            None => None,
+            Some(s) => Some(JobStatus::parse(s).ok_or_else(|| {
+                Problem::bad_query(format!(
+                    "status must be one of queued, running, done, failed, cancelled; got {s}"
+                ))
+            })?),
+        };
+        if let Some(n) = &self.design_name
+            && (n.is_empty() || n.chars().count() > MAX_NAME_FILTER)
+        {
+            return Err(Problem::bad_query(format!(
+                "design_name must be 1 to {MAX_NAME_FILTER} characters, got {}",
+                n.chars().count()
+            )));
+        }
+        let design_sha256 = match self.design_sha256 {
+            None => None,
+            Some(h) if h.len() == 64 && h.bytes().all(|b| b.is_ascii_hexdigit()) => {
+                Some(h.to_ascii_lowercase())
+            }
+            Some(h) => {
+                return Err(Problem::bad_query(format!(
+                    "design_sha256 must be a SHA-256 in hex (64 digits 0-9, a-f), got {:?}",
+                    clip(&h)
+                )));
+            }
+        };
+        let since_ms = self
+            .since
+            .as_deref()
+            .map(|t| time_of("since", t))
+            .transpose()?;
+        let until_ms = self
+            .until
+            .as_deref()
+            .map(|t| time_of("until", t))
+            .transpose()?;
+        if let (Some(a), Some(b)) = (since_ms, until_ms)
+            && a >= b
+        {
+            return Err(Problem::bad_query(format!(
+                "since ({a} ms) must be before until ({b} ms): the list would be empty"
+            )));
+        }
+        let after = self.cursor.as_deref().map(read_cursor).transpose()?;
+        Ok(ListFilters {
+            limit,
+            status,
+            design_name: self.design_name,
+            design_sha256,
+            since_ms,
+            until_ms,
+            after,
+        })
+    }
+}
+
+/// At most 80 characters of a refused value, to quote it.
+fn clip(v: &str) -> String {
+    v.chars().take(80).collect()
+}
+
+/// A list's time bound: milliseconds since the Unix epoch, or an RFC 3339
+/// time with its offset.
+fn time_of(name: &str, text: &str) -> Result<i64, Problem> {
+    let t = text.trim();
+    if !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit()) {
+        return t.parse::<i64>().map_err(|_| {
+            Problem::bad_query(format!(
+                "{name} is beyond any time a job can have: {}",
+                clip(t)
+            ))
+        });
+    }
+    crate::time::parse_rfc3339_ms(t).map_err(|why| {
+        Problem::bad_query(format!(
+            "{name} must be milliseconds since 1970 or an RFC 3339 time; {:?} {why}",
+            clip(t)
+        ))
+    })
+}
+
+/// The cursor of the page after `place`: opaque to clients, who pass it
+/// back as they got it.
+fn cursor_of(place: ListPlace) -> String {
+    format!("{}.{}", place.created_unix_ms, place.seq)
+}
+
+/// The place a cursor of [`cursor_of`] names, or a 400.
+fn read_cursor(text: &str) -> Result<ListPlace, Problem> {
+    let bad = || {
+        Problem::bad_query(format!(
+            "cursor {:?} is not one this service gave: pass a list's next_cursor as it is",
+            clip(text)
+        ))
+    };
+    let (ms, seq) = text.split_once('.').ok_or_else(bad)?;
+    let number = |t: &str| {
+        (!t.is_empty() && t.bytes().all(|b| b.is_ascii_digit()))
+            .then(|| t.parse::<i64>().ok())
+            .flatten()
+            .ok_or_else(bad)
+    };
+    Ok(ListPlace {
+        created_unix_ms: number(ms)?,
+        seq: number(seq)?,
+    })
+}
+
+/// `text` percent-encoded for a query string (RFC 3986: all but the
+/// unreserved characters).
+fn query_escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for b in text.bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
+impl ListFilters {
+    /// The list's own address with `cursor` for the next page: every filter
+    /// as it was read.
+    fn next_link(&self, base: &str, cursor: &str) -> String {
+        let mut q = vec![format!("limit={}", self.limit)];
+        if let Some(s) = self.status {
+            q.push(format!("status={}", s.as_str()));
+        }
+        if let Some(n) = &self.design_name {
+            q.push(format!("design_name={}", query_escape(n)));
+        }
+        if let Some(h) = &self.design_sha256 {
+            q.push(format!("design_sha256={h}"));
+        }
+        if let Some(t) = self.since_ms {
+            q.push(format!("since={t}"));
+        }
+        if let Some(t) = self.until_ms {
+            q.push(format!("until={t}"));
+        }
+        q.push(format!("cursor={}", query_escape(cursor)));
+        format!("{base}?{}", q.join("&"))
+    }
 }
 
 /// A client key's list holds its own jobs only (auth.rs).
@@ -228,31 +408,41 @@ async fn list(
     State(st): State<AppState>,
     Extension(kind): Extension<JobKind>,
     Extension(caller): Extension<Caller>,
-    Query(q): Query<ListQuery>,
+    Query(q): Query<ListParams>,
 ) -> Result<Response, Problem> {
-    let limit = q.limit.unwrap_or(DEFAULT_LIST_LIMIT);
-    if limit == 0 || limit > MAX_LIST_LIMIT {
-        return Err(Problem::bad_query(format!(
-            "limit must be between 1 and {MAX_LIST_LIMIT}, got {limit}"
-        )));
-    }
-    let status = match q.status.as_deref() {
-        None => None,
-        Some(s) => Some(JobStatus::parse(s).ok_or_else(|| {
-            Problem::bad_query(format!(
-                "status must be one of queued, running, done, failed, cancelled; got {s}"
-            ))
-        })?),
-    };
+    let f = q.read()?;
     let s = st.clone();
-    let docs = blocking(move || {
-        let rows = s.jobs.recent(kind, status, limit, caller.only_own())?;
-        rows.into_iter()
+    let (docs, next, f) = blocking(move || {
+        let query = ListQuery {
+            kind,
+            status: f.status,
+            owner: caller.only_own(),
+            design_name: f.design_name.as_deref(),
+            design_sha256: f.design_sha256.as_deref(),
+            since_ms: f.since_ms,
+            until_ms: f.until_ms,
+            after: f.after,
+            limit: f.limit,
+        };
+        let (rows, next) = s.jobs.list(&query)?;
+        let docs = rows
+            .into_iter()
             .map(|r| jobdoc::build(&s, r, false))
-            .collect::<Result<Vec<_>, _>>()
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok::<_, Problem>((docs, next, f))
     })
     .await?;
-    Ok(axum::Json(JobList { jobs: docs, limit }).into_response())
+    let next_cursor = next.map(cursor_of);
+    let next = next_cursor
+        .as_deref()
+        .map(|c| f.next_link(kind.collection(), c));
+    Ok(axum::Json(JobList {
+        jobs: docs,
+        limit: f.limit,
+        next_cursor,
+        links: ListLinks { next },
+    })
+    .into_response())
 }
 
 /// The answer of the list (openapi.yaml, `JobList`).
@@ -260,6 +450,17 @@ async fn list(
 struct JobList {
     jobs: Vec<JobDoc>,
     limit: usize,
+    /// The `cursor` of the next page; null on the last.
+    next_cursor: Option<String>,
+    links: ListLinks,
+}
+
+/// Where the next page is.
+#[derive(Debug, serde::Serialize)]
+struct ListLinks {
+    /// This list's address with every filter and the next page's cursor;
+    /// null on the last page.
+    next: Option<String>,
 }
 
 /// The design the job was submitted with, as posted (the review page redraws it).

@@ -5,7 +5,7 @@
 //! starts a throwaway server), and says so when it is not set.
 
 use super::queue::{Caps, Enqueued, NewJob};
-use super::{DEFAULT_LEASE, JobRow, JobStatus, Store, StoreError, StoreLocation};
+use super::{DEFAULT_LEASE, JobRow, JobStatus, ListQuery, Store, StoreError, StoreLocation};
 use crate::service::jobs::JobKind;
 use crate::service::queue::Lane;
 
@@ -28,6 +28,7 @@ fn new_job<'a>(id: &'a str, kind: JobKind, hash: &'a str, client: &'a str) -> Ne
         content_hash: hash,
         input: r#"{"design":{"name":"conformance"}}"#,
         design_name: Some("conformance"),
+        design_sha256: None,
         owner: None,
         client,
     }
@@ -110,6 +111,7 @@ fn suite(s: &Store) -> Result<(), StoreError> {
     lanes_and_turns(s)?;
     ends_and_documents(s)?;
     cancel_and_requeue(s)?;
+    lists(s)?;
     Ok(())
 }
 
@@ -180,7 +182,7 @@ fn ends_and_documents(s: &Store) -> Result<(), StoreError> {
     let failed = s.get(&id(2))?.expect("stored");
     assert_eq!(failed.status, JobStatus::Failed);
     assert_eq!(failed.error_json.as_deref(), Some(r#"{"status":422}"#));
-    assert_eq!(s.design_name(&id(2))?.as_deref(), Some("conformance"));
+    assert_eq!(s.design_key(&id(2))?.name.as_deref(), Some("conformance"));
     let done = s.enqueue(
         &new_job(&id(8), JobKind::SIMULATION, "h1", "z"),
         CAPS,
@@ -220,6 +222,136 @@ fn cancel_and_requeue(s: &Store) -> Result<(), StoreError> {
         (JobStatus::Cancelled, Some(0.5))
     );
     assert_eq!(s.cancel(&c2, 0.0)?, None, "already finished");
+    Ok(())
+}
+
+/// Every list filter alone and together, newest first; pages by place that
+/// neither repeat nor skip a job, among jobs of one millisecond too.
+fn lists(s: &Store) -> Result<(), StoreError> {
+    let kind = JobKind::DIFF;
+    let ids: Vec<String> = (40..52).map(id).collect();
+    let hashes: Vec<String> = (0..4).map(|i| format!("{i:064x}")).collect();
+    let name = |i: usize| if i % 3 == 1 { "Speed" } else { "Family" };
+    for (i, job) in ids.iter().enumerate() {
+        let content = format!("list {i}");
+        s.insert(&NewJob {
+            design_name: Some(name(i)),
+            design_sha256: Some(&hashes[i % 4]),
+            ..new_job(job, kind, &content, "l")
+        })?;
+        if i % 2 == 0 {
+            s.claim(job, "key-a")?;
+        }
+    }
+    let all = ListQuery {
+        kind,
+        status: None,
+        owner: None,
+        design_name: None,
+        design_sha256: None,
+        since_ms: None,
+        until_ms: None,
+        after: None,
+        limit: 200,
+    };
+    let listed = |q: &ListQuery<'_>| -> Result<Vec<String>, StoreError> {
+        Ok(s.list(q)?.into_iter().map(|(j, _)| j.id).collect())
+    };
+    let whole = s.list(&all)?;
+    let newest_first: Vec<String> = ids.iter().rev().cloned().collect();
+    assert_eq!(
+        listed(&all)?,
+        newest_first,
+        "newest first, ties by order of writing"
+    );
+    assert!(
+        whole
+            .windows(2)
+            .all(|w| w[0].1.created_unix_ms >= w[1].1.created_unix_ms)
+    );
+    // Each filter against the same filter applied here.
+    let expect = |keep: &dyn Fn(usize) -> bool| -> Vec<String> {
+        (0..ids.len())
+            .rev()
+            .filter(|&i| keep(i))
+            .map(|i| ids[i].clone())
+            .collect()
+    };
+    let q = ListQuery {
+        design_name: Some("Speed"),
+        ..all
+    };
+    assert_eq!(listed(&q)?, expect(&|i| name(i) == "Speed"));
+    let q = ListQuery {
+        design_sha256: Some(&hashes[2]),
+        ..all
+    };
+    assert_eq!(listed(&q)?, expect(&|i| i % 4 == 2));
+    let q = ListQuery {
+        owner: Some("key-a"),
+        design_name: Some("Family"),
+        design_sha256: Some(&hashes[0]),
+        ..all
+    };
+    assert_eq!(
+        listed(&q)?,
+        expect(&|i| i % 2 == 0 && name(i) == "Family" && i % 4 == 0)
+    );
+    assert_eq!(
+        listed(&ListQuery {
+            design_name: Some("speed"),
+            ..all
+        })?,
+        Vec::<String>::new(),
+        "names match exactly"
+    );
+    // Time bounds: since inclusive, until exclusive.
+    let t = whole[whole.len() / 2].1.created_unix_ms;
+    let created = |id: &str| {
+        whole
+            .iter()
+            .find(|(j, _)| j.id == id)
+            .map(|(j, _)| j.created_unix_ms)
+    };
+    let since = listed(&ListQuery {
+        since_ms: Some(t),
+        ..all
+    })?;
+    let until = listed(&ListQuery {
+        until_ms: Some(t),
+        ..all
+    })?;
+    assert!(since.iter().all(|i| created(i) >= Some(t)) && !since.is_empty());
+    assert!(until.iter().all(|i| created(i) < Some(t)));
+    assert_eq!(
+        since.len() + until.len(),
+        ids.len(),
+        "the two bounds split the list"
+    );
+    // Pages of 5 after each page's last place: the whole list once.
+    let mut paged = Vec::new();
+    let mut after = None;
+    loop {
+        let page = s.list(&ListQuery {
+            limit: 5,
+            after,
+            ..all
+        })?;
+        paged.extend(page.iter().map(|(j, _)| j.id.clone()));
+        match page.last() {
+            Some((_, place)) if page.len() == 5 => after = Some(*place),
+            _ => break,
+        }
+    }
+    assert_eq!(paged, newest_first);
+    // A job written after the first page was read: not on the later pages.
+    let first = s.list(&ListQuery { limit: 5, ..all })?;
+    s.insert(&new_job(&id(60), kind, "list late", "l"))?;
+    let rest = listed(&ListQuery {
+        after: first.last().map(|(_, p)| *p),
+        ..all
+    })?;
+    assert_eq!(rest, newest_first[5..].to_vec());
     Ok(())
 }
 

@@ -30,7 +30,7 @@ mod types;
 
 pub use pg::PgStore;
 pub use sqlite::SqliteStore;
-pub use types::{JobRow, JobStatus, StoreError, now_unix_ms};
+pub use types::{DesignKey, JobRow, JobStatus, ListPlace, ListQuery, StoreError, now_unix_ms};
 
 use crate::service::jobs::JobKind;
 use crate::service::keys::{self, KeyRow, Refusal};
@@ -145,16 +145,10 @@ impl Store {
         }
     }
 
-    /// Stores a new queued job and its input in one transaction.
-    pub fn insert(
-        &self,
-        id: &str,
-        kind: JobKind,
-        content_hash: &str,
-        input: &str,
-        design_name: Option<&str>,
-    ) -> Result<JobRow, StoreError> {
-        backend!(self, s => s.insert(id, kind, content_hash, input, design_name))
+    /// Stores a new queued job and its input in one transaction, whatever
+    /// the queue holds (its owner and client aside: see [`Store::enqueue`]).
+    pub fn insert(&self, job: &queue::NewJob<'_>) -> Result<JobRow, StoreError> {
+        backend!(self, s => s.insert(job))
     }
 
     pub fn get(&self, id: &str) -> Result<Option<JobRow>, StoreError> {
@@ -178,31 +172,10 @@ impl Store {
         backend!(self, s => s.find_reusable_owned(kind.as_str(), hash, owner))
     }
 
-    /// The newest jobs of `kind`, optionally of one status.
-    pub fn recent(
-        &self,
-        kind: JobKind,
-        status: Option<JobStatus>,
-        limit: usize,
-    ) -> Result<Vec<JobRow>, StoreError> {
-        match self {
-            Store::Sqlite(s) => s.recent(kind.as_str(), status, limit),
-            Store::Postgres(p) => p.recent(kind.as_str(), status, limit, None),
-        }
-    }
-
-    /// [`Store::recent`] among the jobs of key `owner`.
-    pub fn recent_owned(
-        &self,
-        kind: JobKind,
-        status: Option<JobStatus>,
-        limit: usize,
-        owner: &str,
-    ) -> Result<Vec<JobRow>, StoreError> {
-        match self {
-            Store::Sqlite(s) => s.recent_owned(kind.as_str(), status, limit, owner),
-            Store::Postgres(p) => p.recent(kind.as_str(), status, limit, Some(owner)),
-        }
+    /// The jobs a list asks for, newest first, each with its place (the
+    /// next page starts after the last one's).
+    pub fn list(&self, q: &ListQuery<'_>) -> Result<Vec<(JobRow, ListPlace)>, StoreError> {
+        backend!(self, s => s.list(q))
     }
 
     /// The request body a job was submitted with, checked against its
@@ -211,11 +184,11 @@ impl Store {
         backend!(self, s => s.input(id))
     }
 
-    /// The name of the design a job was submitted with (`design.name` of its
-    /// input), kept beside the input and read without it (a damaged input
-    /// leaves it readable); `None` when it has none.
-    pub fn design_name(&self, id: &str) -> Result<Option<String>, StoreError> {
-        backend!(self, s => s.design_name(id))
+    /// The name and hash of the design a job was submitted with
+    /// ([`DesignKey`]), kept beside the input and read without it (a damaged
+    /// input leaves them readable); empty when the job has no input.
+    pub fn design_key(&self, id: &str) -> Result<DesignKey, StoreError> {
+        backend!(self, s => s.design_key(id))
     }
 
     /// A done job's result document, checked.

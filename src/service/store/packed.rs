@@ -76,6 +76,13 @@ pub fn design_name(body: &serde_json::Value) -> Option<&str> {
     body.get("design")?.get("name")?.as_str()
 }
 
+/// SHA-256 of the `design` member of a request body as canonical JSON (keys
+/// sorted, no spaces): the `design.sha256` its result gives, kept beside the
+/// input so that lists find a design's jobs by it.
+pub fn design_sha256(body: &serde_json::Value) -> Option<String> {
+    body.get("design").map(crate::ride::request::content_hash)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,6 +20,9 @@ pub struct NewJob<'a> {
     pub input: &'a str,
     /// `design.name` of the input, when it is a string.
     pub design_name: Option<&'a str>,
+    /// SHA-256 of the input's `design` as canonical JSON
+    /// ([`super::packed::design_sha256`]).
+    pub design_sha256: Option<&'a str>,
     pub owner: Option<&'a str>,
     /// Whom the queue is fair to.
     pub client: &'a str,

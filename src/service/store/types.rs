@@ -187,3 +187,44 @@ pub fn now_unix_ms() -> i64 {
         .duration_since(UNIX_EPOCH)
         .map_or(0, |d| d.as_millis() as i64)
 }
+
+/// What a job's input says of its design, kept beside it.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct DesignKey {
+    /// `design.name`, when it is a string.
+    pub name: Option<String>,
+    /// SHA-256 of the `design` member as canonical JSON.
+    pub sha256: Option<String>,
+}
+
+/// A place in a job list, newest first: the job's creation time and its
+/// order of writing (SQLite's `rowid`, PostgreSQL's `seq`), which breaks
+/// ties between jobs of one millisecond. A list asked for from a place
+/// answers the jobs after it, so that pages neither repeat nor skip a job
+/// however many are submitted meanwhile.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ListPlace {
+    pub created_unix_ms: i64,
+    pub seq: i64,
+}
+
+/// What a job list asks for: jobs of `kind`, newest first, each filter
+/// left out when `None`.
+#[derive(Debug, Clone, Copy)]
+pub struct ListQuery<'a> {
+    pub kind: JobKind,
+    pub status: Option<JobStatus>,
+    /// Only this key's jobs.
+    pub owner: Option<&'a str>,
+    /// `design.name` exactly.
+    pub design_name: Option<&'a str>,
+    /// The design's SHA-256 ([`DesignKey::sha256`]), lower-case hex.
+    pub design_sha256: Option<&'a str>,
+    /// Created at or after (ms since the Unix epoch).
+    pub since_ms: Option<i64>,
+    /// Created before (ms since the Unix epoch).
+    pub until_ms: Option<i64>,
+    /// Only the jobs after this place.
+    pub after: Option<ListPlace>,
+    pub limit: usize,
+}

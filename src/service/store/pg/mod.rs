@@ -18,18 +18,51 @@ mod pool;
 pub mod queue;
 
 use super::packed;
-use super::{Doc, JobRow, JobStatus, StoreError, StoreFault};
+use super::{DesignKey, Doc, JobRow, JobStatus, ListPlace, ListQuery, StoreError, StoreFault};
 use crate::service::keys::{KeyRow, Role};
 use pool::Pool;
 use postgres::error::SqlState;
 use postgres::{GenericClient, Row};
 use std::sync::Mutex;
 
+/// A migration's step in Rust, run in its transaction after its SQL: what
+/// SQL cannot compute (a hash of canonical JSON).
+type Hook = fn(&mut postgres::Transaction<'_>) -> Result<(), postgres::Error>;
+
 /// The schema, as versioned migrations applied in order.
-const MIGRATIONS: &[&str] = &[
-    include_str!("migrations/0001_schema.sql"),
-    include_str!("migrations/0002_input_checksums.sql"),
+const MIGRATIONS: &[(&str, Option<Hook>)] = &[
+    (include_str!("migrations/0001_schema.sql"), None),
+    (include_str!("migrations/0002_input_checksums.sql"), None),
+    (
+        include_str!("migrations/0003_design_hash.sql"),
+        Some(hash_old_designs),
+    ),
 ];
+
+/// Version 3's hook: every input whose body parses gets its design's
+/// SHA-256 (see `migrations/0003_design_hash.sql`), a row at a time.
+fn hash_old_designs(tx: &mut postgres::Transaction<'_>) -> Result<(), postgres::Error> {
+    let ids: Vec<String> = tx
+        .query("SELECT job_id FROM inputs", &[])?
+        .iter()
+        .map(|r| r.get(0))
+        .collect();
+    for id in ids {
+        let row = tx.query_one("SELECT body FROM inputs WHERE job_id = $1", &[&id])?;
+        let body: String = row.get(0);
+        let sha = serde_json::from_str::<serde_json::Value>(&body)
+            .ok()
+            .as_ref()
+            .and_then(packed::design_sha256);
+        if let Some(sha) = sha {
+            tx.execute(
+                "UPDATE inputs SET design_sha256 = $2 WHERE job_id = $1",
+                &[&id, &sha],
+            )?;
+        }
+    }
+    Ok(())
+}
 
 /// The schema version this build writes.
 pub const SCHEMA_VERSION: usize = MIGRATIONS.len();
@@ -45,7 +78,6 @@ pub const QUEUED_CHANNEL: &str = "slidecheck_queued";
 
 pub(super) use super::types::JOB_COLUMNS as COLUMNS;
 use super::types::StoredJob;
-use crate::service::jobs::JobKind;
 
 /// An engine error as a [`StoreError`].
 pub(super) fn db(e: postgres::Error) -> StoreError {
@@ -66,10 +98,6 @@ fn row_to_job(r: &Row) -> Result<JobRow, postgres::Error> {
         progress: r.try_get(9)?,
     }
     .into_row())
-}
-
-fn rows_to_jobs(rows: &[Row]) -> Result<Vec<JobRow>, postgres::Error> {
-    rows.iter().map(row_to_job).collect()
 }
 
 fn row_to_key(r: &Row) -> Result<KeyRow, postgres::Error> {
@@ -149,10 +177,13 @@ fn migrate(c: &mut postgres::Client, name: &str) -> Result<usize, StoreError> {
             elsewhere: "another --database",
         });
     }
-    for (i, sql) in MIGRATIONS.iter().enumerate().skip(found) {
+    for (i, (sql, hook)) in MIGRATIONS.iter().enumerate().skip(found) {
         let version = (i + 1) as i32;
-        tx.batch_execute(sql)
-            .map_err(|e| StoreError::Migration(format!("version {version}: {e}")))?;
+        let failed = |e: postgres::Error| StoreError::Migration(format!("version {version}: {e}"));
+        tx.batch_execute(sql).map_err(failed)?;
+        if let Some(hook) = hook {
+            hook(&mut tx).map_err(failed)?;
+        }
         tx.execute(
             "INSERT INTO schema_version (version, applied_unix_ms) \
              VALUES ($1, (extract(epoch FROM now()) * 1000)::BIGINT)",
@@ -284,22 +315,11 @@ impl PgStore {
     }
 
     /// Stores a new queued job and its input, whatever the queue holds.
-    pub fn insert(
-        &self,
-        id: &str,
-        kind: JobKind,
-        content_hash: &str,
-        input: &str,
-        design_name: Option<&str>,
-    ) -> Result<JobRow, StoreError> {
+    pub fn insert(&self, job: &NewJob<'_>) -> Result<JobRow, StoreError> {
         let job = NewJob {
-            id,
-            kind,
-            content_hash,
-            input,
-            design_name,
             owner: None,
             client: "",
+            ..*job
         };
         match self.enqueue(&job, None)? {
             Enqueued::New(row) | Enqueued::Existing(row) => Ok(row),
@@ -362,12 +382,14 @@ impl PgStore {
                 );
             };
             tx.execute(
-                "INSERT INTO inputs (job_id, body, design_name, sha256) VALUES ($1, $2, $3, $4)",
+                "INSERT INTO inputs (job_id, body, design_name, sha256, design_sha256) \
+                 VALUES ($1, $2, $3, $4, $5)",
                 &[
                     &job.id,
                     &job.input,
                     &job.design_name,
                     &crate::hash::sha256_hex(job.input.as_bytes()),
+                    &job.design_sha256,
                 ],
             )?;
             tx.execute(
@@ -419,26 +441,52 @@ impl PgStore {
         self.with(|c| find_reusable(c, kind, hash, owner))
     }
 
-    /// The newest jobs of `kind`, optionally of one status and of one
-    /// owner.
-    pub fn recent(
-        &self,
-        kind: &str,
-        status: Option<JobStatus>,
-        limit: usize,
-        owner: Option<&str>,
-    ) -> Result<Vec<JobRow>, StoreError> {
-        let status = status.map(JobStatus::as_str);
-        self.with(|c| {
-            rows_to_jobs(&c.query(
+    /// See [`super::Store::list`]: one statement, each filter a parameter
+    /// that is NULL when unused.
+    pub fn list(&self, q: &ListQuery<'_>) -> Result<Vec<(JobRow, ListPlace)>, StoreError> {
+        let status = q.status.map(JobStatus::as_str);
+        let (after_ms, after_seq) = q
+            .after
+            .map_or((None, None), |p| (Some(p.created_unix_ms), Some(p.seq)));
+        let rows = self.with(|c| {
+            c.query(
                 &format!(
-                    "SELECT {COLUMNS} FROM jobs WHERE kind = $1 \
-                     AND ($2::TEXT IS NULL OR status = $2) AND ($4::TEXT IS NULL OR owner = $4) \
-                     ORDER BY created_unix_ms DESC, seq DESC LIMIT $3"
+                    "SELECT {COLUMNS}, jobs.seq FROM jobs \
+                     LEFT JOIN inputs ON inputs.job_id = jobs.id \
+                     WHERE kind = $1 AND ($2::TEXT IS NULL OR status = $2) \
+                     AND ($3::TEXT IS NULL OR owner = $3) \
+                     AND ($4::TEXT IS NULL OR inputs.design_name = $4) \
+                     AND ($5::TEXT IS NULL OR inputs.design_sha256 = $5) \
+                     AND ($6::BIGINT IS NULL OR created_unix_ms >= $6) \
+                     AND ($7::BIGINT IS NULL OR created_unix_ms < $7) \
+                     AND ($8::BIGINT IS NULL OR created_unix_ms < $8 \
+                          OR (created_unix_ms = $8 AND jobs.seq < $9)) \
+                     ORDER BY created_unix_ms DESC, jobs.seq DESC LIMIT $10"
                 ),
-                &[&kind, &status, &(limit as i64), &owner],
-            )?)
-        })
+                &[
+                    &q.kind.as_str(),
+                    &status,
+                    &q.owner,
+                    &q.design_name,
+                    &q.design_sha256,
+                    &q.since_ms,
+                    &q.until_ms,
+                    &after_ms,
+                    &after_seq,
+                    &(q.limit as i64),
+                ],
+            )
+        })?;
+        rows.iter()
+            .map(|r| {
+                let place = ListPlace {
+                    created_unix_ms: r.try_get(4)?,
+                    seq: r.try_get(10)?,
+                };
+                Ok((row_to_job(r)?, place))
+            })
+            .collect::<Result<_, postgres::Error>>()
+            .map_err(db)
     }
 
     /// The request body of job `id`, checked against its SHA-256.
@@ -453,12 +501,17 @@ impl PgStore {
             .map_err(|reason| super::damaged(id, Doc::Input, reason))
     }
 
-    pub fn design_name(&self, id: &str) -> Result<Option<String>, StoreError> {
+    pub fn design_key(&self, id: &str) -> Result<DesignKey, StoreError> {
         self.with(|c| {
-            Ok(
-                c.query_opt("SELECT design_name FROM inputs WHERE job_id = $1", &[&id])?
-                    .and_then(|r| r.get(0)),
-            )
+            Ok(c.query_opt(
+                "SELECT design_name, design_sha256 FROM inputs WHERE job_id = $1",
+                &[&id],
+            )?
+            .map(|r| DesignKey {
+                name: r.get(0),
+                sha256: r.get(1),
+            })
+            .unwrap_or_default())
         })
     }
 

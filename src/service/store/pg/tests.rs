@@ -3,6 +3,7 @@
 //! makes a database of its own there. Without it the tests say so and pass.
 
 use super::*;
+use crate::service::jobs::JobKind;
 use crate::service::store::{DEFAULT_LEASE, Store, StoreLocation};
 use std::time::Duration;
 
@@ -31,6 +32,7 @@ fn job<'a>(id: &'a str, kind: &'a str, hash: &'a str, client: &'a str) -> NewJob
         content_hash: hash,
         input: "{\"design\":{\"name\":\"n\"}}",
         design_name: Some("n"),
+        design_sha256: None,
         owner: None,
         client,
     }
@@ -73,7 +75,7 @@ fn life_cycle(s: &Store, pg: &PgStore) -> Result<(), StoreError> {
         pg.enqueue(&job("a2", "simulation", "h1", "y"), None)?,
         Enqueued::Existing(j) if j.id == "a"
     ));
-    assert_eq!(s.design_name("a")?.as_deref(), Some("n"));
+    assert_eq!(s.design_key("a")?.name.as_deref(), Some("n"));
     let a = pg
         .claim_next(false, &many_rides(), 1)?
         .map(|(j, client)| (j.id, client));
@@ -296,6 +298,49 @@ fn a_newer_schema_is_refused_and_ends_are_heard() -> Result<(), StoreError> {
         Err(e) => panic!("refused for the wrong reason: {e}"),
         Ok(_) => panic!("a newer schema was opened"),
     }
+    Ok(())
+}
+
+/// A database of version 2 (before inputs kept their design's hash) is
+/// migrated with its inputs hashed: the design's SHA-256 as the service
+/// writes it for a new job, none for a body that does not parse.
+#[test]
+fn old_inputs_get_their_design_hash() -> Result<(), StoreError> {
+    let Some(url) = fresh() else { return Ok(()) };
+    let mut c = postgres::Client::connect(&url, postgres::NoTls).map_err(db)?;
+    let mut tx = c.transaction().map_err(db)?;
+    tx.batch_execute(
+        "CREATE TABLE schema_version (version INTEGER PRIMARY KEY, applied_unix_ms BIGINT NOT NULL)",
+    )
+    .map_err(db)?;
+    for (i, (sql, _)) in MIGRATIONS[..2].iter().enumerate() {
+        tx.batch_execute(sql).map_err(db)?;
+        tx.execute(
+            "INSERT INTO schema_version VALUES ($1, 0)",
+            &[&(i as i32 + 1)],
+        )
+        .map_err(db)?;
+    }
+    tx.batch_execute(
+        "INSERT INTO jobs (id, kind, status, content_hash, created_unix_ms) VALUES \
+           ('old', 'check', 'done', 'h', 1), ('torn', 'check', 'done', 'h2', 2); \
+         INSERT INTO inputs (job_id, body, design_name) VALUES \
+           ('old', '{\"design\": {\"points\": [[0, 0, 3]], \"name\": \"Old\"}}', 'Old'), \
+           ('torn', '{\"design\": {\"na', NULL);",
+    )
+    .map_err(db)?;
+    tx.commit().map_err(db)?;
+    drop(c);
+    let s = PgStore::open(&url, 10_000)?;
+    let old = s.design_key("old")?;
+    assert_eq!(old.name.as_deref(), Some("Old"));
+    assert_eq!(
+        old.sha256,
+        Some(crate::hash::sha256_hex(
+            br#"{"name":"Old","points":[[0,0,3]]}"#
+        ))
+    );
+    assert_eq!(s.design_key("torn")?.sha256, None);
     Ok(())
 }
 

@@ -6,7 +6,7 @@
 //! process being killed (`kill -9`); only an operating-system crash may lose
 //! the last commits. A job is answered `202` only after its row is committed.
 //!
-//! Schema (version 6, see [`migrations`]): `jobs` holds one row per job with
+//! Schema (version 7, see [`migrations`]): `jobs` holds one row per job with
 //! its `kind` (`simulation` or `check`) and, once cancelled, the progress it
 //! had reached; `inputs` the request body, `results` the result document and
 //! a simulation's series, `reports` a check's HTML report. Results, series
@@ -14,7 +14,7 @@
 //! of the text ([`packed`]), checked on every read: a changed byte is a
 //! [`StoreError::Corrupt`], never a document served wrong. An input keeps
 //! the SHA-256 of its body, checked the same way, and the design's name
-//! beside it. Rows written before version 5 (plain text, `codec` NULL) are
+//! and SHA-256 beside it (lists filter by them). Rows written before version 5 (plain text, `codec` NULL) are
 //! packed by version 6's migration; after it a NULL codec is damage.
 
 /// A full disk: recognising it, the reserve file, free space.
@@ -25,7 +25,10 @@ mod owners;
 mod queue;
 
 use super::packed;
-use super::{Doc, JobRow, JobStatus, StoreError, StoreFault, now_unix_ms};
+use super::queue::NewJob;
+use super::{
+    DesignKey, Doc, JobRow, JobStatus, ListPlace, ListQuery, StoreError, StoreFault, now_unix_ms,
+};
 
 use rusqlite::types::ValueRef;
 use rusqlite::{Connection, OptionalExtension, params};
@@ -45,6 +48,10 @@ fn migrations() -> Migrations<'static> {
         M::up(include_str!("migrations/0004_keys.sql")),
         M::up(include_str!("migrations/0005_packed.sql")),
         M::up_with_hook(include_str!("migrations/0006_checked.sql"), pack_old_rows),
+        M::up_with_hook(
+            include_str!("migrations/0007_design_hash.sql"),
+            hash_old_designs,
+        ),
     ])
 }
 
@@ -52,7 +59,32 @@ fn migrations() -> Migrations<'static> {
 pub const SQLITE_FILE: &str = "slidecheck.sqlite3";
 
 /// The schema version this build writes (the number of [`migrations`]).
-pub const SCHEMA_VERSION: usize = 6;
+pub const SCHEMA_VERSION: usize = 7;
+
+/// Version 7's hook: every input whose body parses gets its design's
+/// SHA-256 (see `migrations/0007_design_hash.sql`), row by row.
+fn hash_old_designs(tx: &rusqlite::Transaction<'_>) -> rusqlite_migration::HookResult {
+    let ids: Vec<String> = {
+        let mut st = tx.prepare("SELECT job_id FROM inputs")?;
+        let rows = st.query_map([], |r| r.get(0))?;
+        rows.collect::<rusqlite::Result<_>>()?
+    };
+    for id in ids {
+        let body = tx.query_row("SELECT body FROM inputs WHERE job_id = ?1", [&id], |r| {
+            Ok(match r.get_ref(0)? {
+                ValueRef::Text(b) | ValueRef::Blob(b) => serde_json::from_slice(b).ok(),
+                _ => None,
+            })
+        })?;
+        if let Some(sha) = body.as_ref().and_then(packed::design_sha256) {
+            tx.execute(
+                "UPDATE inputs SET design_sha256 = ?2 WHERE job_id = ?1",
+                params![id, sha],
+            )?;
+        }
+    }
+    Ok(())
+}
 
 /// Version 6's hook: every input gets its checksum and design name, every
 /// result, series and report from before version 5 is packed (see
@@ -165,7 +197,6 @@ fn migrate(c: &mut Connection, path: &Path) -> Result<(), StoreError> {
 }
 
 use super::types::{JOB_COLUMNS as COLUMNS, StoredJob};
-use crate::service::jobs::JobKind;
 
 /// An engine error as a [`StoreError`].
 pub(super) fn db(e: rusqlite::Error) -> StoreError {
@@ -428,16 +459,10 @@ impl SqliteStore {
         out.map_err(db)
     }
 
-    /// Stores a new queued job and its input in one transaction.
-    /// `design_name` is the input's `design.name`, kept beside it for lists.
-    pub fn insert(
-        &self,
-        id: &str,
-        kind: JobKind,
-        content_hash: &str,
-        input: &str,
-        design_name: Option<&str>,
-    ) -> Result<JobRow, StoreError> {
+    /// Stores a new queued job and its input in one transaction, with the
+    /// input's design name and hash beside it for lists.
+    pub fn insert(&self, job: &NewJob<'_>) -> Result<JobRow, StoreError> {
+        let (id, kind, content_hash, input) = (job.id, job.kind, job.content_hash, job.input);
         let now = now_unix_ms();
         let sha256 = crate::hash::sha256_hex(input.as_bytes());
         self.write(|c| {
@@ -448,8 +473,9 @@ impl SqliteStore {
                 params![id, kind.as_str(), content_hash, now],
             )?;
             tx.execute(
-                "INSERT INTO inputs (job_id, body, sha256, design_name) VALUES (?1, ?2, ?3, ?4)",
-                params![id, input, sha256, design_name],
+                "INSERT INTO inputs (job_id, body, sha256, design_name, design_sha256) \
+                 VALUES (?1, ?2, ?3, ?4, ?5)",
+                params![id, input, sha256, job.design_name, job.design_sha256],
             )?;
             tx.commit()
         })?;
@@ -494,21 +520,45 @@ impl SqliteStore {
         })
     }
 
-    /// The newest jobs of `kind`, optionally of one status.
-    pub fn recent(
-        &self,
-        kind: &str,
-        status: Option<JobStatus>,
-        limit: usize,
-    ) -> Result<Vec<JobRow>, StoreError> {
+    /// See [`crate::service::store::Store::list`]. Every filter is a
+    /// parameter that is NULL when unused, so that one statement serves
+    /// every list.
+    pub fn list(&self, q: &ListQuery<'_>) -> Result<Vec<(JobRow, ListPlace)>, StoreError> {
+        let (after_ms, after_seq) = q
+            .after
+            .map_or((None, None), |p| (Some(p.created_unix_ms), Some(p.seq)));
         self.read(|c| {
-            let mut st = c.prepare(&format!(
-                "SELECT {COLUMNS} FROM jobs WHERE kind = ?1 AND (?2 IS NULL OR status = ?2) \
-                 ORDER BY created_unix_ms DESC, rowid DESC LIMIT ?3"
+            let mut st = c.prepare_cached(&format!(
+                "SELECT {COLUMNS}, jobs.rowid FROM jobs \
+                 LEFT JOIN inputs ON inputs.job_id = jobs.id \
+                 WHERE kind = ?1 AND (?2 IS NULL OR status = ?2) AND (?3 IS NULL OR owner = ?3) \
+                 AND (?4 IS NULL OR inputs.design_name = ?4) \
+                 AND (?5 IS NULL OR inputs.design_sha256 = ?5) \
+                 AND (?6 IS NULL OR created_unix_ms >= ?6) AND (?7 IS NULL OR created_unix_ms < ?7) \
+                 AND (?8 IS NULL OR created_unix_ms < ?8 \
+                      OR (created_unix_ms = ?8 AND jobs.rowid < ?9)) \
+                 ORDER BY created_unix_ms DESC, jobs.rowid DESC LIMIT ?10"
             ))?;
             let rows = st.query_map(
-                params![kind, status.map(JobStatus::as_str), limit as i64],
-                row_to_job,
+                params![
+                    q.kind.as_str(),
+                    q.status.map(JobStatus::as_str),
+                    q.owner,
+                    q.design_name,
+                    q.design_sha256,
+                    q.since_ms,
+                    q.until_ms,
+                    after_ms,
+                    after_seq,
+                    q.limit as i64
+                ],
+                |r| {
+                    let place = ListPlace {
+                        created_unix_ms: r.get(4)?,
+                        seq: r.get(10)?,
+                    };
+                    Ok((row_to_job(r)?, place))
+                },
             )?;
             rows.collect()
         })
@@ -538,18 +588,23 @@ impl SqliteStore {
             .map_err(|reason| super::damaged(id, Doc::Input, reason))
     }
 
-    /// The name of the design a job was submitted with (`design.name` of its
-    /// input), kept beside the input: a damaged input leaves it readable.
-    pub fn design_name(&self, id: &str) -> Result<Option<String>, StoreError> {
+    /// The name and hash of the design a job was submitted with, kept
+    /// beside the input: a damaged input leaves them readable.
+    pub fn design_key(&self, id: &str) -> Result<DesignKey, StoreError> {
         self.read(|c| {
             c.query_row(
-                "SELECT design_name FROM inputs WHERE job_id = ?1",
+                "SELECT design_name, design_sha256 FROM inputs WHERE job_id = ?1",
                 [id],
-                |r| r.get::<_, Option<String>>(0),
+                |r| {
+                    Ok(DesignKey {
+                        name: r.get(0)?,
+                        sha256: r.get(1)?,
+                    })
+                },
             )
             .optional()
         })
-        .map(Option::flatten)
+        .map(Option::unwrap_or_default)
     }
 
     /// Reads one stored document of job `id`, unpacked and checked.

@@ -1,10 +1,8 @@
 //! The store's side of API keys and job ownership (schema version 4): who
-//! owns a job, the lists and reuse scoped to one owner, the keys table, and
+//! owns a job, reuse scoped to one owner, the keys table, and
 //! the unlocked store `slidecheck keys` uses.
 
-use super::{
-    COLUMNS, JobRow, JobStatus, SqliteStore, StoreError, migrate, open_connection, row_to_job,
-};
+use super::{COLUMNS, JobRow, SqliteStore, StoreError, migrate, open_connection, row_to_job};
 use crate::service::keys::{KeyRow, Role};
 use rusqlite::{OptionalExtension, params};
 use std::path::Path;
@@ -151,27 +149,6 @@ impl SqliteStore {
                 row_to_job,
             )
             .optional()
-        })
-    }
-
-    /// [`SqliteStore::recent`] among the jobs of key `owner`.
-    pub fn recent_owned(
-        &self,
-        kind: &str,
-        status: Option<JobStatus>,
-        limit: usize,
-        owner: &str,
-    ) -> Result<Vec<JobRow>, StoreError> {
-        self.read(|c| {
-            let mut st = c.prepare(&format!(
-                "SELECT {COLUMNS} FROM jobs WHERE kind = ?1 AND (?2 IS NULL OR status = ?2) \
-                 AND owner = ?4 ORDER BY created_unix_ms DESC, rowid DESC LIMIT ?3"
-            ))?;
-            let rows = st.query_map(
-                params![kind, status.map(JobStatus::as_str), limit as i64, owner],
-                row_to_job,
-            )?;
-            rows.collect()
         })
     }
 }

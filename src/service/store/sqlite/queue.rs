@@ -54,13 +54,7 @@ impl SqliteStore {
             Err(Full::Queue) => return Ok(Enqueued::QueueFull),
             Err(Full::Share(_)) => return Ok(Enqueued::ShareFull),
         };
-        let row = self.insert(
-            job.id,
-            job.kind,
-            job.content_hash,
-            job.input,
-            job.design_name,
-        )?;
+        let row = self.insert(job)?;
         if let Some(owner) = job.owner {
             self.claim(job.id, owner)?;
         }

@@ -1,6 +1,21 @@
 //! The store against a real SQLite file: life cycle, restart, cancel.
 
 use super::*;
+use crate::service::jobs::JobKind;
+
+/// A job of `kind` with an empty input, owned by nobody.
+fn bare<'a>(id: &'a str, kind: JobKind, hash: &'a str) -> NewJob<'a> {
+    NewJob {
+        id,
+        kind,
+        content_hash: hash,
+        input: "{}",
+        design_name: None,
+        design_sha256: None,
+        owner: None,
+        client: "",
+    }
+}
 
 #[test]
 fn life_cycle_and_recovery() -> Result<(), StoreError> {
@@ -9,14 +24,14 @@ fn life_cycle_and_recovery() -> Result<(), StoreError> {
         source,
     })?;
     let s = SqliteStore::open(dir.path())?;
-    s.insert("a", JobKind::SIMULATION, "h1", "{}", None)?;
-    s.insert("b", JobKind::SIMULATION, "h2", "{}", None)?;
+    s.insert(&bare("a", JobKind::SIMULATION, "h1"))?;
+    s.insert(&bare("b", JobKind::SIMULATION, "h2"))?;
     assert!(s.mark_running("a")?);
     assert!(!s.mark_running("a")?, "already running");
     assert!(s.finish_done("a", "{\"r\":1}", Some("[]"), None)?);
     assert_eq!(s.document("a", Doc::Result)?.as_deref(), Some("{\"r\":1}"));
     assert_eq!(s.document("a", Doc::Report)?, None);
-    s.insert("c", JobKind::CHECK, "h3", "{}", None)?;
+    s.insert(&bare("c", JobKind::CHECK, "h3"))?;
     assert!(s.mark_running("c")?);
     assert!(s.finish_done("c", "{}", None, Some("<html></html>"))?);
     assert_eq!(
@@ -102,7 +117,13 @@ fn older_schemas_are_migrated_and_newer_ones_refused() -> Result<(), StoreError>
         s.input("old")?.as_deref(),
         Some("{\"design\": {\"name\": \"Old\"}}")
     );
-    assert_eq!(s.design_name("old")?.as_deref(), Some("Old"));
+    assert_eq!(s.design_key("old")?.name.as_deref(), Some("Old"));
+    // The design's hash as the service writes it now: the `design` member
+    // as canonical JSON.
+    assert_eq!(
+        s.design_key("old")?.sha256,
+        Some(crate::hash::sha256_hex(br#"{"name":"Old"}"#))
+    );
     let plain: i64 = s.read(|c| {
         c.query_row(
             "SELECT (SELECT count(*) FROM results WHERE codec IS NULL) + \
@@ -116,9 +137,9 @@ fn older_schemas_are_migrated_and_newer_ones_refused() -> Result<(), StoreError>
     for e in [s.document("torn", Doc::Result), s.input("torn")] {
         assert!(matches!(e, Err(StoreError::Corrupt { .. })), "{e:?}");
     }
-    assert_eq!(s.design_name("torn")?, None);
+    assert_eq!(s.design_key("torn")?, DesignKey::default());
     // It can be cancelled-with-progress like a new one.
-    s.insert("new", JobKind::CHECK, "h2", "{}", None)?;
+    s.insert(&bare("new", JobKind::CHECK, "h2"))?;
     assert_eq!(s.cancel("new", 0.5)?, Some(JobStatus::Queued));
     assert_eq!(s.get("new")?.and_then(|j| j.progress), Some(0.5));
     let version: i64 = s.read(|c| c.query_row("PRAGMA user_version", [], |r| r.get(0)))?;
