@@ -1747,6 +1747,14 @@ components:
         bin_m: {type: number, minimum: 0.05, maximum: 10, default: 0.5}
         dispatch_gap_m: {type: number, minimum: 0, maximum: 100, default: 5}
         wall_margin_m: {type: number, minimum: 0, maximum: 10, default: 0.2}
+        hints:
+          description: 'What would pass: for each failing zone, the design parameter that governs it searched by riding (docs/contract.md, "The check", `hints`). `true` is at most 1,000 rides; `false` or null none.'
+          oneOf:
+            - {type: ['boolean', 'null']}
+            - type: object
+              additionalProperties: false
+              properties:
+                max_rides: {type: integer, minimum: 1, maximum: 10000, default: 1000}
         dt_s: {type: number, minimum: 0.00001, maximum: 0.01, default: 0.002}
         g_filter_hz: {type: number, minimum: 0, maximum: 50}
         max_time_s: {type: number, exclusiveMinimum: 0, maximum: 600, default: 120}
@@ -1980,6 +1988,51 @@ components:
             loss_air_j: {type: array, items: {type: number}}
             loss_water_j: {type: array, items: {type: number}}
             loss_friction_j: {type: array, items: {type: number}}
+        hints: {$ref: '#/components/schemas/Hints'}
+    Hints:
+      type: object
+      description: Only when the options ask for hints. One item per failing zone, in the order of `danger_zones`.
+      required: [max_rides, rides, capped, items]
+      additionalProperties: false
+      properties:
+        max_rides: {type: integer}
+        rides: {type: integer, description: 'Rides taken: the searches'' single rides and the checks run again.'}
+        capped: {type: boolean, description: The cap cut a search or a check short.}
+        items:
+          type: array
+          items:
+            type: object
+            required: [zone, kind, rule, from_m, to_m, case, field, element, element_from_m, element_to_m, value, needed, searched_to, finding, check_then, zone_passes_check, rides, text]
+            additionalProperties: false
+            properties:
+              zone: {type: integer, description: The zone's index in `danger_zones`.}
+              kind: {type: string}
+              rule: {type: string}
+              from_m: {type: number}
+              to_m: {type: number}
+              case: {type: integer, description: 'The governing case (its index in `cases`), the one ridden.'}
+              field: {type: [string, 'null'], description: 'The design field searched, e.g. `elements[3].bend_radius_m`.'}
+              element: {type: [integer, 'null']}
+              element_from_m: {type: [number, 'null']}
+              element_to_m: {type: [number, 'null']}
+              value: {type: [number, 'null'], description: 'The field''s value in the design; for a points design the local radius.'}
+              needed: {type: [number, 'null'], description: 'The smallest value found that passes; for a points design the estimate.'}
+              searched_to: {type: [number, 'null']}
+              finding: {type: string, enum: [passes, passes_governing_case, none_in_range, capped, estimate, no_parameter]}
+              check_then:
+                oneOf:
+                  - {type: 'null'}
+                  - type: object
+                    required: [outcome, pass, failing_rules, headline]
+                    additionalProperties: false
+                    properties:
+                      outcome: {type: string}
+                      pass: {type: boolean}
+                      failing_rules: {type: array, items: {type: string}}
+                      headline: {type: string}
+              zone_passes_check: {type: [boolean, 'null']}
+              rides: {type: integer}
+              text: {type: string}
     EnvelopeColumn:
       type: object
       required: [value, case]

@@ -19,6 +19,8 @@
 pub mod dispatch;
 /// The worst case per chute position.
 pub mod envelope;
+/// What would pass: the parameter governing each failing zone, searched.
+pub mod hints;
 /// When a check ran and the design's hashes.
 pub mod identity;
 /// The rider population: grid or seeded sample.
@@ -42,7 +44,7 @@ pub use result::{CheckResult, basis_text, rule_label};
 use crate::geometry::audit::{AuditOptions, Finding, audit_with};
 use crate::rides::Rides;
 use crate::safety::DangerZone;
-use crate::sim::{self, Observer, Outcome, RunError};
+use crate::sim::{self, Observer, Outcome, RunError, Share};
 use dispatch::{Arrivals, Dispatcher, Grid, Trace};
 use envelope::{Bins, Envelope, RideBins};
 use rayon::prelude::*;
@@ -126,8 +128,29 @@ pub fn run_on(
     let cases = o.population.cases();
     let bins = Bins::new(axis.length_m(), o.bin_m);
     let grid = Grid::new(o.sim.start_s_m, axis.length_m(), o.dispatch_gap_m);
-    let tally = ride_all(rides, req, &cases, &bins, &grid, obs)?;
-    Ok(tally.result(req, audit))
+    let Some(hint_options) = o.hints else {
+        let tally = ride_all(rides, req, &cases, &bins, &grid, obs)?;
+        return Ok(tally.result(req, audit));
+    };
+    // The check takes the first half of the progress, the hints the rest.
+    let tally = ride_all(
+        rides,
+        req,
+        &cases,
+        &bins,
+        &grid,
+        &mut Share::new(obs, 0.0, 0.5),
+    )?;
+    let mut result = tally.result(req, audit);
+    let found = hints::hints(
+        req,
+        &result,
+        hint_options,
+        rides,
+        &mut Share::new(obs, 0.5, 0.5),
+    )?;
+    result.hints = Some(found);
+    Ok(result)
 }
 
 /// The design audit, judged at the population's friction and push-off ranges.
@@ -408,6 +431,7 @@ impl Tally {
             cases: cases_out,
             envelope,
             budget: self.budget,
+            hints: None,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! read and validated once, every problem reported with its field path
 //! (`options.friction[2]`, `design.elements[3].bend_radius_m`).
 
+use super::hints::{DEFAULT_HINT_RIDES, HintOptions, MAX_HINT_RIDES};
 use super::population::{FrictionFrom, Population};
 use super::population_input::read_population;
 use crate::geometry::Design;
@@ -38,6 +39,8 @@ pub struct CheckOptions {
     pub sim: SimOptions,
     /// Width of the envelope's chute-position bins (m), 0.05-10.
     pub bin_m: f64,
+    /// What would pass, searched for every failing zone; `None`: not asked.
+    pub hints: Option<HintOptions>,
     /// Safety gap between consecutive riders' centres of mass (m), 0-100.
     pub dispatch_gap_m: f64,
     /// The audit's clearance between parts of the tube beyond two radii (m).
@@ -73,6 +76,7 @@ const OPTION_FIELDS: &[&str] = &[
     "max_time_s",
     "start_s_m",
     "sample_interval_s",
+    "hints",
 ];
 const SIM_FIELDS: &[&str] = &[
     "model",
@@ -141,6 +145,47 @@ fn population_misfits(options: &CheckOptions, design: &Design) -> Vec<crate::inp
     }
 }
 
+/// `options.hints`: `true` (the default cap of rides), `false` or null (no
+/// hints), or `{"max_rides": N}`.
+fn read_hints(r: &mut Reader, v: Option<&Value>) -> Option<HintOptions> {
+    match v {
+        None | Some(Value::Null) | Some(Value::Bool(false)) => None,
+        Some(Value::Bool(true)) => Some(HintOptions {
+            max_rides: DEFAULT_HINT_RIDES,
+            given: false,
+        }),
+        Some(Value::Object(o)) => {
+            r.deny_unknown(o, "hints", &["max_rides"]);
+            let max = r
+                .opt_num(
+                    o,
+                    "hints",
+                    "max_rides",
+                    Num::Range {
+                        min: 1.0,
+                        max: MAX_HINT_RIDES as f64,
+                    },
+                )
+                .unwrap_or(DEFAULT_HINT_RIDES as f64);
+            let given = o.get("max_rides").is_some_and(|v| !v.is_null());
+            if max.fract() != 0.0 {
+                r.error("hints.max_rides", "must be a whole number of rides");
+            }
+            Some(HintOptions {
+                max_rides: max as usize,
+                given,
+            })
+        }
+        Some(_) => {
+            r.error(
+                "hints",
+                "must be true, false or {\"max_rides\": N} (N 1-10000)",
+            );
+            None
+        }
+    }
+}
+
 impl CheckOptions {
     /// Reads an `options` object (absent = the defaults). Paths are relative
     /// (`friction[2]`).
@@ -184,6 +229,7 @@ impl CheckOptions {
         let wall_margin_m = r
             .opt_num(obj, "", "wall_margin_m", Num::NonNegative { max: 10.0 })
             .unwrap_or(DEFAULT_WALL_MARGIN_M);
+        let hints = read_hints(&mut r, obj.get("hints"));
         let sim = SimOptions::from_json(Some(&sim_fields(obj, SIM_FIELDS, choice.as_ref())));
         let mut errors = r.finish(()).err().map(|e| e.errors).unwrap_or_default();
         if let Err(e) = &sim {
@@ -199,6 +245,7 @@ impl CheckOptions {
                 bin_m,
                 dispatch_gap_m,
                 wall_margin_m,
+                hints,
             }),
             _ => Err(InputError { errors }),
         }

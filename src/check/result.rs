@@ -620,6 +620,10 @@ pub struct CheckResult {
     /// representative case; absent in the seed model.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub budget: Option<Budget>,
+    /// What would pass: each failing zone's governing parameter searched
+    /// (only when the options ask for hints).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hints: Option<super::hints::Hints>,
 }
 
 /// One case's water speed and energy budget along the chute, at the last

@@ -24,6 +24,16 @@ pub struct CheckArgs {
     /// Write the printable HTML report to FILE.
     #[arg(long, value_name = "FILE")]
     report: Option<PathBuf>,
+    /// For each failing zone, search the design parameter that governs it
+    /// (a bend's radius, the run-out's length, the first straight's length
+    /// for a stall) for the nearest value that makes the zone pass, and say
+    /// whether the whole check then passes (options `hints`).
+    #[arg(long)]
+    hints: bool,
+    /// Most rides the hints may take, their searches and the checks run
+    /// again included (default 1000; implies --hints).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    hint_rides: Option<u64>,
     #[command(flatten)]
     flags: OptionFlags<CHECK_CMD>,
 }
@@ -57,6 +67,15 @@ impl CheckArgs {
             ));
         }
         o.extend(flags.options()?);
+        match self.hint_rides {
+            Some(n) => {
+                o.insert("hints".into(), serde_json::json!({ "max_rides": n }));
+            }
+            None if self.hints => {
+                o.insert("hints".into(), Value::Bool(true));
+            }
+            None => {}
+        }
         Ok(o)
     }
 }
@@ -125,6 +144,21 @@ fn summary(r: &check::CheckResult) -> String {
     }
     if let Some(n) = &pf.note {
         s.push_str(&format!("  note: {n}\n"));
+    }
+    if let Some(h) = &r.hints {
+        s.push_str(&format!(
+            "  hints ({} of at most {} rides{}):\n",
+            h.rides,
+            h.max_rides,
+            if h.capped {
+                ", cut short by the cap"
+            } else {
+                ""
+            }
+        ));
+        for hint in &h.items {
+            s.push_str(&format!("    {}\n", hint.text));
+        }
     }
     let d = &r.dispatch;
     match d.interval_s {

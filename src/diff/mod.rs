@@ -12,7 +12,7 @@ pub mod align;
 use crate::check::{self, CheckRequest, CheckResult};
 use crate::input::{FieldError, InputError, Reader};
 use crate::rides::Rides;
-use crate::sim::{Observer, RunError};
+use crate::sim::{Observer, RunError, Share};
 use serde::Serialize;
 use serde_json::{Map, Value, json};
 
@@ -237,25 +237,6 @@ pub fn run_on(
         out.checks = Some((old, new));
     }
     Ok(out)
-}
-
-/// An observer that passes on `from + share * fraction`.
-struct Share<'a> {
-    inner: &'a mut dyn Observer,
-    from: f64,
-    share: f64,
-}
-
-impl<'a> Share<'a> {
-    fn new(inner: &'a mut dyn Observer, from: f64, share: f64) -> Share<'a> {
-        Share { inner, from, share }
-    }
-}
-
-impl Observer for Share<'_> {
-    fn progress(&mut self, fraction: f64) -> bool {
-        self.inner.progress(self.from + self.share * fraction)
-    }
 }
 
 fn verdict(r: &CheckResult) -> VerdictState {

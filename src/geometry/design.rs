@@ -183,6 +183,19 @@ impl Design {
         }
     }
 
+    /// This design with another axis (a revision's), built and checked as
+    /// a design read with it would be: the name, metadata and defaults kept.
+    pub fn with_spec(&self, spec: AxisSpec) -> Result<Design, InputError> {
+        let (axis, points_fit) = build::axis(&spec, &self.defaults)?;
+        Ok(Design {
+            spec,
+            axis,
+            points_fit,
+            full_axis: std::sync::OnceLock::new(),
+            ..self.clone()
+        })
+    }
+
     /// Reads a design from JSON text.
     pub fn from_json_str(text: &str) -> Result<Design, InputError> {
         let v: Value = serde_json::from_str(text)

@@ -26,5 +26,5 @@ pub mod water;
 
 pub use integrator::Simulator;
 pub use options::SimOptions;
-pub use ride::{NoObserver, Observer, Outcome, Ride, RunError, Stretch, run};
+pub use ride::{NoObserver, Observer, Outcome, Ride, RunError, Share, Stretch, run};
 pub use series::Series;

@@ -80,6 +80,26 @@ pub trait Observer {
     fn progress(&mut self, fraction: f64) -> bool;
 }
 
+/// An observer that passes on `from + share * fraction`: one part of a run
+/// that holds several (a diff's two checks, a check's hints).
+pub struct Share<'a> {
+    inner: &'a mut dyn Observer,
+    from: f64,
+    share: f64,
+}
+
+impl<'a> Share<'a> {
+    pub fn new(inner: &'a mut dyn Observer, from: f64, share: f64) -> Share<'a> {
+        Share { inner, from, share }
+    }
+}
+
+impl Observer for Share<'_> {
+    fn progress(&mut self, fraction: f64) -> bool {
+        self.inner.progress(self.from + self.share * fraction)
+    }
+}
+
 /// An observer that never stops a ride.
 pub struct NoObserver;
 

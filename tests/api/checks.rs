@@ -219,6 +219,35 @@ fn bad_check_input_is_422_with_field_paths_and_kinds_do_not_mix() {
     );
     assert_eq!(big.status, 422);
     assert!(big.text().contains("max_check_rides"), "{}", big.text());
+    // Hint rides: a cap given beyond the service's is refused naming it;
+    // the default cap is lowered to the service's.
+    let family = example_json("family-short");
+    for (hints, field) in [
+        (json!({"max_rides": 501}), "options.hints.max_rides"),
+        (json!({"max_rides": 0}), "options.hints.max_rides"),
+        (json!({"max_rides": 2.5}), "options.hints.max_rides"),
+        (json!({"rides": 5}), "options.hints.rides"),
+        (json!("yes"), "options.hints"),
+    ] {
+        let r = s.post(
+            CHECKS,
+            &json!({"design": family, "options": {"hints": hints}}),
+        );
+        assert_eq!(r.status, 422, "{hints}: {}", r.text());
+        let fields = strings(&r.json()["errors"], "field");
+        assert!(fields.iter().any(|f| f == field), "{hints}: {fields:?}");
+    }
+    let ok = s.post(
+        &format!("{CHECKS}?wait=600"),
+        &json!({"design": example_json("speed-slide"), "options": {"hints": true}}),
+    );
+    assert_eq!(ok.status, 200, "{}", ok.text());
+    let h = &ok.json()["result"]["hints"];
+    assert_eq!(h["max_rides"], json!(500), "{h}");
+    assert!(
+        h["rides"].as_u64().is_some_and(|n| n > 0 && n <= 500),
+        "{h}"
+    );
     assert_eq!(
         s.send(
             "POST",

@@ -619,6 +619,23 @@ fn check_routes(c: &mut Checker) {
         CSV_CENTRELINE.as_bytes(),
     );
     assert_eq!(r.status, 200, "{}", r.text());
+    // A check with hints: every hint's fields as documented.
+    let hinted = json!({"design": example_json("speed-slide"),
+                        "options": {"riders": ["child"], "hints": {"max_rides": 200}}});
+    let h = c.send(
+        &s,
+        ("post", CHECKS),
+        "/api/v1/checks?wait=600",
+        JSON,
+        hinted.to_string().as_bytes(),
+    );
+    assert_eq!(h.status, 200, "{}", h.text());
+    let items = h.json()["result"]["hints"]["items"].clone();
+    assert!(
+        items.as_array().is_some_and(|i| !i.is_empty()),
+        "{}",
+        h.text()
+    );
     c.check("post", CHECKS, &s.post(CHECKS, &body));
     c.check(
         "post",

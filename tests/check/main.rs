@@ -8,6 +8,8 @@
 mod dispatch;
 /// The full model's rider: holding position, landings, tubes and rafts.
 mod full_model;
+/// What would pass: hints applied to their designs and checked again.
+mod hints;
 /// The printed report an inspector files: rule table, citations, print.
 mod report;
 /// Each rule of the rule sets, triggered by a design made to break it.

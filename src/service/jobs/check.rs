@@ -42,6 +42,18 @@ pub fn beyond_caps(req: &CheckRequest, limits: &Limits) -> Vec<FieldError> {
             ),
         });
     }
+    if let Some(h) = o.hints
+        && h.given
+        && h.max_rides > limits.max_check_rides
+    {
+        errors.push(FieldError {
+            field: "options.hints.max_rides".into(),
+            message: format!(
+                "{} rides; this service runs at most {} per check (max_check_rides)",
+                h.max_rides, limits.max_check_rides
+            ),
+        });
+    }
     limits.cap_sim_time(&o.sim, &mut errors);
     if let Err(e) = o.sim.validate_for(&req.design.axis) {
         errors.extend(e.prefixed("options").errors);
@@ -81,11 +93,15 @@ impl JobSpec for Check {
     }
 
     fn run(
-        req: CheckRequest,
-        _limits: &Limits,
+        mut req: CheckRequest,
+        limits: &Limits,
         rides: Rides<'_>,
         obs: &mut dyn Observer,
     ) -> Result<Finished, Failure> {
+        // The default cap of hint rides, at most the service's cap on rides.
+        if let Some(h) = req.options.hints.as_mut() {
+            h.max_rides = h.max_rides.min(limits.max_check_rides);
+        }
         let result = check::run_on(rides, &req, obs).map_err(|e| match e {
             RunError::Input(e) => Failure::Input(e.prefixed("options")),
             RunError::Interrupted => Failure::Interrupted,
