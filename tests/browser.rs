@@ -694,6 +694,79 @@ async fn the_acceptance_check_shows_on_the_page() {
     sess.end().await;
 }
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_check_with_hints_shows_what_would_pass_and_a_new_run_clears_it() {
+    let sess = session().await;
+    let (c, base) = (&sess.c, sess.base.clone());
+    pick_example(c, "speed-slide").await;
+    c.find(Locator::Css("#check-hints"))
+        .await
+        .expect("the hints box")
+        .click()
+        .await
+        .expect("ticked");
+    let job = run_and_wait(c, "#run-check").await;
+    let id = job.strip_prefix("checks/").expect("a check").to_string();
+    let api = fetch_json(c, &format!("/api/v1/checks/{id}")).await;
+    let items = api["result"]["hints"]["items"]
+        .as_array()
+        .cloned()
+        .expect("the check was asked for hints");
+    // One line per failing zone, the API's text, the bend named by its field.
+    let lines = js(c, "return [document.getElementById('hints').hidden, [...document.querySelectorAll('#hints-list li')].map(li => [li.textContent, li.dataset.field || null])];").await;
+    assert_eq!(lines[0], json!(false), "{lines}");
+    let shown = lines[1].as_array().cloned().unwrap_or_default();
+    assert_eq!(shown.len(), items.len(), "{lines}");
+    for (row, item) in shown.iter().zip(&items) {
+        assert_eq!(row[0], item["text"]);
+        assert_eq!(row[1], item["field"]);
+    }
+    assert!(
+        shown
+            .iter()
+            .any(|r| r[1] == json!("elements[3].bend_radius_m")),
+        "{lines}"
+    );
+    // The report has the section too.
+    let report = js(
+        c,
+        &format!("return fetch('/api/v1/checks/{id}/report').then(r => r.text());"),
+    )
+    .await;
+    assert!(
+        report.as_str().is_some_and(
+            |t| t.contains("What would pass") && t.contains("elements[3].bend_radius_m")
+        ),
+        "no hints in the report"
+    );
+    screenshot(c, "check-hints-desktop.png").await;
+    open_at(c, PHONE, &format!("{base}/#/checks/{id}")).await;
+    wait_js(c, "!document.getElementById('hints').hidden").await;
+    screenshot(c, "check-hints-phone.png").await;
+    // The section alone, to read at phone width.
+    let section = c
+        .find(Locator::Css("#hints"))
+        .await
+        .expect("the hints")
+        .screenshot()
+        .await
+        .expect("a screenshot of the hints");
+    std::fs::write(artifacts().join("check-hints-phone-section.png"), section).expect("written");
+    // A new run without hints leaves no hint of the old one on screen.
+    c.set_window_size(DESKTOP.0, DESKTOP.1)
+        .await
+        .expect("resize");
+    c.goto(&format!("{base}/")).await.expect("the page");
+    pick_example(c, "family-short").await;
+    run_and_wait(c, "#run").await;
+    assert_eq!(
+        js(c, "return [document.getElementById('hints').hidden, document.querySelectorAll('#hints-list li').length];").await,
+        json!([true, 0])
+    );
+    no_page_errors(c).await;
+    sess.end().await;
+}
+
 /// A CAD centreline: a quarter circle of radius 6 m falling 6.3 m, with a header.
 fn centreline_csv() -> String {
     let mut text = String::from("x,y,z\n");

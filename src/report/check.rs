@@ -32,7 +32,7 @@ table{border-collapse:collapse;width:100%;margin:.4rem 0}td,th{border:1px solid 
 th{background:#f3f3f3}.pass{color:#1b5e20}.fail{color:#b71c1c}.badge{display:inline-block;padding:.2rem .7rem;border-radius:.3rem;color:#fff;font-weight:bold}\
 .badge.pass{background:#2e7d32}.badge.fail{background:#c62828}.badge.informative{background:#455a64}.badge.inconclusive{background:#e65100}.inconclusive{color:#e65100}.mono{font-family:ui-monospace,monospace;font-size:12px;word-break:break-all}\
 svg{max-width:100%;height:auto;display:block;margin:.5rem 0}.note{color:#555;font-size:12px}\
-.rules td,.rules th{font-size:12px}table.cases{table-layout:fixed}.cases td,.cases th{font-size:10px;padding:.1rem .2rem;overflow-wrap:anywhere;hyphens:auto}.cases th:first-child{width:1.8rem}.rules tr.cite td{color:#555;font-size:11px;border-top:none}.rules tbody.rule{break-inside:avoid}.approval{break-inside:avoid}.approval td{height:2.2rem;width:70%}.approval td.tall{height:5rem}\
+.rules td,.rules th{font-size:12px}table.cases{table-layout:fixed}.cases td,.cases th{font-size:10px;padding:.1rem .2rem;overflow-wrap:anywhere;hyphens:auto}.cases th:first-child{width:1.8rem}.rules tr.cite td{color:#555;font-size:11px;border-top:none}.rules tbody.rule{break-inside:avoid}table.hints{table-layout:fixed}.hints td,.hints th{font-size:11px;overflow-wrap:anywhere}.hints tr.cite td{color:#444;border-top:none}.hints tbody.hint{break-inside:avoid}.approval{break-inside:avoid}.approval td{height:2.2rem;width:70%}.approval td.tall{height:5rem}\
 .secno{color:#555;margin-right:.3rem}nav.contents ol{list-style:none;padding-left:0;columns:2;font-size:12px;margin:.2rem 0}nav.contents li{break-inside:avoid}nav.contents a{color:inherit;text-decoration:none}@media (max-width:600px){nav.contents ol{columns:1}}nav.contents h2{margin-top:1rem}\
 p{orphans:3;widows:3}section.identifiers{break-inside:avoid}\
 @media print{body{margin:0;max-width:none}h2{break-after:avoid}tr,svg{break-inside:avoid}}";
@@ -98,6 +98,7 @@ pub fn report_with(r: &CheckResult, notice: Option<&str>, extra: Option<&str>) -
     pictures(&mut h, r);
     budget_section(&mut h, r);
     zones_section(&mut h, r);
+    hints_section(&mut h, r);
     dispatch_section(&mut h, r);
     audit_section(&mut h, r);
     cases_section(&mut h, &r.cases);
@@ -313,6 +314,71 @@ fn zones_section(h: &mut String, r: &CheckResult) {
         .count();
     for (i, z) in r.danger_zones.iter().enumerate() {
         zone_row(h, r, z, (i < fails).then_some(i + 1));
+    }
+    h.push_str("</table>");
+}
+
+/// What would pass, where the check was asked for hints: one row per
+/// failing zone, numbered as the zones table numbers them.
+fn hints_section(h: &mut String, r: &CheckResult) {
+    let Some(hints) = &r.hints else { return };
+    h.push_str("<h2>What would pass</h2>");
+    let _ = write!(
+        h,
+        "<p>For each failing zone, the one design parameter that governs it was searched by riding the zone's governing case, and the whole check was run again with the value found ({} rides of at most {}{}). Each row is one change on its own; changes are not meant to be combined without checking again. A points design has no parameter to change: its rows are closed-form estimates of the local radius, not ridden.</p>",
+        hints.rides,
+        hints.max_rides,
+        if hints.capped {
+            "; the cap cut the search short"
+        } else {
+            ""
+        }
+    );
+    if hints.items.is_empty() {
+        h.push_str("<p>No zone fails: nothing to search.</p>");
+        return;
+    }
+    h.push_str("<table class=\"hints\"><tr><th>zone</th><th>where (m)</th><th>field</th><th>now</th><th>needed</th><th>found</th><th>the check then</th></tr>");
+    for hint in &hints.items {
+        let num = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x} m"));
+        let found = match hint.finding {
+            "passes" => "passes",
+            "passes_governing_case" => "passes the governing case only",
+            "none_in_range" => "no value in range",
+            "capped" => "cut short by the cap",
+            "estimate" => "estimate",
+            _ => "no parameter",
+        };
+        let then = hint.check_then.as_ref().map_or("-".to_string(), |t| {
+            if t.pass {
+                "passes".to_string()
+            } else if t.failing_rules.is_empty() {
+                t.outcome.to_string()
+            } else {
+                format!(
+                    "fails on {}",
+                    t.failing_rules
+                        .iter()
+                        .map(|x| crate::check::result::rule_label(x))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+        });
+        let _ = write!(
+            h,
+            "<tbody class=\"hint\"><tr><td>{}</td><td>{:.1}-{:.1}</td><td>{}</td><td>{}</td><td>{}</td><td>{found}</td><td>{}</td></tr><tr class=\"cite\"><td colspan=\"7\">{}</td></tr></tbody>",
+            hint.zone + 1,
+            hint.from_m,
+            hint.to_m,
+            hint.field
+                .as_deref()
+                .map_or("-".to_string(), |f| format!("<code>{}</code>", esc(f))),
+            num(hint.value),
+            num(hint.needed),
+            esc(&then),
+            esc(&hint.text)
+        );
     }
     h.push_str("</table>");
 }

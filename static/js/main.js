@@ -47,6 +47,7 @@ function clearResult() {
   $('share').textContent = '';
   const tbody = document.querySelector('#zones tbody');
   if (tbody) tbody.innerHTML = '';
+  showHints(null);
   // A measured run, or an old revision, was compared with the design that
   // was on screen.
   clearComparison();
@@ -228,10 +229,35 @@ function ruleSetOption() {
   return id && defaults && id !== defaults.default_rule_set ? { rule_set: id } : {};
 }
 
-// The check's options: the rule set only (the population is the default).
+// The check's options: the rule set and the model (the population is the
+// default), and the hints when asked for.
 function checkOptions() {
   const o = { ...ruleSetOption(), ...modelOption() };
+  if ($('check-hints').checked) o.hints = true;
   return Object.keys(o).length ? o : undefined;
+}
+
+// The check's hints, where it was asked for them: one line per failing
+// zone, numbered as the zones are, with what the search cost.
+function showHints(h) {
+  const box = $('hints');
+  const list = $('hints-list');
+  list.innerHTML = '';
+  box.hidden = !h;
+  if (!h) return;
+  $('hints-note').textContent = `Each failing zone's governing parameter, searched by riding its governing case, then the whole check run again with the value found: ${h.rides} rides of at most ${h.max_rides}${h.capped ? ', cut short by the cap' : ''}. Each line is one change on its own.`;
+  if (!h.items.length) {
+    const li = document.createElement('li');
+    li.textContent = 'No zone fails: nothing to search.';
+    list.append(li);
+  }
+  for (const item of h.items) {
+    const li = document.createElement('li');
+    li.dataset.finding = item.finding;
+    if (item.field) li.dataset.field = item.field;
+    li.textContent = item.text;
+    list.append(li);
+  }
 }
 
 async function run(kind) {
@@ -464,6 +490,7 @@ function showCheck(id, r) {
     reason: `${z.reason || ''} [governing case ${z.case + 1}: ${z.rider}, friction ${z.friction}, push-off ${z.start_speed_mps} m/s; ${z.cases.length} of ${v.cases_run} cases]`,
   }));
   drawZones(document.querySelector('#zones tbody'), zones, bus);
+  showHints(r.hints);
   $('check-links').innerHTML = '';
   const a = document.createElement('a');
   a.href = `/api/v1/checks/${encodeURIComponent(id)}/report`;

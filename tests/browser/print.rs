@@ -219,6 +219,18 @@ async fn the_report_printed_to_pdf_on_a4_and_letter_keeps_to_its_pages() {
             .await
             .expect("the page loads");
         pick_example(c, example).await;
+        // The speed slide's check with hints: their table must keep to the
+        // page too.
+        let hinted = example == "speed-slide";
+        let ticked = js(c, "return document.getElementById('check-hints').checked;").await;
+        if ticked != json!(hinted) {
+            c.find(Locator::Css("#check-hints"))
+                .await
+                .expect("the hints box")
+                .click()
+                .await
+                .expect("toggled");
+        }
         let job = run_and_wait(c, "#run-check").await;
         let id = job.strip_prefix("checks/").expect("a check").to_string();
         let url = format!("{}/api/v1/checks/{id}/report", sess.base);
@@ -258,6 +270,12 @@ async fn the_report_printed_to_pdf_on_a4_and_letter_keeps_to_its_pages() {
                     .collect::<Vec<_>>()
             );
             assert!(pages.len() > 4, "{what}: {} pages", pages.len());
+            let printed: String = pages.iter().map(|p| p.text.as_str()).collect();
+            assert_eq!(
+                printed.contains("What would pass"),
+                hinted,
+                "{what}: the hints section is printed exactly when asked for"
+            );
             // Nothing was shrunk to fit: the HTML's text is at 0.75 pt per
             // CSS px on some page and larger on none.
             let largest = pages.iter().map(|p| p.text_scale).fold(0.0, f64::max);

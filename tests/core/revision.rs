@@ -21,8 +21,8 @@ use slidecheck::sim::NoObserver;
 
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
-    11,
-    "53476f2d241984cb03bd3d050e5b27143ea4d33a3e3269043bc95c38218795f9",
+    12,
+    "ec20bf1d5c0153fb448fc2e82135cef3d7f43d834082948c6fc2f9d3200b4750",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");
