@@ -248,19 +248,24 @@ paths:
   /api/v1/simulations/{id}/design:
     parameters:
       - $ref: '#/components/parameters/JobId'
+      - $ref: '#/components/parameters/DesignResolved'
     get:
       tags: [simulations]
       operationId: getSimulationDesign
-      summary: The design a job was submitted with, as posted.
+      summary: The design a job was submitted with, as posted (its bytes), or resolved.
       security: [{}, {bearerAuth: []}]
       responses:
+        '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '421': {$ref: '#/components/responses/HostNotAllowed'}
         '200':
           description: The design.
           content:
             application/json:
-              schema: {$ref: '#/components/schemas/Design'}
+              schema:
+                oneOf:
+                  - $ref: '#/components/schemas/Design'
+                  - {$ref: '#/components/schemas/ResolvedDesign'}
         '404': {$ref: '#/components/responses/NotFound'}
         default: {$ref: '#/components/responses/Internal'}
   /api/v1/checks:
@@ -446,19 +451,24 @@ paths:
   /api/v1/checks/{id}/design:
     parameters:
       - $ref: '#/components/parameters/JobId'
+      - $ref: '#/components/parameters/DesignResolved'
     get:
       tags: [checks]
       operationId: getCheckDesign
-      summary: The design a check was submitted with, as posted.
+      summary: The design a check was submitted with, as posted (its bytes), or resolved.
       security: [{}, {bearerAuth: []}]
       responses:
+        '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '421': {$ref: '#/components/responses/HostNotAllowed'}
         '200':
           description: The design.
           content:
             application/json:
-              schema: {$ref: '#/components/schemas/Design'}
+              schema:
+                oneOf:
+                  - $ref: '#/components/schemas/Design'
+                  - {$ref: '#/components/schemas/ResolvedDesign'}
         '404': {$ref: '#/components/responses/NotFound'}
         default: {$ref: '#/components/responses/Internal'}
   /api/v1/comparisons:
@@ -611,19 +621,24 @@ paths:
   /api/v1/comparisons/{id}/design:
     parameters:
       - $ref: '#/components/parameters/JobId'
+      - $ref: '#/components/parameters/DesignResolved'
     get:
       tags: [comparisons]
       operationId: getComparisonDesign
-      summary: The design a comparison was submitted with, as posted.
+      summary: The design a comparison was submitted with, as posted (its bytes), or resolved.
       security: [{}, {bearerAuth: []}]
       responses:
+        '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '421': {$ref: '#/components/responses/HostNotAllowed'}
         '200':
           description: The design.
           content:
             application/json:
-              schema: {$ref: '#/components/schemas/Design'}
+              schema:
+                oneOf:
+                  - $ref: '#/components/schemas/Design'
+                  - {$ref: '#/components/schemas/ResolvedDesign'}
         '404': {$ref: '#/components/responses/NotFound'}
         default: {$ref: '#/components/responses/Internal'}
   /api/v1/diffs:
@@ -775,19 +790,24 @@ paths:
   /api/v1/diffs/{id}/design:
     parameters:
       - $ref: '#/components/parameters/JobId'
+      - $ref: '#/components/parameters/DesignResolved'
     get:
       tags: [diffs]
       operationId: getDiffDesign
-      summary: The new design a diff was submitted with, as posted.
+      summary: The new design a diff was submitted with, as posted (its bytes), or resolved.
       security: [{}, {bearerAuth: []}]
       responses:
+        '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '421': {$ref: '#/components/responses/HostNotAllowed'}
         '200':
           description: The design.
           content:
             application/json:
-              schema: {$ref: '#/components/schemas/Design'}
+              schema:
+                oneOf:
+                  - $ref: '#/components/schemas/Design'
+                  - {$ref: '#/components/schemas/ResolvedDesign'}
         '404': {$ref: '#/components/responses/NotFound'}
         default: {$ref: '#/components/responses/Internal'}
   /api/v1/geometry:
@@ -796,9 +816,10 @@ paths:
       operationId: previewGeometry
       summary: The validated axis sampled for drawing, and the design audit, without simulating.
       description: |
-        The body is a bare design or `{"design": {..}}` as JSON (error paths
-        follow the body: `elements[3].bend_radius_m`, or
-        `design.elements[3].bend_radius_m`), or a CAD centreline as
+        The body is a bare design or a check's body `{"design": {..},
+        "options"?: {..}}` as JSON (error paths follow the body:
+        `elements[3].bend_radius_m`, or `design.elements[3].bend_radius_m`
+        and `options.friction[1]`), or a CAD centreline as
         `text/csv` in UTF-8: `x,y,z` per line (commas, semicolons, tabs or
         spaces between the numbers), `#` comments and one optional header
         line, read by the same reader as `slidecheck simulate centreline.csv`.
@@ -809,6 +830,12 @@ paths:
         errors name the CSV line of a point (`csv line 7`), `csv` for the
         centreline as a whole, or the query field (`tube_radius_m`). With a
         JSON body they are a `400`: a JSON design carries its own.
+
+        The audit is the one a check with the same options gives (the
+        population's friction and push-off ranges, the options' model and
+        `wall_margin_m`; a bare design or a CSV takes the check's defaults),
+        and the samples' `friction` is what that model rides where the
+        design gives none.
 
         For a CSV body the answer's `design` is the design that was read (the
         points with the query's fields), ready to submit to
@@ -821,7 +848,7 @@ paths:
           schema: {type: number, minimum: 0.01, maximum: 1000, default: 0.5}
         - name: from_m
           in: query
-          description: 'The start of the part of the axis answered (m, below its length; default 0). Pages the joints: give the answer''s `joints_next_from_m`.'
+          description: 'The start of the part of the axis answered (m, below its length; default 0). Pages the axis: give the answer''s `next_from_m`.'
           schema: {type: number, minimum: 0, maximum: 10000000}
         - name: to_m
           in: query
@@ -847,6 +874,7 @@ paths:
                   additionalProperties: false
                   properties:
                     design: {$ref: '#/components/schemas/Design'}
+                    options: {$ref: '#/components/schemas/CheckOptions'}
           text/csv:
             schema:
               type: string
@@ -1069,6 +1097,11 @@ components:
       in: path
       required: true
       schema: {type: string}
+    DesignResolved:
+      name: resolved
+      in: query
+      description: 'false (the default): the design as submitted, its bytes as posted (keys in the order written). true: the resolved design, whose SHA-256 is a check''s `design_sha256.resolved`: the axis as the rides take it, every element''s or section''s cross-section after the design''s defaults, the measured friction and the vehicle where the design gives them.'
+      schema: {type: boolean, default: false}
     Wait:
       name: wait
       in: query
@@ -2055,6 +2088,7 @@ components:
         name: {type: string, maxLength: 200}
         description: {type: string}
         metadata: {description: 'Any JSON, kept and never read by the physics, but for a `calibration` object whose `written_by` is `slidecheck compare --calibrate --write-design`: a check whose options give no friction spreads its default about the fitted friction there (docs/contract.md, "The check"); a malformed friction entry in it is a 422 naming the field. Another writer''s `calibration` is not read.'}
+        vehicle: {type: string, enum: [body, tube, raft], description: 'What the slide is built to be ridden on. A check whose options name no riders (and no sample) rides this vehicle''s presets that fit the chute: tube and double-tube, or raft; body, or absent: child, adult, heavy.'}
         tube_radius_m: {type: number, exclusiveMinimum: 0, maximum: 5}
         open_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
         friction: {type: number, minimum: 0, maximum: 2}
@@ -2292,6 +2326,17 @@ components:
     Column:
       type: array
       items: {type: [number, 'null']}
+    ResolvedDesign:
+      type: object
+      description: The resolved design (`?resolved=true`); its canonical JSON's SHA-256 is `design_sha256.resolved`.
+      required: [axis]
+      properties:
+        axis: {type: string, enum: [elements, points]}
+        start: {type: object}
+        elements: {type: array, items: {type: object}}
+        points: {type: array}
+        measured_friction: {type: number}
+        vehicle: {type: string, enum: [body, tube, raft]}
     Geometry:
       type: object
       required: [name, length_m, drop_m, step_m, from_m, to_m, joints_m, joints_total, samples_at_joints, samples, audit]
@@ -2302,10 +2347,11 @@ components:
         drop_m: {type: number}
         step_m: {type: number, description: The spacing used.}
         from_m: {type: number, description: 'The part of the axis answered: from `?from_m`, by default 0.'}
-        to_m: {type: number, description: 'To `?to_m`, by default the axis length.'}
+        to_m: {type: number, description: 'To `?to_m`, by default the axis length; a page cut at 20 000 joints ends at `next_from_m`, which it does not include.'}
         joints_m: {type: array, items: {type: number}, description: 'The joints between elements (or CAD spline pieces) in the range, the first 20 000.'}
         joints_total: {type: integer, description: How many joints the range holds.}
-        joints_next_from_m: {type: number, description: 'When `joints_m` was cut at 20 000: the `from_m` of the next page.'}
+        joints_next_from_m: {type: number, description: 'When `joints_m` was cut at 20 000: the `from_m` of the next page (the same as `next_from_m`).'}
+        next_from_m: {type: number, description: 'Where the range holds more than 20 000 joints: this page ends before this chute length and the next page starts at it (`?from_m=`). The pages partition the axis: each sample and each joint is on exactly one.'}
         samples_at_joints: {type: boolean, description: 'True when the samples include every joint of the range (at most 10 000 joints); else they are evenly spaced.'}
         samples:
           type: array
@@ -2423,6 +2469,15 @@ components:
             bin_m: {type: number}
             dispatch_gap_m: {type: number}
             wall_margin_m: {type: number}
+            vehicle_riders:
+              type: object
+              description: 'The riders a check rides by default on a design whose `vehicle` is each key (those of them that fit its chute).'
+              required: [body, tube, raft]
+              additionalProperties: false
+              properties:
+                body: {type: array, items: {type: string}}
+                tube: {type: array, items: {type: string}}
+                raft: {type: array, items: {type: string}}
         default_rule_set: {type: string, description: The id of the rule set a job is judged by unless it names another.}
         rule_sets:
           type: array

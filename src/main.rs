@@ -46,13 +46,18 @@ enum Command {
     Healthcheck(cli::healthcheck::HealthcheckArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions { shell: clap_complete::Shell },
-    /// Print the man page (roff), e.g. `slidecheck man > slidecheck.1`.
-    Man,
+    /// Print a man page (roff): the top one, or a command's (`slidecheck man
+    /// check > slidecheck-check.1`); `--dir DIR` writes them all.
+    Man(cli::man::ManArgs),
 }
 
 fn main() -> ExitCode {
     cli::flags::show_help_defaults(cli::flags::asks_for_help(std::env::args_os().skip(1)));
-    let run = match Cli::parse().command {
+    let command = Cli::parse().command;
+    if !matches!(command, Command::Serve(_) | Command::Healthcheck(_)) {
+        cli::die_quietly_on_a_closed_pipe();
+    }
+    let run = match command {
         Command::Simulate(a) => cli::simulate::simulate(&a),
         Command::Check(a) => cli::check::check(&a),
         Command::Compare(a) => cli::compare::compare(&a),
@@ -62,21 +67,16 @@ fn main() -> ExitCode {
         Command::Keys(a) => cli::keys::keys(&a),
         Command::Completions { shell } => {
             cli::flags::show_help_defaults(true);
-            clap_complete::generate(
-                shell,
-                &mut Cli::command(),
-                "slidecheck",
-                &mut std::io::stdout(),
-            );
-            Ok(ExitCode::SUCCESS)
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "slidecheck", &mut script);
+            std::io::Write::write_all(&mut std::io::stdout().lock(), &script)
+                .map(|()| ExitCode::SUCCESS)
+                .map_err(|e| cli::Invalid(format!("cannot write the completion script: {e}")))
         }
-        Command::Man => clap_mangen::Man::new({
+        Command::Man(a) => {
             cli::flags::show_help_defaults(true);
-            Cli::command()
-        })
-        .render(&mut std::io::stdout())
-        .map(|()| ExitCode::SUCCESS)
-        .map_err(|e| cli::Invalid(format!("cannot write the man page: {e}"))),
+            cli::man::man(&a, Cli::command())
+        }
     };
     run.unwrap_or_else(|cli::Invalid(msg)| {
         eprintln!("slidecheck: {msg}");

@@ -17,6 +17,8 @@ use std::time::{Duration, Instant};
 mod measured;
 #[path = "browser/print.rs"]
 mod print;
+#[path = "browser/users.rs"]
+mod users;
 #[path = "browser/views.rs"]
 mod views;
 

@@ -49,11 +49,19 @@ impl RideBins {
             wall_angle_deg: vec![f64::NEG_INFINITY; n],
         };
         let st = &ride.steps;
-        for (k, (&s, &g)) in st.s_m.iter().zip(g_filtered).enumerate() {
+        for (&s, &g) in st.s_m.iter().zip(g_filtered) {
             let b = bins.of(s);
             out.g[b] = out.g[b].max(g);
-            let air = if st.contacts[k] == 0 { ride.dt_s } else { 0.0 };
-            out.airborne_s[b] = out.airborne_s[b].max(0.0) + air;
+            out.airborne_s[b] = out.airborne_s[b].max(0.0);
+        }
+        // Each bin a flight crosses gets that whole flight's duration, the
+        // figure the airborne rule judges: a bin's own share of a 0.3 s
+        // flight is a few hundredths, and would sit far under the limit.
+        for (i, j, duration) in crate::safety::zones::flights(ride) {
+            for &s in &st.s_m[i..=j] {
+                let b = bins.of(s);
+                out.airborne_s[b] = out.airborne_s[b].max(duration);
+            }
         }
         let se = &ride.series;
         for k in 0..se.len() {

@@ -40,7 +40,8 @@ fn section(s: &Section) -> Value {
 /// The resolved design: the axis as the rides take it (the element list with
 /// its start, or the centreline's points) with every element's or section's
 /// cross-section after the design's defaults, and the measured friction
-/// where the design records one (a check spreads its population about it).
+/// where the design records one (a check spreads its population about it),
+/// and the vehicle where the design names one (a check's default riders).
 /// The name, description and the rest of the metadata are left out: they
 /// do not change a ride, and a CSV has none. A design with no measured
 /// friction has no `measured_friction` key, so its hash is what it was
@@ -49,6 +50,11 @@ pub fn resolved(d: &Design) -> Value {
     let mut v = axis(d);
     if let (Some(m), Some(obj)) = (&d.measured_friction, v.as_object_mut()) {
         obj.insert("measured_friction".into(), num(m.value));
+    }
+    // The vehicle picks a check's default riders; absent, the key is too,
+    // so a design without one keeps its hash.
+    if let (Some(vehicle), Some(obj)) = (d.vehicle, v.as_object_mut()) {
+        obj.insert("vehicle".into(), vehicle.as_str().into());
     }
     v
 }

@@ -155,10 +155,16 @@ pub fn run_on(
 
 /// The design audit, judged at the population's friction and push-off ranges.
 fn audit_for(req: &CheckRequest) -> Vec<Finding> {
-    let o = &req.options;
+    audit_of(&req.design, &req.options)
+}
+
+/// The design audit a check with `options` gives `design`: for the
+/// population's friction and push-off ranges and the options' wall margin.
+/// The geometry preview gives the same one for the same options.
+pub fn audit_of(design: &crate::geometry::Design, o: &CheckOptions) -> Vec<Finding> {
     let (friction, start_speed_mps) = o.population.ranges();
     audit_with(
-        &req.design,
+        design,
         &AuditOptions {
             friction,
             start_speed_mps,

@@ -77,6 +77,16 @@ pub enum Population {
 /// The default grid's riders, friction and push-off speeds: light child to
 /// heavy adult, polished to dry (docs/model.md, "The acceptance check").
 pub const DEFAULT_RIDERS: &[&str] = &["child", "adult", "heavy"];
+/// A check's default riders on a slide built for `vehicle` (the design's
+/// `vehicle`): the body presets, both ring tubes, or the raft. Those too wide
+/// for the chute are left out (a single-ring slide takes no double tube).
+pub fn vehicle_riders(vehicle: crate::rider::Vehicle) -> &'static [&'static str] {
+    match vehicle {
+        crate::rider::Vehicle::Body => DEFAULT_RIDERS,
+        crate::rider::Vehicle::Tube => &["tube", "double-tube"],
+        crate::rider::Vehicle::Raft => &["raft"],
+    }
+}
 pub const DEFAULT_FRICTION: &[f64] = &[0.05, 0.08, 0.12];
 /// The full model's friction grid: its default 0.06 for a wetted slide with
 /// water flowing (docs/model.md, "Friction"), and a third less and a half

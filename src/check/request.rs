@@ -27,6 +27,11 @@ pub const DEFAULT_DISPATCH_GAP_M: f64 = 5.0;
 #[derive(Debug, Clone)]
 pub struct CheckOptions {
     pub population: Population,
+    /// Whether the riders are still the default grid's, for a design's
+    /// `vehicle` to pick ([`CheckRequest::complete`]): the options name no
+    /// `riders` and no `sample`. False once the request is complete, so that
+    /// requests that ride the same population read alike.
+    pub riders_open: bool,
     /// Where the population's friction comes from: the model's default,
     /// the options, or the default spread about the design's measured
     /// friction ([`CheckRequest::from_json`]).
@@ -92,7 +97,23 @@ impl CheckRequest {
     /// no friction and the design records a measured one, the population's
     /// default friction is spread about it.
     pub fn from_json(v: &Value) -> Result<CheckRequest, InputError> {
-        let (design, design_sha256, mut options) = read_request(v, CheckOptions::from_json)?;
+        let (design, design_sha256, options) = read_request(v, CheckOptions::from_json)?;
+        CheckRequest::complete(design, design_sha256, options)
+    }
+
+    /// The check of `design` with `options` as read: the design's vehicle
+    /// picks the riders the options leave to the default, its measured
+    /// friction centres a default friction, and every rider must fit the
+    /// chute (errors at `design.vehicle` and `options.riders[i]`).
+    pub fn complete(
+        design: Design,
+        design_sha256: String,
+        mut options: CheckOptions,
+    ) -> Result<CheckRequest, InputError> {
+        if let (true, Some(vehicle)) = (options.riders_open, design.vehicle) {
+            vehicle_population(&mut options, &design, vehicle)?;
+        }
+        options.riders_open = false;
         if let (FrictionFrom::ModelDefault, Some(m)) =
             (&options.friction_from, &design.measured_friction)
         {
@@ -113,6 +134,44 @@ impl CheckRequest {
             options,
         })
     }
+}
+
+/// Gives a population whose riders the options left to the default the
+/// design's `vehicle`'s riders, those of them that fit the chute; none
+/// fitting is the design's error, at `design.vehicle`.
+fn vehicle_population(
+    options: &mut CheckOptions,
+    design: &Design,
+    vehicle: crate::rider::Vehicle,
+) -> Result<(), InputError> {
+    let Population::Grid { riders, .. } = &mut options.population else {
+        return Ok(());
+    };
+    let start = options.sim.start_s_m;
+    let presets: Vec<crate::rider::Rider> = super::population::vehicle_riders(vehicle)
+        .iter()
+        .filter_map(|n| crate::rider::Rider::preset(n))
+        .collect();
+    let fitting: Vec<_> = presets
+        .iter()
+        .filter(|r| crate::fit::misfit(r, &design.axis, start).is_none())
+        .cloned()
+        .collect();
+    if fitting.is_empty() {
+        let why = presets
+            .first()
+            .and_then(|r| crate::fit::misfit(r, &design.axis, start))
+            .unwrap_or_default();
+        return Err(InputError::one(
+            "design.vehicle",
+            format!(
+                "the check rides a {} slide's riders and none fits: {why}",
+                vehicle.as_str()
+            ),
+        ));
+    }
+    *riders = fitting;
+    Ok(())
 }
 
 /// Every rider of the population too wide for the design's chute, named
@@ -204,6 +263,7 @@ impl CheckOptions {
             .unwrap_or_default();
         let population = read_population(&mut r, obj, model);
         let given = |v: Option<&Value>| v.is_some_and(|v| !v.is_null());
+        let riders_open = !(given(obj.get("riders")) || given(obj.get("sample")));
         let friction_from = if given(obj.get("friction"))
             || given(obj.get("sample").and_then(|s| s.get("friction")))
         {
@@ -238,6 +298,7 @@ impl CheckOptions {
         match (population, choice, sim) {
             (Some(population), Some(choice), Ok(sim)) if errors.is_empty() => Ok(CheckOptions {
                 population,
+                riders_open,
                 friction_from,
                 sim: choice.stall_test(sim),
                 rules: choice.book,

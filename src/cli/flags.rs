@@ -114,7 +114,7 @@ const FLAGS: &[Flag] = &[
         help: "Friction coefficient overriding the design's everywhere",
         default: None },
     Flag { long: "riders", field: "riders", kind: Kind::Riders, cmds: CHECK, value_name: "LIST",
-        help: "Riders: presets and rider JSON files, comma-separated",
+        help: "Riders: presets and rider JSON files, comma-separated; without it the design's `vehicle` picks them (tube: tube,double-tube, those that fit the chute; raft: raft), else the body presets",
         default: Some(|| DEFAULT_RIDERS.join(",")) },
     Flag { long: "friction", field: "friction", kind: Kind::List, cmds: CHECK, value_name: "LIST",
         help: "Friction values: `0.05,0.08,0.12` or `FROM:TO:STEP`; without it the model's grid, spread about the design's measured friction where its metadata.calibration (compare --write-design) records one",

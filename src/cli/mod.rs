@@ -16,6 +16,8 @@ pub mod flags;
 pub mod healthcheck;
 /// `slidecheck keys`: create, list and revoke API keys.
 pub mod keys;
+/// `slidecheck man`: a manual page per command.
+pub mod man;
 /// `slidecheck serve`.
 pub mod serve;
 /// `slidecheck simulate`.
@@ -28,6 +30,20 @@ use slidecheck::input::InputError;
 use slidecheck::service::config::DEFAULT_MAX_BODY_BYTES;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Lets a closed standard output end the process as it ends other Unix
+/// tools (`slidecheck completions bash | head`): by SIGPIPE, silently.
+/// Rust ignores SIGPIPE, so a write to a closed pipe fails and `print!`
+/// panics. Not for `serve` or `healthcheck`, which write to sockets and
+/// must see a peer's close as an error, not die of it.
+pub fn die_quietly_on_a_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default disposition at start, before
+    // any thread exists, races with nothing.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
 
 /// A user-facing failure: message for stderr, exit code 2 (invalid input).
 #[derive(Debug)]

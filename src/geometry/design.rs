@@ -112,6 +112,9 @@ pub struct Design {
     /// slidecheck wrote that block ([`super::measured_friction`]): the
     /// check's default population friction is spread about it.
     pub measured_friction: Option<MeasuredFriction>,
+    /// The vehicle the slide is built for (`vehicle`: body, tube or raft),
+    /// where the design says: a check's default riders are that vehicle's.
+    pub vehicle: Option<crate::rider::Vehicle>,
     /// The top-level defaults.
     pub defaults: Section,
     pub spec: AxisSpec,
@@ -140,6 +143,7 @@ const TOP_FIELDS: &[&str] = &[
     "units",
     "up_axis",
     "smoothing_m",
+    "vehicle",
 ];
 const START_FIELDS: &[&str] = &["position_m", "heading_deg", "slope_deg"];
 const STRAIGHT_FIELDS: &[&str] = &[
@@ -214,6 +218,7 @@ impl Design {
         let description = read_description(&mut r, obj);
         let metadata = obj.get("metadata").filter(|m| !m.is_null()).cloned();
         let measured_friction = super::measured_friction::read(&mut r, metadata.as_ref());
+        let vehicle = read_vehicle(&mut r, obj);
         let defaults = design_defaults(&read_overrides(&mut r, obj, ""));
         let spec = read_spec(&mut r, obj);
         if r.has_errors() {
@@ -228,6 +233,7 @@ impl Design {
             description,
             metadata,
             measured_friction,
+            vehicle,
             defaults,
             spec,
             axis,
@@ -235,6 +241,16 @@ impl Design {
             full_axis: std::sync::OnceLock::new(),
         })
     }
+}
+
+/// The design's optional `vehicle`: `"body"`, `"tube"` or `"raft"`.
+fn read_vehicle(r: &mut Reader, obj: &Map<String, Value>) -> Option<crate::rider::Vehicle> {
+    let v = obj.get("vehicle").filter(|v| !v.is_null())?;
+    let named = v.as_str().and_then(crate::rider::Vehicle::parse);
+    if named.is_none() {
+        r.error("vehicle", "must be \"body\", \"tube\" or \"raft\"");
+    }
+    named
 }
 
 /// The design's `name`, at most [`MAX_NAME_CHARS`] characters; [`UNNAMED`]

@@ -49,6 +49,11 @@ impl Axis {
         };
         let mut a = from;
         for &b in &breaks {
+            // A joint at the range's start (s = 0 is one) or end starts or
+            // ends no stretch: it is sampled once, as its neighbours are.
+            if b <= a {
+                continue;
+            }
             let n = ((b - a) / step).ceil().max(1.0) as usize;
             for k in 0..n {
                 s_values.push(a + (b - a) * k as f64 / n as f64);

@@ -212,7 +212,20 @@ pub fn find(ride: &Ride, g_filtered: &[f64], rules: &RuleSet) -> Vec<DangerZone>
     );
     let mut covered = covered.into_iter();
     zones.retain(|_| !covered.next().unwrap_or(false));
+    zones.iter_mut().for_each(DangerZone::keep_on_the_chute);
     zones
+}
+
+impl DangerZone {
+    /// Places the zone on the chute, which starts at 0 m: a rider's centre
+    /// can sit a few millimetres behind the start (one that never moves
+    /// settles there), which would read "-0.0 m".
+    fn keep_on_the_chute(&mut self) {
+        let on = |v: f64| if v > 0.0 { v } else { 0.0 };
+        self.from_m = on(self.from_m);
+        self.to_m = on(self.to_m);
+        self.peak_at_m = on(self.peak_at_m);
+    }
 }
 
 /// The family of the kind named `kind` ([`ZoneKind::family`]).
@@ -371,6 +384,17 @@ fn airborne_times(i: usize, j: usize, dt: f64, end_t: f64) -> (f64, f64) {
     (t_from, (j as f64 * dt + 0.5 * dt).min(end_t.max(t_from)))
 }
 
+/// Every flight of `ride` (a run of steps with no contact at all) as the
+/// airborne zones measure it: its first and last step and its duration (s).
+pub fn flights(ride: &Ride) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+    no_contact_runs(&ride.steps.contacts)
+        .into_iter()
+        .map(|(i, j)| {
+            let (t_from, t_to) = airborne_times(i, j, ride.dt_s, ride.end_t_s);
+            (i, j, t_to - t_from)
+        })
+}
+
 /// The first of the longest of `(duration, at)` pairs.
 fn longest(it: impl Iterator<Item = (f64, f64)>) -> Option<(f64, f64)> {
     it.fold(None, |m: Option<(f64, f64)>, x| match m {
@@ -508,8 +532,9 @@ pub fn outcome_zones(
             g_filtered,
             (ZoneKind::TimeLimit, "stall"),
             format!(
-                "the ride had not reached the end after {end_t:.1} s (max_time_s); the rider was at {:.1} m",
-                ride.end_s_m
+                "the ride had not reached the end after {end_t:.1} s, the cap on a ride's time; the rider was at {:.1} m, still moving at {:.1} m/s; a longer ride is judged with a higher max_time_s (--max-time, at most 600 s)",
+                ride.end_s_m,
+                ride.series.speed_mps.last().copied().unwrap_or(0.0)
             ),
             (ride.end_s_m, ride.end_s_m),
             end_t,
@@ -527,6 +552,7 @@ pub fn outcome_zones(
         )),
         Outcome::Exited | Outcome::Stalled | Outcome::Ejected => {}
     }
+    zones.iter_mut().for_each(DangerZone::keep_on_the_chute);
     zones
 }
 

@@ -267,7 +267,9 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
 
 /// What a design body holds: JSON, or a CAD centreline as CSV text.
 pub enum DesignPayload {
-    Json(Value),
+    /// The body parsed, and its bytes as sent (kept so that a job's design
+    /// is answered as it was submitted, keys in the submitter's order).
+    Json(Value, Bytes),
     /// The CSV text, checked to be UTF-8.
     Csv(String),
 }
@@ -294,10 +296,8 @@ impl<S: Send + Sync> FromRequest<S> for JsonOrCsvBody {
         };
         let (bytes, permit) = read_body(req, state).await?;
         if !csv {
-            return Ok(JsonOrCsvBody(
-                DesignPayload::Json(parse_json(bytes).await?),
-                permit,
-            ));
+            let value = parse_json(bytes.clone()).await?;
+            return Ok(JsonOrCsvBody(DesignPayload::Json(value, bytes), permit));
         }
         match String::from_utf8(bytes.into()) {
             Ok(text) => Ok(JsonOrCsvBody(DesignPayload::Csv(text), permit)),

@@ -47,33 +47,58 @@ export function valueRange(spec) {
 }
 
 // Places each limit's label at the right end, above its line, else below it,
-// else further left: no two labels overlap. Returns [{x, y}] (text anchors at
-// the end), in the order of `refs`.
-export function placeLabels(refs, Y, right, top, bottom) {
-  const boxes = [];
-  const hits = (b) => boxes.some((o) => b.x0 < o.x1 + 4 && o.x0 < b.x1 + 4 && b.y0 < o.y1 && o.y0 < b.y1);
+// else further left, never past `left`: no two labels overlap and no series
+// runs through one. A ref's `short` label is tried where its full one finds
+// no room (a phone's chart is narrow). Returns [{x, y, text}] (text anchors
+// at the end), in the order of `refs`.
+export function placeLabels(refs, Y, right, top, bottom, points = [], left = 0, legendRight = left) {
+  // The legend's row above the plot is taken as far as `legendRight`.
+  const boxes = [{ x0: left, x1: legendRight, y0: top - LABEL_H - 2, y1: top }];
+  // A label neither covers another nor sits on a series' line (`points`,
+  // the lines' vertices in chart units): a curve through a label hides both.
+  // The box is the text's from its cap height to its descenders, and a
+  // pixel or two beyond: a vertex on its edge still crosses the glyphs.
+  const onLine = (b) => points.some(([x, y]) => x >= b.x0 - 2 && x <= b.x1 + 2 && y >= b.y0 - 2 && y <= b.y1 + 2);
+  const hits = (b) => boxes.some((o) => b.x0 < o.x1 + 4 && o.x0 < b.x1 + 4 && b.y0 < o.y1 && o.y0 < b.y1) || onLine(b);
   const out = new Array(refs.length);
   // The highest first: it has the least room above it.
   const order = refs.map((_, i) => i).sort((a, b) => refs[b].value - refs[a].value);
   for (const k of order) out[k] = place(refs[k]);
   return out;
   function place(r) {
-    const w = r.label.length * CHAR_W;
     const yLine = Y(r.value);
-    let x = right;
-    for (let tries = 0; tries < 6; tries++) {
-      for (const y of [yLine - 3, yLine + LABEL_H - 1]) {
-        const b = { x0: x - w, x1: x, y0: y - LABEL_H + 2, y1: y + 2 };
-        if (y - LABEL_H + 2 >= top - 2 && y + 2 <= bottom + 2 && !hits(b)) {
-          boxes.push(b);
-          return { x, y };
+    const texts = r.short && r.short !== r.label ? [r.label, r.short] : [r.label];
+    // Nearest the line first (just above or below it), then a label's
+    // height further off at a time.
+    for (let k = 0; k < 4; k++) {
+      for (const text of texts) {
+        const w = text.length * CHAR_W;
+        // Leftwards a third of the label at a time: a narrow chart has few
+        // label widths to try, and a gap between two peaks may be narrow.
+        for (let x = right; x - w >= left; x -= Math.max(16, w / 3)) {
+          for (const y of [yLine - 3 - k * LABEL_H, yLine + LABEL_H - 1 + k * LABEL_H]) {
+            const b = { x0: x - w, x1: x, y0: y - LABEL_H + 2, y1: y + 2 };
+            if (y - LABEL_H + 2 >= top - 2 && y + 2 <= bottom + 2 && !hits(b)) {
+              boxes.push(b);
+              return { x, y, text };
+            }
+          }
         }
       }
-      x -= w + 12;
+    }
+    // No clean place in the plot: in the legend's row above it, at the
+    // right, where no series runs; else the shortest text at the right end
+    // above its line (its halo keeps it legible over a curve).
+    const text = texts[texts.length - 1];
+    const w = text.length * CHAR_W;
+    const row = { x0: right - w, x1: right, y0: top - LABEL_H - 2, y1: top };
+    if (right - w >= left && !hits(row)) {
+      boxes.push(row);
+      return { x: right, y: top - 4, text };
     }
     const y = yLine - 3;
     boxes.push({ x0: right - w, x1: right, y0: y - LABEL_H + 2, y1: y + 2 });
-    return { x: right, y };
+    return { x: right, y, text };
   }
 }
 
@@ -123,10 +148,15 @@ export function chart(container, spec, s, bus) {
     el('line', { x1: M.l, x2: w - M.r, y1: Y(t), y2: Y(t), stroke: '#edf0f4', class: 'grid', 'data-tick': t }, svg);
     el('text', { x: M.l - 4, y: Y(t) + 4, 'text-anchor': 'end' }, svg).textContent = t;
   }
-  for (const t of niceTicks(s0, s1, 8)) {
-    el('text', { x: X(t), y: h - 6, 'text-anchor': 'middle' }, svg).textContent = t;
+  // As many chute-length ticks as fit the width (a phone's chart is a
+  // third of a desktop's), none over the unit at the right end.
+  const unitLeft = w - M.r - CHAR_W - 4;
+  for (const t of niceTicks(s0, s1, Math.max(3, Math.min(8, Math.floor((w - M.l - M.r) / 55))))) {
+    const half = (String(t).length * CHAR_W) / 2;
+    if (X(t) + half > unitLeft) continue;
+    el('text', { x: X(t), y: h - 6, 'text-anchor': 'middle', class: 'x-tick' }, svg).textContent = t;
   }
-  el('text', { x: w - M.r, y: h - 6, 'text-anchor': 'end' }, svg).textContent = 'm';
+  el('text', { x: w - M.r, y: h - 6, 'text-anchor': 'end', class: 'x-unit' }, svg).textContent = 'm';
   el('text', { x: 4, y: M.t - 2 }, svg).textContent = spec.unit;
   const refs = (spec.refs || []).filter((r) => Number.isFinite(r.value)).sort((a, b) => a.value - b.value);
   for (const r of refs) {
@@ -162,9 +192,14 @@ export function chart(container, spec, s, bus) {
     }
   }
   // The limits' labels, over the series, none over another.
-  placeLabels(refs, Y, w - M.r - 4, M.t, h - M.b).forEach((p, i) => {
+  const points = spec.lines.flatMap((line) => line.values.flatMap((v, i) => (Number.isFinite(v) ? [[X(s[i]), Y(v)]] : [])));
+  const legendRight = spec.lines.reduce((x, line) => x + 30 + line.name.length * CHAR_W, M.l + 6);
+  placeLabels(refs, Y, w - M.r - 4, M.t, h - M.b, points, M.l + 2, legendRight).forEach((p, i) => {
     const r = refs[i];
-    el('text', { x: p.x, y: p.y, 'text-anchor': 'end', style: `fill: ${r.colour}`, class: 'ref-label', 'data-ref-label': r.kind || '' }, svg).textContent = r.label;
+    // The whole label on hover where the short one is shown.
+    const holder = p.text === r.label ? svg : el('g', { class: 'ref-label-short' }, svg);
+    if (holder !== svg) el('title', {}, holder).textContent = r.label;
+    el('text', { x: p.x, y: p.y, 'text-anchor': 'end', style: `fill: ${r.colour}`, class: 'ref-label', 'data-ref-label': r.kind || '' }, holder).textContent = p.text;
   });
   // Legend (hidden while the cursor's values show in its place).
   const legend = el('g', { class: 'chart-legend' }, svg);
@@ -232,7 +267,7 @@ function gSpec(limits, lines) {
 function runOutRefs(limits, s) {
   if (!limits || !Number.isFinite(limits.exitSpeed)) return [];
   const s1 = Math.max(...s), s0 = Math.min(...s);
-  return [{ value: limits.exitSpeed, label: `${+limits.exitSpeed.toFixed(2)} m/s run-out limit (at the exit)`, colour: '#9b2c2c', kind: 'run_out', from_s: s1 - 0.1 * (s1 - s0) }];
+  return [{ value: limits.exitSpeed, label: `${+limits.exitSpeed.toFixed(2)} m/s run-out limit (at the exit)`, short: `${+limits.exitSpeed.toFixed(2)} m/s run-out`, colour: '#9b2c2c', kind: 'run_out', from_s: s1 - 0.1 * (s1 - s0) }];
 }
 
 // Draws the charts from a (thinned) series; `limits` from rules.js.
@@ -267,7 +302,7 @@ export function drawCharts(container, series, bus, limits) {
   const tiltRefs = [];
   if (series.body_tilt_deg) {
     rotLines.push({ name: 'body tilt', values: series.body_tilt_deg, colour: '#dd6b20', width: 1.4 });
-    if (limits && Number.isFinite(limits.tilt)) tiltRefs.push({ value: limits.tilt, label: `${+limits.tilt.toFixed(1)}° body tilt: turned over`, colour: '#9b2c2c', kind: 'rollover' });
+    if (limits && Number.isFinite(limits.tilt)) tiltRefs.push({ value: limits.tilt, label: `${+limits.tilt.toFixed(1)}° body tilt: turned over`, short: `${+limits.tilt.toFixed(1)}° turned over`, colour: '#9b2c2c', kind: 'rollover' });
   }
   chart(container, { id: 'rotation', title: 'Roll, pitch and body tilt', unit: '°', span: [-180, 180], lines: rotLines, refs: tiltRefs }, s, bus);
 }
@@ -298,7 +333,7 @@ export function drawEnvelopeCharts(container, env, bus, limits) {
   chart(container, { id: 'speed', title: 'Highest speed over the population', unit: 'm/s', zero: true, lines: [{ name: 'max speed', values: col(env.speed_mps), colour: '#2457c5', width: 2 }], refs: runOutRefs(limits, s) }, s, bus);
   chart(container, { id: 'wall', title: 'Highest climb up the wall', unit: '°', zero: true, lines: [{ name: 'wall angle', values: col(env.wall_angle_deg), colour: '#2f855a', width: 2 }] }, s, bus);
   const airRefs = limits && Number.isFinite(limits.airborne)
-    ? [{ value: limits.airborne, label: `${+limits.airborne.toFixed(3)} s: longer flights fail`, colour: '#9b2c2c', kind: 'airborne' }]
+    ? [{ value: limits.airborne, label: `${+limits.airborne.toFixed(3)} s: longer flights fail`, short: `${+limits.airborne.toFixed(3)} s flights`, colour: '#9b2c2c', kind: 'airborne' }]
     : [];
   chart(container, { id: 'airborne', title: 'Longest time without contact', unit: 's', zero: true, lines: [{ name: 'airborne', values: col(env.airborne_s), colour: '#805ad5', width: 2 }], refs: airRefs }, s, bus);
 }

@@ -40,6 +40,7 @@ let designBroken = false;
 function clearResult() {
   const v = $('verdict');
   v.removeAttribute('data-verdict');
+  v.removeAttribute('data-state');
   v.innerHTML = '';
   $('summary').innerHTML = '';
   $('charts').innerHTML = '';
@@ -59,6 +60,8 @@ function clearResult() {
 function designFailed(err) {
   designBroken = true;
   clearResult();
+  // The findings and the length shown were the earlier design's.
+  $('geometry-info').innerHTML = '';
   // Nor the earlier design's axis and path.
   topView.draw(null);
   sideView.draw(null);
@@ -97,10 +100,37 @@ function parseJson(text) {
   }
 }
 
-// A CAD centreline read by the service: its geometry, whose `design` is
-// the design to submit.
+// A CAD centreline read by the service in the units and with the up axis
+// chosen beside the upload: its geometry, whose `design` is the design to
+// submit.
 function readCsv(text, name) {
-  return api.geometryCsv(text, { name });
+  const frame = {};
+  // Sent only when chosen: metres with z up is the service's own default.
+  if ($('csv-units').value !== 'm') frame.units = $('csv-units').value;
+  if ($('csv-up').value !== 'z') frame.up_axis = $('csv-up').value;
+  return api.geometryCsv(text, { name, ...frame });
+}
+
+// The last CSV file uploaded, read again when its units or up axis change.
+let lastCsv = null;
+
+// Reads an uploaded CSV centreline and shows the design read from it.
+async function openCsv(text, name) {
+  const token = ++previewToken;
+  try {
+    const geometry = await readCsv(text, name);
+    if (token !== previewToken) return;
+    const shown = designText(geometry.design);
+    $('design-text').value = shown;
+    $('example').value = '';
+    showErrors($('design-errors'), null);
+    clearResult();
+    designBroken = false;
+    showPreview(geometry.design, geometry, shown, true);
+    updateCheckUses();
+  } catch (err) {
+    if (token === previewToken) designFailed(err);
+  }
 }
 
 // The design text read: JSON here, CSV by the service. Returns { design, geometry }.
@@ -145,6 +175,8 @@ function askForToken(errBox, then) {
 
 function showPreview(design, geometry, source, fromCsv) {
   showGeometry(design, geometry, source, fromCsv);
+  current.fromCsvFile = fromCsv === true;
+  updateCheckUses();
   topView.draw(current.axis, null, null);
   sideView.draw(current.axis, null, null);
   view3d.build(current.axis, null, null);
@@ -229,12 +261,57 @@ function ruleSetOption() {
   return id && defaults && id !== defaults.default_rule_set ? { rule_set: id } : {};
 }
 
-// The check's options: the rule set and the model (the population is the
-// default), and the hints when asked for.
+// The ride choices a check takes, where they differ from the defaults:
+// the chosen rider as its one rider, a friction as its one friction, a
+// push-off speed as its one speed, and the G filter.
+function checkChoices() {
+  const o = {};
+  if (!defaults) return o;
+  const num = (id) => {
+    const v = $(id).value.trim();
+    return v === '' ? undefined : Number(v);
+  };
+  const rider = $('rider').value;
+  if (rider && rider !== defaults.options.rider) o.riders = [rider];
+  const friction = num('friction');
+  if (friction !== undefined) o.friction = [friction];
+  const speed = num('start-speed');
+  if (speed !== undefined && speed !== defaults.options.start_speed_mps) o.start_speed_mps = [speed];
+  const filter = num('g-filter');
+  if (filter !== undefined && filter !== defaults.options.g_filter_hz) o.g_filter_hz = filter;
+  return o;
+}
+
+// The check's options: the rule set, the model, the ride choices made
+// above, and the hints when asked for.
 function checkOptions() {
-  const o = { ...ruleSetOption(), ...modelOption() };
+  const o = { ...ruleSetOption(), ...modelOption(), ...checkChoices() };
   if ($('check-hints').checked) o.hints = true;
   return Object.keys(o).length ? o : undefined;
+}
+
+// Says beside the check's button which population it rides: the default
+// grid, or the choices made above in place of its parts.
+function updateCheckUses() {
+  const box = $('check-uses');
+  if (!defaults) { box.textContent = ''; return; }
+  const c = defaults.check;
+  const o = checkChoices();
+  const model = $('model').value || defaults.options.model;
+  const vehicle = current.design && current.design.vehicle;
+  const vehicleRiders = vehicle && c.vehicle_riders ? c.vehicle_riders[vehicle] : null;
+  const riders = o.riders || vehicleRiders || c.riders;
+  const friction = o.friction || (model === 'seed' ? c.seed_friction : c.friction);
+  const speeds = o.start_speed_mps || c.start_speed_mps;
+  const cases = riders.length * friction.length * speeds.length;
+  const parts = [
+    `${riders.join(', ')}${o.riders ? ' (the rider chosen)' : vehicleRiders ? ` (the design's vehicle, ${vehicle}; those that fit)` : ''}`,
+    `friction ${friction.join(' / ')}${o.friction ? ' (the friction given)' : ''}`,
+    `push-off ${speeds.join(' / ')} m/s${o.start_speed_mps ? ' (the speed chosen)' : ''}`,
+  ];
+  const filter = o.g_filter_hz !== undefined ? `; G filter ${o.g_filter_hz} Hz` : '';
+  box.textContent = `The check rides ${vehicleRiders && !o.riders ? 'at most ' : ''}${cases} case${cases === 1 ? '' : 's'}: ${parts.join(' × ')}${filter}.`;
+  $('run-check').title = box.textContent;
 }
 
 // The check's hints, where it was asked for them: one line per failing
@@ -273,6 +350,7 @@ async function run(kind) {
     return;
   }
   setBusy(true);
+  startRun(kind === 'check' ? 'Submitting the acceptance check…' : 'Submitting the simulation…');
   try {
     // The design shown, as read for the preview (for CSV, the service's
     // reading); text not previewed yet is read now.
@@ -291,9 +369,10 @@ async function run(kind) {
     }
   } catch (e) {
     if (e.status === 401) {
+      clearResult();
       askForToken(errBox, 'run again');
     } else {
-      showErrors(errBox, e);
+      runFailed(e);
     }
     setBusy(false);
   }
@@ -316,15 +395,33 @@ async function waitFor(get, id, token) {
   }
   setProgress(null);
   if (job.status !== 'done') {
-    throw new Error(`Job ${id} is ${job.status}${job.error ? ': ' + (job.error.detail || job.error.title || JSON.stringify(job.error)) : ''}`);
+    // The job's problem as the service gave it, with each field it names.
+    const e = job.error || {};
+    throw new ApiError(e.status || 422, {
+      ...e,
+      title: `The ${job.kind || 'job'} ${id} ${job.status === 'cancelled' ? 'was cancelled' : 'failed'}${e.title ? ': ' + e.title : ''}`,
+      detail: e.detail || '',
+    });
   }
   return job;
 }
 
+// JSON with every object's keys sorted: one text for one design, whatever
+// order its keys were written in.
+function canonical(v) {
+  if (Array.isArray(v)) return `[${v.map(canonical).join(',')}]`;
+  if (v && typeof v === 'object') {
+    return `{${Object.keys(v).sort().map((k) => `${JSON.stringify(k)}:${canonical(v[k])}`).join(',')}}`;
+  }
+  return JSON.stringify(v);
+}
+
+// The job's design on screen: the text stays as the user wrote it where it
+// is this design (keys in any order), and is replaced only by another.
 async function loadDesign(design) {
   // A result's own design is on screen now, whatever failed before.
   designBroken = false;
-  if (!current.design || JSON.stringify(current.design) !== JSON.stringify(design)) {
+  if (!current.design || canonical(current.design) !== canonical(design)) {
     const text = designText(design);
     $('design-text').value = text;
     $('example').value = '';
@@ -368,10 +465,34 @@ function setProgress(fraction, text) {
   $('progress-text').textContent = text || '';
 }
 
+// A run begins: the result on screen was another run's, so it goes, and the
+// result panel says what is coming (the progress bar shows under it).
+function startRun(what) {
+  clearResult();
+  const v = $('verdict');
+  v.dataset.state = 'running';
+  const p = document.createElement('p');
+  p.className = 'muted';
+  p.textContent = what;
+  v.appendChild(p);
+}
+
+// The result panel after a run that produced none: no verdict, and the
+// reason below the inputs and here.
+function runFailed(e) {
+  setProgress(null);
+  showErrors($('run-errors'), e);
+  const v = $('verdict');
+  v.removeAttribute('data-verdict');
+  v.dataset.state = 'failed';
+  showErrors(v, e);
+}
+
 async function openSimulation(id) {
   const token = ++pollToken;
   setBusy(true);
   showErrors($('run-errors'), null);
+  startRun(`Simulation ${id}: waiting for the ride…`);
   try {
     const job = await waitFor(api.job, id, token);
     if (!job) return;
@@ -380,8 +501,7 @@ async function openSimulation(id) {
     await loadDesign(design);
     showResult(id, job.result, series);
   } catch (e) {
-    setProgress(null);
-    showErrors($('run-errors'), e);
+    if (token === pollToken) runFailed(e);
   } finally {
     if (token === pollToken) setBusy(false);
   }
@@ -391,6 +511,7 @@ async function openCheck(id) {
   const token = ++pollToken;
   setBusy(true);
   showErrors($('run-errors'), null);
+  startRun(`Acceptance check ${id}: waiting for the rides…`);
   try {
     const job = await waitFor(api.check, id, token);
     if (!job) return;
@@ -399,8 +520,7 @@ async function openCheck(id) {
     await loadDesign(design);
     showCheck(id, job.result);
   } catch (e) {
-    setProgress(null);
-    showErrors($('run-errors'), e);
+    if (token === pollToken) runFailed(e);
   } finally {
     if (token === pollToken) setBusy(false);
   }
@@ -411,6 +531,7 @@ async function openCheck(id) {
 // ride's pass or fail; `big` the line in large type.
 function showVerdict(outcome, big_text, head, lines) {
   const v = $('verdict');
+  v.removeAttribute('data-state');
   const pass = outcome === 'pass' || outcome === 'within';
   v.dataset.verdict = outcome === 'pass' || outcome === 'fail' ? outcome : 'informative';
   v.innerHTML = '';
@@ -456,6 +577,17 @@ function showLink(path) {
   $('share').append('Link to this result: ', a);
 }
 
+// How a case's ride ended when it did not leave the chute, in words.
+function endedHow(c) {
+  const how = {
+    stalled: 'stops in the chute',
+    time_limit: 'hits the time limit before the end',
+    ejected: 'is thrown out of the chute',
+    diverged: 'goes through the wall',
+  };
+  return (c && how[c.outcome]) || 'does not reach the end';
+}
+
 // The acceptance check: one verdict over the population, the axis coloured
 // by the worst case's G, the envelope charts, zones with their governing case.
 function showCheck(id, r) {
@@ -470,7 +602,7 @@ function showCheck(id, r) {
   const d = r.dispatch || {};
   showTiles([
     ['cases', `${v.cases_run} (${v.cases_failed} fail)`],
-    ['dispatch interval', d.interval_s == null ? (d.blocked_by_case != null ? `none: case ${d.blocked_by_case} stops` : '—') : `${d.interval_s.toFixed(2)} s (gap ${d.gap_m} m)`],
+    ['dispatch interval', d.interval_s == null ? (d.blocked_by_case != null ? `none: case ${d.blocked_by_case + 1} ${endedHow((r.cases || [])[d.blocked_by_case])}` : '—') : `${d.interval_s.toFixed(2)} s (gap ${d.gap_m} m)`],
     ['length / drop', `${r.design.slide_length_m.toFixed(1)} m / ${r.design.drop_m.toFixed(1)} m`],
     ['audit findings', String((r.audit || []).length)],
   ]);
@@ -574,8 +706,7 @@ function applyDefaults(d) {
     rs.appendChild(o);
   }
   rs.value = d.default_rule_set;
-  const c = d.check;
-  $('run-check').title = `${c.cases} rides: ${c.riders.join(', ')} riders, friction ${c.friction.join(' / ')}, push-off ${c.start_speed_mps.join(' / ')} m/s`;
+  updateCheckUses();
 }
 
 async function init() {
@@ -604,21 +735,22 @@ async function init() {
   $('csv-file').addEventListener('change', async (e) => {
     const f = e.target.files[0];
     if (!f) return;
-    const token = ++previewToken;
-    try {
-      const geometry = await readCsv(await readFile(f), f.name.replace(/\.[^.]*$/, ''));
-      if (token !== previewToken) return;
-      const text = designText(geometry.design);
-      $('design-text').value = text;
-      $('example').value = '';
-      showErrors($('design-errors'), null);
-      clearResult();
-      designBroken = false;
-      showPreview(geometry.design, geometry, text, true);
-    } catch (err) {
-      if (token === previewToken) designFailed(err);
-    }
+    lastCsv = { text: await readFile(f), name: f.name.replace(/\.[^.]*$/, '') };
+    await openCsv(lastCsv.text, lastCsv.name);
   });
+  // Another frame for the CSV: the file uploaded is read again in it, or
+  // CSV text pasted in the design box previewed again.
+  for (const id of ['csv-units', 'csv-up']) {
+    $(id).addEventListener('change', () => {
+      const text = $('design-text').value;
+      if (text.trim() && !isJsonText(text)) preview();
+      else if (lastCsv && (designBroken || current.fromCsvFile)) openCsv(lastCsv.text, lastCsv.name);
+    });
+  }
+  for (const id of ['rider', 'start-speed', 'friction', 'g-filter', 'model']) {
+    $(id).addEventListener('input', updateCheckUses);
+    $(id).addEventListener('change', updateCheckUses);
+  }
   if (hasToken()) $('token-box').hidden = false;
   $('token').addEventListener('change', () => {
     setToken($('token').value);

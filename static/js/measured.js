@@ -55,7 +55,7 @@ export function drawOverlay(svg, overlay, rms, key) {
   drawn.set(svg, { overlay, rms, key, width: W });
   if (onResize) onResize.observe(svg);
   if (key) {
-    key.innerHTML = `<span class="key measured">measured</span> <span class="key simulated">simulated</span> <span class="key misfit">misfit (RMS ${f(rms)} g)</span>`;
+    key.innerHTML = `<span class="key measured">measured</span> <span class="key simulated">simulated</span> <span class="key misfit">misfit: this run's |G|, measured minus simulated (RMS ${f(rms)} g)</span>`;
   }
   if (s.length < 2) return;
   const sMax = Math.max(...s, 1e-6);
@@ -205,7 +205,11 @@ function showCalibration(r) {
     for (const p of cal.parameters) {
       out.push(`<tr data-param="${p.name}"><td>${p.name}</td><td>${f(p.prior, 4)}</td><td>${p.identifiable ? `${f(p.value, 4)} ± ${f(p.sigma, 4)}` : `not identified: ${esc(p.note || '')}`}</td></tr>`);
     }
-    out.push(`</tbody></table></div><p class="muted">G misfit ${f(cal.rms_before_g, 4)} g before, ${f(cal.rms_after_g, 4)} g after calibration.</p>`);
+    // Not the overlay's figure: the fit weighs the G components (gx, gy,
+    // gz) of every run over the stretches it fits, from the start the
+    // friction scan chose, not |G| of one run at the stated friction.
+    const start = cal.scan && cal.scan.start != null ? ` (friction ${f(cal.scan.start, 4)}, the scan's best)` : '';
+    out.push(`</tbody></table></div><p class="muted" id="fit-misfit">The fit's misfit, the RMS of the G components (gx, gy, gz) of every run over the stretches it fits: ${f(cal.rms_before_g, 4)} g at its start${start}, ${f(cal.rms_after_g, 4)} g calibrated. The overlay's misfit is another figure: one run's |G| at the design's stated friction.</p>`);
   }
   if (r.recheck) {
     const rc = r.recheck;

@@ -71,7 +71,8 @@ fn a_csv_centreline_gives_the_geometry_of_the_same_points_as_json() {
     assert_eq!(a["samples"][0]["tube_radius_m"], 0.45);
 
     // Without the query the design takes the service's defaults, and says
-    // nothing it was not given.
+    // nothing it was not given; the samples' friction is the one the
+    // check's default model (the full one) rides.
     let bare = post_csv(&s, "/api/v1/geometry", &csv).json();
     assert_eq!(
         bare["design"],
@@ -79,7 +80,7 @@ fn a_csv_centreline_gives_the_geometry_of_the_same_points_as_json() {
     );
     let first = &bare["samples"][0];
     assert_eq!(first["tube_radius_m"], design::DEFAULT_TUBE_RADIUS_M);
-    assert_eq!(first["friction"], design::DEFAULT_FRICTION);
+    assert_eq!(first["friction"], design::DEFAULT_FRICTION_FULL);
     assert_eq!(first["open_angle_deg"], design::DEFAULT_OPEN_ANGLE_DEG);
 
     // The design answered is what a job takes, as it is.

@@ -78,6 +78,11 @@ fn the_defaults_are_the_librarys_constants_and_rule_sets() {
             "bin_m": DEFAULT_BIN_M,
             "dispatch_gap_m": DEFAULT_DISPATCH_GAP_M,
             "wall_margin_m": DEFAULT_WALL_MARGIN_M,
+            "vehicle_riders": {
+                "body": DEFAULT_RIDERS,
+                "tube": ["tube", "double-tube"],
+                "raft": ["raft"],
+            },
         })
     );
     assert_eq!(d["default_rule_set"], DEFAULT_ID);

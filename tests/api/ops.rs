@@ -111,6 +111,9 @@ fn geometry_preview_samples_the_axis() {
     assert_eq!(samples[0]["s_m"], 0.0);
     assert!((samples[samples.len() - 1]["s_m"].as_f64().unwrap_or(0.0) - len).abs() < 1e-9);
     assert_eq!(samples[0]["point_m"], json!([0.0, 0.0, 12.0]));
+    // Each chute length once: s = 0 is a joint and the start, sampled once.
+    let s_m: Vec<f64> = samples.iter().filter_map(|x| x["s_m"].as_f64()).collect();
+    assert!(s_m.windows(2).all(|w| w[0] < w[1]), "{:?}", &s_m[..4]);
     assert!(doc["joints_m"].as_array().is_some_and(|j| !j.is_empty()));
     // The family tube enters its bends without transition curves.
     let audit = doc["audit"].as_array().cloned().unwrap_or_default();
@@ -159,10 +162,28 @@ fn a_large_cad_geometry_is_capped_and_its_joints_paged() {
     assert_eq!(doc["samples_at_joints"], false);
     assert!(samples <= 20_001, "{samples}");
     // The next page starts at the first joint left out, and the pages
-    // together list every joint once.
-    let mut listed = joints as u64;
-    let mut next = doc["joints_next_from_m"].as_f64();
+    // partition the axis: each page ends where the next begins, and
+    // together they list every joint and every sample once.
+    let s_of = |d: &serde_json::Value| -> Vec<f64> {
+        d["samples"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|x| x["s_m"].as_f64()).collect())
+            .unwrap_or_default()
+    };
+    let mut all_s = s_of(&doc);
+    let mut all_joints: Vec<f64> = doc["joints_m"]
+        .as_array()
+        .map(|a| a.iter().filter_map(serde_json::Value::as_f64).collect())
+        .unwrap_or_default();
+    let mut next = doc["next_from_m"].as_f64();
+    assert_eq!(next, doc["joints_next_from_m"].as_f64());
+    assert_eq!(
+        doc["to_m"].as_f64(),
+        next,
+        "the first page ends where the next starts"
+    );
     let mut pages = 1;
+    let mut last = doc;
     while let Some(from) = next {
         let p = s.post(&format!("/api/v1/geometry?from_m={from}"), &design);
         assert_eq!(p.status, 200, "{}", p.text());
@@ -170,12 +191,39 @@ fn a_large_cad_geometry_is_capped_and_its_joints_paged() {
         assert_eq!(d["from_m"].as_f64(), Some(from));
         assert_eq!(d["joints_m"][0].as_f64(), Some(from));
         assert_eq!(d["samples"][0]["s_m"].as_f64(), Some(from));
-        listed += d["joints_m"].as_array().map_or(0, Vec::len) as u64;
-        next = d["joints_next_from_m"].as_f64();
+        all_s.extend(s_of(&d));
+        all_joints.extend(
+            d["joints_m"]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .filter_map(serde_json::Value::as_f64)
+                        .collect::<Vec<_>>()
+                })
+                .unwrap_or_default(),
+        );
+        next = d["next_from_m"].as_f64();
+        if let Some(n) = next {
+            assert_eq!(d["to_m"].as_f64(), Some(n));
+        }
         pages += 1;
         assert!(pages <= 10, "paging ends");
+        last = d;
     }
-    assert_eq!(listed, total, "{pages} pages");
+    assert_eq!(all_joints.len() as u64, total, "{pages} pages");
+    assert!(
+        all_joints.windows(2).all(|w| w[0] < w[1]),
+        "each joint on one page"
+    );
+    assert!(
+        all_s.windows(2).all(|w| w[0] < w[1]),
+        "each sample on one page, in order"
+    );
+    assert_eq!(
+        last["to_m"], last["length_m"],
+        "the last page reaches the end"
+    );
+    assert_eq!(all_s.last().copied(), last["length_m"].as_f64());
     // A range past the end is refused, naming the parameter.
     let bad = s.post("/api/v1/geometry?from_m=500", &design);
     assert_eq!(bad.status, 400);
@@ -312,4 +360,71 @@ fn the_review_page_is_served_from_the_static_directory() {
         Some("application/problem+json")
     );
     assert_eq!(s.get("/healthz").status, 200, "the API still answers");
+}
+
+/// The preview's audit is the one a check gives for the same options, and
+/// its samples' friction the one that model rides: a bare design with the
+/// check's defaults (the full model's grid, 0.06 where the design gives
+/// none), a check's body with its own options (here the seed model's).
+#[test]
+fn the_geometry_preview_audits_as_the_check_does() {
+    let s = Server::start(|_| {});
+    let check_audit = |body: &serde_json::Value| {
+        let r = s.post("/api/v1/checks?wait=60", body);
+        assert!(r.status == 200 || r.status == 202, "{}", r.text());
+        let id = crate::harness::id_of(&r);
+        let doc = crate::harness::poll_job(
+            s.addr,
+            &format!("/api/v1/checks/{id}"),
+            crate::harness::EVENTUALLY,
+            |st| st == "done",
+        );
+        assert_eq!(doc["status"], "done", "{doc}");
+        doc["result"]["audit"].clone()
+    };
+    let family = example_json("family-tube");
+    let preview = s.post("/api/v1/geometry", &family).json();
+    assert_eq!(preview["audit"], check_audit(&json!({"design": family})));
+    let text = preview["audit"].to_string();
+    // The full model's grid, 0.04-0.09, not the seed's 0.05-0.12.
+    assert!(
+        text.contains("friction 0.04") && !text.contains("friction 0.05"),
+        "{text}"
+    );
+    let magic: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/real/magic-eye.json"
+        ))
+        .expect("the Magic Eye example"),
+    )
+    .expect("JSON");
+    // Magic Eye states no friction: the check's full model rides 0.06.
+    let bare = s.post("/api/v1/geometry", &magic).json();
+    assert!(
+        bare["samples"]
+            .as_array()
+            .is_some_and(|a| !a.is_empty() && a.iter().all(|x| x["friction"] == 0.06)),
+        "the full model's friction where the design gives none: {}",
+        bare["samples"][0]
+    );
+    let body = json!({"design": magic, "options": {"model": "seed", "riders": ["adult"], "friction": [0.05, 0.12], "start_speed_mps": [0, 2], "max_time_s": 30}});
+    let preview = s.post("/api/v1/geometry", &body);
+    assert_eq!(preview.status, 200, "{}", preview.text());
+    let preview = preview.json();
+    let audit = check_audit(&body);
+    assert!(audit.as_array().is_some_and(|a| a.len() > 3), "{audit}");
+    assert_eq!(preview["audit"], audit);
+    assert!(
+        preview["samples"][0]["friction"] == 0.08,
+        "{}",
+        preview["samples"][0]
+    );
+    // The options are read as the check reads them.
+    let bad = s.post(
+        "/api/v1/geometry",
+        &json!({"design": example_json("family-tube"), "options": {"friction": [0.05, -1]}}),
+    );
+    assert_eq!(bad.status, 422, "{}", bad.text());
+    assert!(bad.text().contains("options.friction[1]"), "{}", bad.text());
 }

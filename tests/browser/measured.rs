@@ -117,6 +117,35 @@ async fn a_logger_file_is_compared_and_drawn_on_the_simulation() {
         "{fitted}"
     );
     assert!((f / 0.095 - 1.0).abs() < 0.05, "{f}");
+    // The two misfits on screen are different figures, and each says which:
+    // the overlay's is this run's |G| at the stated friction, the fit's the
+    // RMS of the G components over what it fits, from the scan's start.
+    let key = js(
+        c,
+        "return document.getElementById('overlay-key').textContent;",
+    )
+    .await;
+    let rms_g = rms(run);
+    assert!(
+        key.as_str().is_some_and(
+            |k| k.contains("this run's |G|") && k.contains(&format!("RMS {rms_g:.3} g"))
+        ),
+        "{key}"
+    );
+    let fit = js(
+        c,
+        "return document.getElementById('fit-misfit').textContent;",
+    )
+    .await;
+    let before = r["calibration"]["rms_before_g"]
+        .as_f64()
+        .expect("the fit's start");
+    assert!(
+        fit.as_str().is_some_and(|t| t.contains("G components")
+            && t.contains(&format!("{before:.4} g at its start"))
+            && t.contains("another figure")),
+        "{fit}"
+    );
     let recheck = js(c, "return document.getElementById('recheck').textContent;").await;
     assert!(
         recheck
@@ -203,7 +232,7 @@ async fn assert_measured_fits(c: &Client, name: &str) {
 
 /// A screenshot of the element `css` alone, the window made tall enough for
 /// it first (an element screenshot stops at the window's edge), then put back.
-async fn element_screenshot(c: &Client, css: &str, name: &str) {
+pub(super) async fn element_screenshot(c: &Client, css: &str, name: &str) {
     let (w, h) = c.get_window_size().await.expect("window size");
     let full = js(c, "return document.documentElement.scrollHeight;").await;
     let full_h = full.as_u64().unwrap_or(h).clamp(h, 6000) as u32;

@@ -227,3 +227,87 @@ fn csv_and_json_of_one_geometry_have_one_resolved_hash() {
         b["design_sha256"]["resolved"]
     );
 }
+
+/// A ring-tube slide that says so (`"vehicle": "tube"`) is checked on ring
+/// tubes, not on bodies: the double tube, wider than its 1.5 m channel, is
+/// left out. A rider who never starts stalls at 0.0 m, not "-0.0"; a ride
+/// ended by the time cap says so and names the flag that raises it.
+#[test]
+fn a_design_s_vehicle_picks_the_riders_and_the_time_cap_names_its_flag() {
+    let longest = "examples/real/escape-longest.json";
+    let o = slidecheck(&["check", longest, "--json"]);
+    assert!(
+        matches!(o.status.code(), Some(0 | 1)),
+        "{}",
+        text(&o.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).expect("the result JSON");
+    let cases = r["cases"].as_array().expect("cases");
+    assert_eq!(cases.len(), 9, "one tube over 3 frictions and 3 push-offs");
+    for c in cases {
+        assert_eq!(c["rider"], "tube", "{c}");
+    }
+    // The options' own riders still win.
+    let bodies = slidecheck(&[
+        "check",
+        longest,
+        "--json",
+        "--riders",
+        "adult",
+        "--friction",
+        "0.06",
+        "--start-speeds",
+        "1",
+        "--max-time",
+        "20",
+    ]);
+    let b: serde_json::Value = serde_json::from_slice(&bodies.stdout).expect("the result JSON");
+    assert_eq!(b["cases"][0]["rider"], "adult");
+    let capped = text(
+        &slidecheck(&[
+            "check",
+            longest,
+            "--riders",
+            "adult",
+            "--friction",
+            "0.06",
+            "--start-speeds",
+            "1",
+            "--max-time",
+            "20",
+        ])
+        .stdout,
+    );
+    assert!(
+        capped.contains("the ride had not reached the end after 20.0 s")
+            && capped.contains("--max-time"),
+        "{capped}"
+    );
+    let stuck = text(
+        &slidecheck(&[
+            "check",
+            longest,
+            "--riders",
+            "adult",
+            "--friction",
+            "0.2",
+            "--start-speeds",
+            "0",
+            "--max-time",
+            "20",
+        ])
+        .stdout,
+    );
+    assert!(stuck.contains("fail: stall at 0.0-"), "{stuck}");
+    assert!(
+        !stuck.contains("at -0.0") && !stuck.contains("near -0.0"),
+        "{stuck}"
+    );
+
+    // family-short is a 1 m tube: a raft asked for is refused at its own flag.
+    let raft = slidecheck(&["check", &example_path("family-short"), "--riders", "raft"]);
+    assert_refused(
+        &raft,
+        "--riders (options.riders[0]): the rider \"raft\" (raft) is 2.000 m wide",
+    );
+}

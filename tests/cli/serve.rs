@@ -139,9 +139,89 @@ fn completions_and_the_man_page_come_from_the_flags() {
     assert_eq!(man.status.code(), Some(0));
     let page = text(&man.stdout);
     assert!(
-        page.contains(".TH slidecheck 1") && page.contains("simulate"),
+        page.contains(".TH slidecheck 1") && page.contains("slidecheck\\-simulate(1)"),
         "{page}"
     );
+}
+
+/// The top page refers to `slidecheck-simulate(1)` and the others: each of
+/// them exists, printed by `man COMMAND` and written by `man --dir`.
+#[test]
+fn every_page_the_top_man_page_refers_to_exists() {
+    let sim = slidecheck_with(&["man", "simulate"], &[], None);
+    assert_eq!(sim.status.code(), Some(0), "{}", text(&sim.stderr));
+    let page = text(&sim.stdout);
+    assert!(page.contains(".TH slidecheck-simulate 1"), "{page}");
+    assert!(
+        page.contains("\\-\\-friction"),
+        "simulate's own flags: {page}"
+    );
+    let create = slidecheck_with(&["man", "keys", "create"], &[], None);
+    assert_eq!(create.status.code(), Some(0), "{}", text(&create.stderr));
+    assert!(text(&create.stdout).contains(".TH slidecheck-keys-create 1"));
+    let unknown = slidecheck_with(&["man", "simulat"], &[], None);
+    assert_eq!(unknown.status.code(), Some(2));
+    let why = text(&unknown.stderr);
+    assert!(
+        why.contains("\"simulat\"") && why.contains("simulate, check"),
+        "{why}"
+    );
+
+    let dir = scratch("man-pages");
+    let _ = std::fs::remove_dir_all(&dir);
+    let all = slidecheck_with(&["man", "--dir", &dir], &[], None);
+    assert_eq!(all.status.code(), Some(0), "{}", text(&all.stderr));
+    let top = std::fs::read_to_string(format!("{dir}/slidecheck.1")).expect("the top page");
+    // Every "slidecheck-NAME(1)" the top page names is a file written.
+    let named: Vec<&str> = top
+        .split("slidecheck\\-")
+        .skip(1)
+        .filter_map(|rest| rest.split_once("(1)").map(|(name, _)| name))
+        .collect();
+    assert!(
+        named.len() >= 7,
+        "the top page lists the commands: {named:?}"
+    );
+    for name in named {
+        let file = format!("{dir}/slidecheck-{}.1", name.replace("\\-", "-"));
+        assert!(std::path::Path::new(&file).exists(), "{file} is missing");
+    }
+    for listed in text(&all.stdout).lines() {
+        assert!(std::path::Path::new(listed).exists(), "{listed}");
+    }
+}
+
+/// `slidecheck completions bash | head` and the like: a reader that stops
+/// early ends the process by SIGPIPE, as it ends other tools, without a
+/// panic's message or exit code.
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    let design = crate::support::example_path("family-short");
+    for args in [
+        vec!["completions", "bash"],
+        vec!["man"],
+        vec!["simulate", design.as_str()],
+    ] {
+        // The reading end is closed before the process starts, so its
+        // first write meets a closed pipe however little it writes.
+        let (reader, writer) = std::io::pipe().expect("a pipe");
+        drop(reader);
+        let o = command(&args)
+            .stdout(writer)
+            .stderr(Stdio::piped())
+            .output()
+            .expect("the binary runs");
+        let err = text(&o.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(
+            o.status.signal(),
+            Some(libc::SIGPIPE),
+            "{args:?}: {:?} {err}",
+            o.status
+        );
+    }
 }
 
 /// Started outside the repository with no --static-dir, the service finds

@@ -21,8 +21,8 @@ use slidecheck::sim::NoObserver;
 
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
-    12,
-    "ec20bf1d5c0153fb448fc2e82135cef3d7f43d834082948c6fc2f9d3200b4750",
+    13,
+    "a4828ee6f3e566792e7337c7394624b200372941c6118a64af109ec0cacaa736",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");
@@ -37,7 +37,7 @@ const WIDE: &str = r#"{"name": "wide", "tube_radius_m": 1.5,
 
 /// The requests: every example in both models with the default rider, every
 /// rider preset down the family tube, each vehicle in both models down a
-/// chute it fits, a check and a comparison.
+/// chute it fits, two checks and a comparison.
 fn requests() -> Vec<(String, JobKind, String)> {
     let mut out = Vec::new();
     for rider in ["tube", "double-tube", "raft"] {
@@ -84,6 +84,13 @@ fn requests() -> Vec<(String, JobKind, String)> {
         "check family-short".into(),
         JobKind::CHECK,
         format!(r#"{{"design": {short}}}"#),
+    ));
+    // A check with flights and failing zones: its envelope's airborne
+    // column and its zones' texts are in the digest too.
+    out.push((
+        "check speed-slide".into(),
+        JobKind::CHECK,
+        format!(r#"{{"design": {}}}"#, example_text("speed-slide")),
     ));
     out.push((
         "comparison family-short phyphox".into(),

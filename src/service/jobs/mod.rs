@@ -254,10 +254,13 @@ impl Jobs {
     /// (an API key's id; `None` without one) or queues a new one owned by it.
     /// Blocking (storage); call it off the async threads.
     /// `client` (its API key, else its address) is whom the queue is fair to.
+    /// `text` is the body as sent, stored as the job's input so that its
+    /// design is answered as submitted; `None` stores `body` written out.
     pub fn submit(
         &self,
         kind: JobKind,
         body: &Value,
+        text: Option<String>,
         client: &str,
         owner: Option<&str>,
     ) -> Result<Submitted, Problem> {
@@ -272,7 +275,7 @@ impl Jobs {
             return Err(Problem::storage_full());
         }
         let id = new_id(&hash);
-        let input = body.to_string();
+        let input = text.unwrap_or_else(|| body.to_string());
         let design_sha256 = store::packed::design_sha256(body);
         let new = NewJob {
             id: &id,

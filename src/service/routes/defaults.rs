@@ -114,6 +114,9 @@ pub struct CheckDefaults {
     pub bin_m: f64,
     pub dispatch_gap_m: f64,
     pub wall_margin_m: f64,
+    /// The riders a check rides by default on a design built for each
+    /// vehicle (`design.vehicle`), those of them that fit its chute.
+    pub vehicle_riders: std::collections::BTreeMap<&'static str, &'static [&'static str]>,
 }
 
 /// A built-in rule set as a result names it, with the cut-off it judges G after.
@@ -200,6 +203,10 @@ pub fn build() -> Result<Defaults, String> {
             bin_m: DEFAULT_BIN_M,
             dispatch_gap_m: DEFAULT_DISPATCH_GAP_M,
             wall_margin_m: DEFAULT_WALL_MARGIN_M,
+            vehicle_riders: crate::rider::Vehicle::ALL
+                .into_iter()
+                .map(|v| (v.as_str(), crate::check::population::vehicle_riders(v)))
+                .collect(),
         },
         default_rule_set: DEFAULT_ID,
         rule_sets,

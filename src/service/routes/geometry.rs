@@ -6,12 +6,14 @@
 //! itself.
 
 use super::{AppState, blocking};
-use crate::geometry::audit::{Finding, audit};
+use crate::check::{CheckOptions, CheckRequest, audit_of};
+use crate::geometry::audit::Finding;
 use crate::geometry::csv;
 use crate::geometry::{AxisSample, Design};
 use crate::input::InputError;
 use crate::service::extract::{Client, DesignPayload, JsonOrCsvBody, Params};
 use crate::service::problem::Problem;
+use crate::sim::options::Model;
 use axum::Router;
 use axum::extract::State;
 use axum::http::{HeaderValue, header};
@@ -44,7 +46,7 @@ pub struct Geometry {
     /// The spacing used (m): the one asked for, or wider to stay within the sample cap.
     pub step_m: f64,
     /// The part of the axis answered (m): `?from_m` and `?to_m`, by default
-    /// all of it.
+    /// all of it; a page cut at [`MAX_JOINTS`] ends at `next_from_m`.
     pub from_m: f64,
     pub to_m: f64,
     /// Chute lengths of the joints between elements (m) in the range, the
@@ -53,9 +55,14 @@ pub struct Geometry {
     /// How many joints the range holds.
     pub joints_total: usize,
     /// When `joints_m` was cut at [`MAX_JOINTS`]: the `from_m` that lists
-    /// the next ones.
+    /// the next ones (the same as `next_from_m`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joints_next_from_m: Option<f64>,
+    /// Where the range holds more joints than one answer lists: the page
+    /// ends before this chute length (`to_m`, which no sample or joint of
+    /// this page reaches) and the next page starts at it (`?from_m=`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub next_from_m: Option<f64>,
     /// True when the samples include every joint of the range (at most
     /// [`MAX_SAMPLED_JOINTS`]); else they are evenly spaced.
     pub samples_at_joints: bool,
@@ -91,22 +98,29 @@ fn range(from: Option<f64>, to: Option<f64>, length_m: f64) -> Result<(f64, f64)
     Ok((from, to.min(length_m)))
 }
 
-/// A bare design, or `{"design": {..}}`; paths in errors follow the body.
-fn read_design(body: &Value) -> Result<Design, InputError> {
+/// A bare design, or a check's body `{"design": {..}, "options"?: {..}}`,
+/// read as the check reads it; paths in errors follow the body. The
+/// options are the check's (its defaults for a bare design), so that the
+/// audit and the samples' friction are the ones the check gives.
+fn read_design(body: &Value) -> Result<CheckRequest, InputError> {
     let wrapped = body.as_object().filter(|o| {
         o.contains_key("design") && !o.contains_key("elements") && !o.contains_key("points")
     });
     match wrapped {
-        Some(o) => {
-            if let Some(k) = o.keys().find(|k| *k != "design") {
-                return Err(InputError::one(
-                    k.clone(),
-                    "unknown field; expected only design",
-                ));
-            }
-            Design::from_json(&o["design"]).map_err(|e| e.prefixed("design"))
+        Some(_) => CheckRequest::from_json(body),
+        None => {
+            let design = Design::from_json(body)?;
+            CheckRequest::complete(design, String::new(), CheckOptions::from_json(None)?).map_err(
+                |mut e| {
+                    for fe in &mut e.errors {
+                        if let Some(bare) = fe.field.strip_prefix("design.") {
+                            fe.field = bare.to_string();
+                        }
+                    }
+                    e
+                },
+            )
         }
-        None => Design::from_json(body),
     }
 }
 
@@ -120,23 +134,42 @@ async fn geometry(
     let step = q.number("step_m", 0.01, 1000.0)?.unwrap_or(DEFAULT_STEP_M);
     let from_q = q.number("from_m", 0.0, 1e7)?;
     let to_q = q.number("to_m", 0.0, 1e7)?;
-    if let DesignPayload::Json(_) = &body {
+    if let DesignPayload::Json(..) = &body {
         q.deny_csv_only(&[])?;
     }
     let geo = blocking(move || {
-        let (design, doc) = match body {
-            DesignPayload::Json(v) => read_design(&v).map(|d| (d, None)),
+        let (req, doc) = match body {
+            DesignPayload::Json(v, _) => read_design(&v).map(|d| (d, None)),
             DesignPayload::Csv(text) => {
-                csv::read_design(&text, &q.design_fields()).map(|(d, doc)| (d, Some(doc)))
+                csv::read_design(&text, &q.design_fields()).and_then(|(d, doc)| {
+                    let options = CheckOptions::from_json(None)?;
+                    Ok((
+                        CheckRequest::complete(d, String::new(), options)?,
+                        Some(doc),
+                    ))
+                })
             }
         }
         .map_err(Problem::invalid_input)?;
-        let axis = &design.axis;
-        let (from_m, to_m) = range(from_q, to_q, axis.length_m())?;
-        let in_range: Vec<f64> = axis
+        let design = &req.design;
+        // The samples' friction is the one the check's model rides where
+        // the design gives none (the full model's 0.06, the seed's 0.08).
+        let axis = &*design.axis_for(req.options.sim.model == Model::Full);
+        let (from_m, asked_to_m) = range(from_q, to_q, axis.length_m())?;
+        let mut in_range: Vec<f64> = axis
             .joints()
-            .filter(|j| (from_m..=to_m).contains(j))
+            .filter(|j| (from_m..=asked_to_m).contains(j))
             .collect();
+        let joints_total = in_range.len();
+        // Past MAX_JOINTS the page ends at the first joint it does not
+        // list, and the next page starts there: pages partition the axis,
+        // each sample and each joint on exactly one of them.
+        let next_from_m = in_range.get(MAX_JOINTS).copied().filter(|&j| j > from_m);
+        in_range.truncate(MAX_JOINTS);
+        let to_m = next_from_m.unwrap_or(asked_to_m);
+        if next_from_m.is_some() {
+            in_range.retain(|&j| j < to_m);
+        }
         let samples_at_joints = in_range.len() <= MAX_SAMPLED_JOINTS;
         // The joints taken as samples count against the cap too.
         let room = MAX_SAMPLES
@@ -146,10 +179,12 @@ async fn geometry(
                 0.0
             };
         let step_m = step.max((to_m - from_m) / room.max(1.0));
-        let joints_total = in_range.len();
-        let joints_next_from_m = in_range.get(MAX_JOINTS).copied();
-        let mut joints_m = in_range;
-        joints_m.truncate(MAX_JOINTS);
+        let mut samples = axis.sample_range(from_m, to_m, step_m, samples_at_joints);
+        if next_from_m.is_some() {
+            // `to_m` is the next page's first sample.
+            samples.pop();
+        }
+        let joints_m = in_range;
         Ok(Geometry {
             name: design.name.clone(),
             length_m: axis.length_m(),
@@ -159,10 +194,11 @@ async fn geometry(
             to_m,
             joints_m,
             joints_total,
-            joints_next_from_m,
+            joints_next_from_m: next_from_m,
+            next_from_m,
             samples_at_joints,
-            samples: axis.sample_range(from_m, to_m, step_m, samples_at_joints),
-            audit: audit(&design),
+            samples,
+            audit: audit_of(design, &req.options),
             points_fit: design.points_fit.clone(),
             design: doc,
         })

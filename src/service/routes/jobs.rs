@@ -109,12 +109,18 @@ async fn job_answer(
 /// a kind may refuse some ([`crate::service::jobs::kind::KindInfo::csv_refused`]).
 const CSV_OPTIONS: [&str; 3] = ["model", "rule_set", "rider"];
 
-/// The request a body asks for: a JSON request as posted, or a CSV
-/// centreline read by the one CSV reader with the query's design fields and
-/// options, as `{"design": .., "options": ..}` (stored so, as the job's design).
-fn request_of(kind: JobKind, body: DesignPayload, q: &Params) -> Result<Value, Problem> {
+/// The request a body asks for, with the text to store: a JSON request as
+/// posted (its own bytes), or a CSV centreline read by the one CSV reader
+/// with the query's design fields and options, as `{"design": ..,
+/// "options": ..}` (stored so, as the job's design).
+fn request_of(
+    kind: JobKind,
+    body: DesignPayload,
+    q: &Params,
+) -> Result<(Value, Option<String>), Problem> {
     let text = match body {
-        DesignPayload::Json(v) => return Ok(v),
+        // JSON parsed from these bytes is UTF-8 throughout.
+        DesignPayload::Json(v, raw) => return Ok((v, String::from_utf8(raw.into()).ok())),
         DesignPayload::Csv(text) => text,
     };
     let (_, design) =
@@ -128,7 +134,10 @@ fn request_of(kind: JobKind, body: DesignPayload, q: &Params) -> Result<Value, P
             options.insert(k.into(), Value::String(v.into()));
         }
     }
-    Ok(serde_json::json!({"design": design, "options": options}))
+    Ok((
+        serde_json::json!({"design": design, "options": options}),
+        None,
+    ))
 }
 
 async fn submit(
@@ -146,7 +155,7 @@ async fn submit(
     let mut allowed = vec!["wait"];
     allowed.extend(CSV_OPTIONS);
     q.deny_unknown(&allowed)?;
-    if let DesignPayload::Json(_) = &body {
+    if let DesignPayload::Json(..) = &body {
         q.deny_csv_only(&CSV_OPTIONS)?;
     }
     let wait = WaitQuery {
@@ -158,8 +167,8 @@ async fn submit(
     let client_id = client_id(Some(&caller), peer.as_ref().map(|p| &p.0));
     let client = client_id.to_string();
     let sub = blocking(move || {
-        let request = request_of(kind, body, &q)?;
-        jobs.submit(kind, &request, &client, caller.owner())
+        let (request, text) = request_of(kind, body, &q)?;
+        jobs.submit(kind, &request, text, &client, caller.owner())
     })
     .await?;
     // The body is stored and gone: free its slot before any `?wait`.
@@ -463,18 +472,51 @@ struct ListLinks {
     next: Option<String>,
 }
 
-/// The design the job was submitted with, as posted (the review page redraws it).
+/// The design the job was submitted with: its bytes as posted (the review
+/// page redraws it, and keeps the text a user wrote), or with
+/// `?resolved=true` the resolved design whose hash a check reports as
+/// `design_sha256.resolved` (the axis and sections the rides ran on).
+/// The `design` member of a stored input, its bytes as stored; or, with
+/// `resolved`, the resolved design as JSON.
+fn submitted_design(input: &str, resolved: bool) -> Result<Vec<u8>, Problem> {
+    #[derive(serde::Deserialize)]
+    struct Stored<'a> {
+        #[serde(borrow)]
+        design: Option<&'a serde_json::value::RawValue>,
+    }
+    let stored: Stored<'_> = serde_json::from_str(input).map_err(|e| Problem::internal(&e))?;
+    let raw = stored.design.map_or("null", |d| d.get());
+    if !resolved {
+        return Ok(raw.as_bytes().to_vec());
+    }
+    let value: serde_json::Value = serde_json::from_str(raw).map_err(|e| Problem::internal(&e))?;
+    let design = crate::geometry::Design::from_json(&value).map_err(Problem::invalid_input)?;
+    serde_json::to_vec(&crate::check::identity::resolved(&design))
+        .map_err(|e| Problem::internal(&e))
+}
+
 async fn design(
     State(st): State<AppState>,
     Extension(kind): Extension<JobKind>,
     JobId(id): JobId,
+    q: Params,
     Client(client): Client,
 ) -> Result<Response, Problem> {
+    q.deny_unknown(&["resolved"])?;
+    let resolved = match q.text("resolved") {
+        None | Some("false") => false,
+        Some("true") => true,
+        Some(other) => {
+            return Err(Problem::bad_query(format!(
+                "resolved must be true or false, got {other:?}"
+            )));
+        }
+    };
     let s = st.clone();
     let lookup = id.clone();
     blocking(move || load(&s, kind, &lookup).map(drop)).await?;
-    // The input never changes: one document per job.
-    let key = format!("design {} {id}", kind.as_str());
+    // The input never changes: one document per job and form.
+    let key = format!("design {} {id} {resolved}", kind.as_str());
     let s = st.clone();
     let read = move || {
         let input = s
@@ -482,13 +524,7 @@ async fn design(
             .store()
             .input(&id)?
             .ok_or_else(|| Problem::internal(&format!("job {id} has no stored input")))?;
-        let mut body: serde_json::Value =
-            serde_json::from_str(&input).map_err(|e| Problem::internal(&e))?;
-        let design = body
-            .get_mut("design")
-            .map(serde_json::Value::take)
-            .unwrap_or_default();
-        serde_json::to_vec(&design).map_err(|e| Problem::internal(&e))
+        submitted_design(&input, resolved)
     };
     // Up to the body limit: a large answer, shared while it is sent.
     let body = large_answer(&st, &client, key, read).await?;
