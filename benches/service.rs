@@ -52,6 +52,38 @@ fn main() {
         );
     }
 
+    // The stored documents' codec, on a family-tube series as stored: the
+    // gzip level 6 rows were written with before, and the zstd level 1
+    // written now (time per pack, best of 20, and the bytes kept).
+    let warm = s.post(
+        "/api/v1/simulations?wait=60",
+        &family_request(1_500_000, None),
+    );
+    let series = s
+        .get(&format!("/api/v1/simulations/{}/series", id_of(&warm)))
+        .body;
+    let best = |f: &dyn Fn() -> usize| {
+        let mut t_best = f64::MAX;
+        let mut size = 0;
+        for _ in 0..20 {
+            let t = Instant::now();
+            size = f();
+            t_best = t_best.min(t.elapsed().as_secs_f64());
+        }
+        (t_best * 1e3, size)
+    };
+    let (gz_ms, gz_bytes) = best(&|| {
+        use std::io::Write;
+        let mut z = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::new(6));
+        let _ = z.write_all(&series);
+        z.finish().map_or(0, |b| b.len())
+    });
+    let (zs_ms, zs_bytes) = best(&|| zstd::bulk::compress(&series, 1).map_or(0, |b| b.len()));
+    println!(
+        "codec on a {} byte series: gzip 6 {gz_ms:.2} ms, {gz_bytes} bytes; zstd 1 {zs_ms:.2} ms, {zs_bytes} bytes",
+        series.len()
+    );
+
     // Throughput: each client posts with ?wait and takes the next job.
     let next = Arc::new(AtomicUsize::new(0));
     let start = Instant::now();

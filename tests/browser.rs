@@ -784,6 +784,17 @@ fn centreline_csv() -> String {
     text
 }
 
+/// Writes `text` to `path` and uploads it as a CAD centreline CSV.
+async fn upload_csv(c: &Client, path: &Path, text: &str) {
+    std::fs::write(path, text).expect("csv written");
+    c.find(Locator::Css("#csv-file"))
+        .await
+        .expect("csv input")
+        .send_keys(path.to_str().expect("utf-8 path"))
+        .await
+        .expect("upload");
+}
+
 /// Clicks `button`, waits for a new verdict, and returns the job's path
 /// from the link (`simulations/{id}` or `checks/{id}`).
 async fn run_and_wait(c: &Client, button: &str) -> String {
@@ -822,14 +833,7 @@ async fn a_csv_centreline_is_read_by_the_service_and_run_as_read() {
     let defaults = fetch_json(c, "/api/v1/defaults").await;
 
     // Uploaded: the page shows the design the service read, and its axis.
-    let csv = sess.data.path().join("centreline.csv");
-    std::fs::write(&csv, &text).expect("csv written");
-    c.find(Locator::Css("#csv-file"))
-        .await
-        .expect("csv input")
-        .send_keys(csv.to_str().expect("utf-8 path"))
-        .await
-        .expect("upload");
+    upload_csv(c, &sess.data.path().join("centreline.csv"), &text).await;
     wait_js(c, "document.querySelectorAll('#top-view .axis-layer line').length > 20 && document.getElementById('design-text').value.includes('points')").await;
     let shown = js(c, "return document.getElementById('design-text').value;").await;
     let shown: Value = serde_json::from_str(shown.as_str().unwrap_or("")).expect("JSON shown");

@@ -292,15 +292,8 @@ async fn a_cad_csv_is_read_in_the_units_and_up_axis_chosen_beside_it() {
     // refuses in metres: the findings go with the design they were of.
     pick_example(c, "family-tube").await;
     assert!(text_of(c, "geometry-info").await.contains("Design audit"));
-    let csv = sess.data.path().join("quarter-mm-y-up.csv");
     let text = arc_csv(false);
-    std::fs::write(&csv, &text).expect("csv written");
-    c.find(Locator::Css("#csv-file"))
-        .await
-        .expect("csv input")
-        .send_keys(csv.to_str().expect("utf-8 path"))
-        .await
-        .expect("upload");
+    upload_csv(c, &sess.data.path().join("quarter-mm-y-up.csv"), &text).await;
     wait_js(
         c,
         "document.getElementById('design-errors').textContent.includes('set units to \"mm\"')",

@@ -247,7 +247,8 @@ fn a_design_s_vehicle_picks_the_riders_and_the_time_cap_names_its_flag() {
     for c in cases {
         assert_eq!(c["rider"], "tube", "{c}");
     }
-    // The options' own riders still win.
+    // The options' own riders still win; the time cap that ends their ride
+    // says so and names the flag that raises it.
     let bodies = slidecheck(&[
         "check",
         longest,
@@ -263,21 +264,7 @@ fn a_design_s_vehicle_picks_the_riders_and_the_time_cap_names_its_flag() {
     ]);
     let b: serde_json::Value = serde_json::from_slice(&bodies.stdout).expect("the result JSON");
     assert_eq!(b["cases"][0]["rider"], "adult");
-    let capped = text(
-        &slidecheck(&[
-            "check",
-            longest,
-            "--riders",
-            "adult",
-            "--friction",
-            "0.06",
-            "--start-speeds",
-            "1",
-            "--max-time",
-            "20",
-        ])
-        .stdout,
-    );
+    let capped = b["danger_zones"].to_string();
     assert!(
         capped.contains("the ride had not reached the end after 20.0 s")
             && capped.contains("--max-time"),

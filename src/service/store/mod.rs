@@ -9,7 +9,7 @@
 //!
 //! Both keep the same rows and the same semantics: a job is answered `202`
 //! only once its row is committed; reuse by content hash among one owner's
-//! jobs; results, series and reports stored gzip-compressed with the
+//! jobs; results, series and reports stored zstd-compressed (gzip in older rows) with the
 //! SHA-256 of their text ([`packed`]), checked on every read (a changed byte
 //! is a [`StoreError::Corrupt`], never a document served wrong); versioned
 //! migrations checked at start; retention as a `DELETE`.

@@ -579,7 +579,7 @@ impl PgStore {
                     &id,
                     &result.bytes,
                     &series.as_ref().map(|p| &p.bytes),
-                    &packed::GZIP,
+                    &packed::ZSTD,
                     &result.sha256,
                     &series.as_ref().map(|p| &p.sha256),
                 ],
@@ -587,7 +587,7 @@ impl PgStore {
             if let Some(html) = &report {
                 tx.execute(
                     "INSERT INTO reports (job_id, html, codec, sha256) VALUES ($1, $2, $3, $4)",
-                    &[&id, &html.bytes, &packed::GZIP, &html.sha256],
+                    &[&id, &html.bytes, &packed::ZSTD, &html.sha256],
                 )?;
             }
             notify_end(&mut tx, "done", id)?;

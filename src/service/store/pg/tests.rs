@@ -118,7 +118,8 @@ fn damaged_document_runs_again(s: &Store, pg: &PgStore) -> Result<(), StoreError
     // A damaged document is found, and the job runs again from its input.
     pg.with(|c| {
         c.execute(
-            "UPDATE results SET result = set_byte(result, 20, get_byte(result, 20) # 1) \
+            "UPDATE results SET result = \
+             set_byte(result, length(result) / 2, get_byte(result, length(result) / 2) # 1) \
              WHERE job_id = 'a'",
             &[],
         )

@@ -10,7 +10,7 @@
 //! its `kind` (`simulation` or `check`) and, once cancelled, the progress it
 //! had reached; `inputs` the request body, `results` the result document and
 //! a simulation's series, `reports` a check's HTML report. Results, series
-//! and reports are the exact text served, gzip-compressed with the SHA-256
+//! and reports are the exact text served, zstd-compressed (gzip in older rows) with the SHA-256
 //! of the text ([`packed`]), checked on every read: a changed byte is a
 //! [`StoreError::Corrupt`], never a document served wrong. An input keeps
 //! the SHA-256 of its body, checked the same way, and the design's name
@@ -149,7 +149,7 @@ fn pack_old_rows(tx: &rusqlite::Transaction<'_>) -> rusqlite_migration::HookResu
         let p = packed::pack(&html);
         tx.execute(
             "UPDATE reports SET html = ?2, codec = ?3, sha256 = ?4 WHERE job_id = ?1",
-            params![id, p.bytes, packed::GZIP, p.sha256],
+            params![id, p.bytes, packed::ZSTD, p.sha256],
         )?;
     }
     Ok(())
@@ -170,7 +170,7 @@ fn put_results(
             id,
             result.bytes,
             series.map(|p| &p.bytes),
-            packed::GZIP,
+            packed::ZSTD,
             result.sha256,
             series.map(|p| &p.sha256)
         ],
@@ -675,7 +675,7 @@ impl SqliteStore {
                     tx.execute(
                         "INSERT OR REPLACE INTO reports (job_id, html, codec, sha256) \
                          VALUES (?1, ?2, ?3, ?4)",
-                        params![id, html.bytes, packed::GZIP, html.sha256],
+                        params![id, html.bytes, packed::ZSTD, html.sha256],
                     )?;
                 }
             }
