@@ -640,12 +640,7 @@ async fn the_acceptance_check_shows_on_the_page() {
     let sess = session().await;
     let c = &sess.c;
     pick_example(c, "speed-slide").await;
-    c.find(Locator::Css("#run-check"))
-        .await
-        .expect("check button")
-        .click()
-        .await
-        .expect("click");
+    click(c, "#run-check").await;
     wait_js(c, "document.getElementById('verdict').dataset.verdict && location.hash.startsWith('#/checks/')").await;
     assert_eq!(verdict(c).await, json!("fail"));
     let hash = js(c, "return location.hash;").await;
@@ -701,12 +696,7 @@ async fn a_check_with_hints_shows_what_would_pass_and_a_new_run_clears_it() {
     let sess = session().await;
     let (c, base) = (&sess.c, sess.base.clone());
     pick_example(c, "speed-slide").await;
-    c.find(Locator::Css("#check-hints"))
-        .await
-        .expect("the hints box")
-        .click()
-        .await
-        .expect("ticked");
+    click(c, "#check-hints").await;
     let job = run_and_wait(c, "#run-check").await;
     let id = job.strip_prefix("checks/").expect("a check").to_string();
     let api = fetch_json(c, &format!("/api/v1/checks/{id}")).await;
@@ -784,6 +774,16 @@ fn centreline_csv() -> String {
     text
 }
 
+/// Clicks the element `css` (a button, a checkbox).
+async fn click(c: &Client, css: &str) {
+    c.find(Locator::Css(css))
+        .await
+        .expect("the element")
+        .click()
+        .await
+        .expect("click");
+}
+
 /// Writes `text` to `path` and uploads it as a CAD centreline CSV.
 async fn upload_csv(c: &Client, path: &Path, text: &str) {
     std::fs::write(path, text).expect("csv written");
@@ -803,12 +803,7 @@ async fn run_and_wait(c: &Client, button: &str) -> String {
         "document.getElementById('verdict').removeAttribute('data-verdict');",
     )
     .await;
-    c.find(Locator::Css(button))
-        .await
-        .expect("the button")
-        .click()
-        .await
-        .expect("click");
+    click(c, button).await;
     wait_js(c, "document.getElementById('verdict').dataset.verdict").await;
     let hash = js(c, "return location.hash;").await;
     hash.as_str()

@@ -53,15 +53,6 @@ async fn type_into(c: &Client, id: &str, value: &str) {
     .await;
 }
 
-async fn click(c: &Client, css: &str) {
-    c.find(Locator::Css(css))
-        .await
-        .expect("the button")
-        .click()
-        .await
-        .expect("click");
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_run_replaces_the_result_and_a_failure_names_its_field() {
     let sess = session().await;
