@@ -1116,17 +1116,7 @@ async fn a_verdict_never_shows_beside_a_design_that_failed() {
     let sess = session().await;
     let c = &sess.c;
     // A CSV centreline uploaded and run: its verdict shows.
-    let good = sess.data.path().join("good.csv");
-    std::fs::write(&good, centreline_csv()).expect("csv written");
-    let upload = |path: std::path::PathBuf| async move {
-        c.find(Locator::Css("#csv-file"))
-            .await
-            .expect("csv input")
-            .send_keys(path.to_str().expect("utf-8 path"))
-            .await
-            .expect("upload");
-    };
-    upload(good).await;
+    upload_csv(c, &sess.data.path().join("good.csv"), &centreline_csv()).await;
     wait_js(
         c,
         "document.getElementById('design-text').value.includes('points')",
@@ -1136,9 +1126,7 @@ async fn a_verdict_never_shows_beside_a_design_that_failed() {
     assert!(first.starts_with("simulations/"), "{first}");
     assert!(verdict(c).await.is_string());
     // A second file that fails to parse: its error, and no verdict.
-    let bad = sess.data.path().join("bad.csv");
-    std::fs::write(&bad, "x,y,z\n0,0,1\n1,1\n").expect("csv written");
-    upload(bad).await;
+    upload_csv(c, &sess.data.path().join("bad.csv"), "x,y,z\n0,0,1\n1,1\n").await;
     wait_js(
         c,
         "document.getElementById('design-errors').textContent.length > 0",
