@@ -1793,6 +1793,7 @@ components:
         max_time_s: {type: number, exclusiveMinimum: 0, maximum: 600, default: 120}
         start_s_m: {type: number, minimum: 0, maximum: 5000, default: 0, description: Must lie before the end of the axis.}
         sample_interval_s: {type: number, minimum: 0.001, maximum: 1, default: 0.01}
+        step: {type: string, enum: [adaptive, fixed], default: adaptive, description: 'The full model''s time step: `adaptive` chooses it by its error and records every `dt_s`, `fixed` steps at `dt_s` (docs/model.md, "The time step"). The seed model''s is always fixed: `adaptive` with `model: seed` is refused.'}
     ValueList:
       description: 'A number, a list of numbers, or a range `{"from", "to", "step"}` or `{"from", "to", "count"}` (both ends included).'
       oneOf:
@@ -2161,6 +2162,7 @@ components:
         max_time_s: {type: number, exclusiveMinimum: 0, maximum: 600, default: 120}
         friction: {type: number, minimum: 0, maximum: 2}
         sample_interval_s: {type: number, minimum: 0.001, maximum: 1, default: 0.01}
+        step: {type: string, enum: [adaptive, fixed], default: adaptive, description: 'The full model''s time step: `adaptive` chooses it by its error and records every `dt_s`, `fixed` steps at `dt_s` (docs/model.md, "The time step"). The seed model''s is always fixed: `adaptive` with `model: seed` is refused.'}
         rule_set: {type: string, enum: [en1069-1, astm-f2291], default: en1069-1, description: The built-in rule set the ride is judged by.}
         rules_toml: {type: string, description: A rule set of your own, as TOML (instead of `rule_set`).}
         limits:
@@ -2262,9 +2264,11 @@ components:
         max_wall_angle_deg: {type: number}
         max_s_m: {type: number}
         rider: {type: string}
-        steps: {type: integer}
+        steps: {type: integer, description: 'Steps recorded, every `dt_s`.'}
         dt_s: {type: number}
         g_filter_hz: {type: number}
+        step: {type: string, enum: [adaptive, fixed]}
+        integration_steps: {type: integer, description: 'The integrator''s steps: `steps` with a fixed step, fewer with the adaptive one.'}
         model: {type: string, enum: [seed, full]}
         energy:
           type: object
@@ -2433,7 +2437,7 @@ components:
         options:
           type: object
           description: What a simulation takes where its `options` give none.
-          required: [model, models, rider, start_speed_mps, start_s_m, dt_s, g_filter_hz, max_time_s, sample_interval_s]
+          required: [model, models, rider, start_speed_mps, start_s_m, dt_s, g_filter_hz, max_time_s, sample_interval_s, step, steps]
           additionalProperties: false
           properties:
             model: {type: string, enum: [full, seed]}
@@ -2445,6 +2449,8 @@ components:
             g_filter_hz: {type: number}
             max_time_s: {type: number}
             sample_interval_s: {type: number}
+            step: {type: string, enum: [adaptive, fixed]}
+            steps: {type: array, items: {type: string, enum: [adaptive, fixed]}}
         riders:
           type: array
           description: The rider presets.

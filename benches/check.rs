@@ -1,6 +1,8 @@
 //! The acceptance check's speed: the default 27-ride check of the family
-//! example (target: at most 0.2 s on 2 cores) and a 1,000-ride random sample
-//! (target: at most 5 s). `cargo bench --bench check`.
+//! example (target: at most 25 ms on 2 cores), a 1,000-ride random sample,
+//! and a 10,000-ride one (target: at most 5 s; timed three times, the best
+//! and the worst printed, criterion's ten samples being minutes).
+//! `cargo bench --bench check`.
 
 /// The test helpers, shared with the benchmarks.
 #[path = "../tests/support/mod.rs"]
@@ -29,6 +31,20 @@ fn bench(c: &mut Criterion) {
         b.iter(|| check::run(&sample, &mut NoObserver).expect("the check runs"))
     });
     g.finish();
+    let big = request(json!({"sample": {"count": 10000, "seed": 1}}));
+    let times: Vec<f64> = (0..3)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            check::run(&big, &mut NoObserver).expect("the check runs");
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    let best = times.iter().copied().fold(f64::MAX, f64::min);
+    let worst = times.iter().copied().fold(0.0, f64::max);
+    println!(
+        "check/family_tube_sample_10000: best {best:.2} s, worst {worst:.2} s of 3, on {} threads",
+        rayon::current_num_threads()
+    );
 }
 
 criterion_group!(benches, bench);

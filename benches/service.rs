@@ -1,8 +1,12 @@
 //! The service through HTTP on this machine: jobs per second for the family
 //! example (every job distinct, so none is served from the dedup store), and
 //! the latency of reading a finished result while the worker pool is
-//! saturated. `cargo bench --bench service`; `SLIDECHECK_BENCH_JOBS` sets the
-//! number of jobs (default 200). Shares the tests' client and server harness.
+//! saturated; and what a submission refused for its client's share of the
+//! queue costs the service (the real binary, its request threads' CPU time).
+//! `cargo bench --bench service`; `SLIDECHECK_BENCH_JOBS` sets the number of
+//! jobs (default 200), `SLIDECHECK_BENCH_BIN` another binary to measure the
+//! refusals of (an older build, say). Shares the tests' client and server
+//! harness.
 
 /// The API tests' servers and shared requests.
 #[allow(dead_code)]
@@ -183,4 +187,95 @@ fn main() {
     for id in backlog {
         s.send("DELETE", &format!("/api/v1/simulations/{id}"), &[], None);
     }
+    drop(s);
+    refusals(wall_s * 1e3 * cores as f64 / done.max(1) as f64);
+}
+
+/// CPU time (s) of the request side of the service `pid`: its main thread
+/// and tokio's threads (the async workers and the blocking pool, where
+/// bodies are parsed and storage is called), not the job threads nor
+/// rayon's, which ride.
+fn request_cpu_s(pid: u32) -> f64 {
+    let ticks = 100.0; // USER_HZ on Linux
+    let mut total = 0u64;
+    for task in std::fs::read_dir(format!("/proc/{pid}/task"))
+        .into_iter()
+        .flatten()
+        .flatten()
+    {
+        let stat = std::fs::read_to_string(task.path().join("stat")).unwrap_or_default();
+        // `tid (comm) state ...`: comm may hold spaces, so split at the last ')'.
+        let Some((head, rest)) = stat.rsplit_once(')') else {
+            continue;
+        };
+        let (tid, comm) = head.split_once(" (").unwrap_or(("", ""));
+        if !(comm.starts_with("tokio") || tid == pid.to_string()) {
+            continue;
+        }
+        let f: Vec<&str> = rest.split_whitespace().collect();
+        // utime and stime are fields 14 and 15 of stat, 12 and 13 after comm.
+        let field = |i: usize| f.get(i).and_then(|v| v.parse::<u64>().ok()).unwrap_or(0);
+        total += field(11) + field(12);
+    }
+    total as f64 / ticks
+}
+
+/// A client holding its share of the queue (a long check running, four
+/// more waiting) posts `REFUSED` distinct rides, each
+/// answered 429: the CPU time the service's request threads spend on them,
+/// per refusal, against `ride_cpu_ms`, a whole job's.
+fn refusals(ride_cpu_ms: f64) {
+    const REFUSED: usize = 2000;
+    let bin = std::env::var("SLIDECHECK_BENCH_BIN")
+        .unwrap_or_else(|_| env!("CARGO_BIN_EXE_slidecheck").to_string());
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let mut child = std::process::Command::new(&bin)
+        .args(["serve", "--addr", "127.0.0.1:0", "--workers", "1"])
+        .args(["--check-jobs", "1", "--client-checks", "1"])
+        .args(["--queue-capacity", "64", "--queue-share", "0.0625"])
+        .arg("--data")
+        .arg(dir.path())
+        .env("RUST_LOG", "error")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{bin}: {e}"));
+    let mut line = String::new();
+    if let Some(out) = child.stdout.take() {
+        let _ = std::io::BufRead::read_line(&mut std::io::BufReader::new(out), &mut line);
+    }
+    let addr: std::net::SocketAddr = line
+        .trim()
+        .strip_prefix("listening on http://")
+        .and_then(|a| a.parse().ok())
+        .unwrap_or_else(|| panic!("first line was {line:?}"));
+    let post = |path: &str, body: &serde_json::Value| {
+        http::request_from(2, addr, "POST", path, Some(body)).unwrap_or_else(|e| panic!("{e}"))
+    };
+    // One check of 10,000 rides running (tens of seconds), four waiting:
+    // the client's share.
+    let held: Vec<u16> = (0..5)
+        .map(|n| post("/api/v1/checks", &harness::check_sample(n, 10_000)).status)
+        .collect();
+    assert_eq!(held, [202; 5], "the share filled");
+    let before = request_cpu_s(child.id());
+    let start = Instant::now();
+    let mut refused = 0;
+    for n in 0..REFUSED {
+        let r = post("/api/v1/simulations", &family_request(5_000_000 + n, None));
+        if r.status == 429 {
+            refused += 1;
+        }
+    }
+    let wall_s = start.elapsed().as_secs_f64();
+    let cpu_s = request_cpu_s(child.id()) - before;
+    let _ = child.kill();
+    let _ = child.wait();
+    assert_eq!(refused, REFUSED, "every submission past the share refused");
+    println!(
+        "refusals: {refused} submissions past the client's share in {wall_s:.2} s; the request \
+         threads' CPU {:.1} us per refusal = {:.1} % of a ride job's {ride_cpu_ms:.2} ms",
+        cpu_s * 1e6 / refused as f64,
+        cpu_s * 1e3 / refused as f64 / ride_cpu_ms * 100.0
+    );
 }

@@ -81,6 +81,7 @@ const OPTION_FIELDS: &[&str] = &[
     "max_time_s",
     "start_s_m",
     "sample_interval_s",
+    "step",
     "hints",
 ];
 const SIM_FIELDS: &[&str] = &[
@@ -90,6 +91,7 @@ const SIM_FIELDS: &[&str] = &[
     "max_time_s",
     "start_s_m",
     "sample_interval_s",
+    "step",
 ];
 
 impl CheckRequest {

@@ -170,6 +170,9 @@ const FLAGS: &[Flag] = &[
     Flag { long: "sample-interval", field: "sample_interval_s", kind: Kind::Number, cmds: BOTH, value_name: "S",
         help: "Interval between series samples (s)",
         default: Some(|| sim().sample_interval_s.to_string()) },
+    Flag { long: "step", field: "step", kind: Kind::Text, cmds: BOTH, value_name: "STEP",
+        help: "The full model's time step: adaptive (by its error, recorded every --dt) or fixed (every --dt); the seed model's is fixed",
+        default: Some(|| if sim().fixed_step { "fixed" } else { "adaptive" }.to_string()) },
 ];
 
 fn flags(cmd: Cmd) -> impl Iterator<Item = &'static Flag> {

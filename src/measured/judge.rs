@@ -99,6 +99,8 @@ pub fn measured_ride(meas: &Prepared, reference: &Reference, map: &TimeMap, span
         exit_speed_mps: exit_speed.or_else(|| gate_exit_speed(meas, reference)),
         max_speed_mps: max_speed,
         dt_s: meas.dt_s,
+        // Measured, not integrated.
+        integration_steps: 0,
         steps,
         series,
         ejection: None,

@@ -216,11 +216,13 @@ mod tests {
         };
         let (held, window) = stall_of(json!({}));
         assert_eq!(window, crate::sim::options::STALL_WINDOW_S);
-        // The test fires at the first step at least the window after the last progress.
-        assert!((held - window).abs() < 0.0021, "{held} s");
+        // The test fires at the first step at least the window after the
+        // last progress: within one step, the full model's adaptive step being
+        // at most 10 ms here.
+        assert!((held - window).abs() < 0.0101, "{held} s");
         let (held, window) = stall_of(json!({"limits": {"stall.window_s": 5}}));
         assert_eq!(window, 5.0);
-        assert!((held - 5.0).abs() < 0.0021, "{held} s");
+        assert!((held - 5.0).abs() < 0.0101, "{held} s");
     }
 
     #[test]

@@ -47,6 +47,12 @@ pub struct Summary {
     pub steps: usize,
     pub dt_s: f64,
     pub g_filter_hz: f64,
+    /// The time step: `adaptive` (the full model's default: chosen by its
+    /// error, the `steps` recorded every `dt_s` interpolated) or `fixed`.
+    pub step: &'static str,
+    /// The integrator's steps: `steps` with a fixed step, fewer with the
+    /// adaptive one.
+    pub integration_steps: usize,
     /// The ride model: `seed` or `full`.
     pub model: &'static str,
     /// The full model's energy budget over the whole ride; absent in the seed
@@ -129,6 +135,12 @@ pub fn summarise(ride: &Ride, gf: &[f64], opts: &SimOptions) -> Summary {
         steps: ride.steps.len() - 1,
         dt_s: ride.dt_s,
         g_filter_hz: opts.g_filter_hz,
+        step: if opts.model == crate::sim::options::Model::Seed || opts.fixed_step {
+            "fixed"
+        } else {
+            "adaptive"
+        },
+        integration_steps: ride.integration_steps,
         energy: ride.energy.map(|(k0, e)| EnergyTotals {
             start_kinetic_j: k0,
             released_potential_j: -e.potential_j,

@@ -126,6 +126,15 @@ fn content_type(req: &Request) -> Option<String> {
 /// turn (`fair.rs`). A slow sender therefore holds no slot: slots go only to
 /// bodies that have arrived.
 async fn read_body<S: Send + Sync>(req: Request, _state: &S) -> Result<(Bytes, BodySlot), Problem> {
+    let (bytes, policy, client) = read_bytes(req).await?;
+    let slot = parse_slot(&policy, &client, bytes.len()).await?;
+    Ok((bytes, slot))
+}
+
+/// The first half of [`read_body`]: the bytes, within the limit, the
+/// deadline and the minimum rate, with the policy and the client they were
+/// read under. No body slot is held yet.
+async fn read_bytes(req: Request) -> Result<(Bytes, BodyPolicy, ClientId), Problem> {
     let policy = req
         .extensions()
         .get::<BodyPolicy>()
@@ -142,10 +151,21 @@ async fn read_body<S: Send + Sync>(req: Request, _state: &S) -> Result<(Bytes, B
     }
     let client = client_of(req.extensions());
     let (bytes, _budget) = receive(req.into_body(), &policy).await?;
-    let large = bytes.len() >= SMALL_BODY_BYTES;
+    Ok((bytes, policy, client))
+}
+
+/// The second half of [`read_body`]: a body slot for parsing `len` bytes
+/// (waited for at most the read timeout), shared fairly: small bodies first,
+/// clients in turn (`fair.rs`).
+async fn parse_slot(
+    policy: &BodyPolicy,
+    client: &ClientId,
+    len: usize,
+) -> Result<BodySlot, Problem> {
+    let large = len >= SMALL_BODY_BYTES;
     let permit = policy
         .slots
-        .acquire(&client, 1, large, policy.read_timeout)
+        .acquire(client, 1, large, policy.read_timeout)
         .await
         .map_err(|_| {
             Problem::unavailable(format!(
@@ -155,14 +175,10 @@ async fn read_body<S: Send + Sync>(req: Request, _state: &S) -> Result<(Bytes, B
                 policy.read_timeout.as_secs_f64()
             ))
         })?;
-    let bytes_len = bytes.len();
-    Ok((
-        bytes,
-        BodySlot {
-            _permit: permit,
-            bytes: bytes_len,
-        },
-    ))
+    Ok(BodySlot {
+        _permit: permit,
+        bytes: len,
+    })
 }
 
 /// How long a body may take before its rate is judged (s): a slow start
@@ -283,6 +299,59 @@ impl<S: Send + Sync> FromRequest<S> for JsonOrCsvBody {
     type Rejection = Problem;
 
     async fn from_request(req: Request, state: &S) -> Result<Self, Problem> {
+        let (payload, slot) = RawDesignBody::from_request(req, state)
+            .await?
+            .parse()
+            .await?;
+        Ok(JsonOrCsvBody(payload, slot))
+    }
+}
+
+/// A [`JsonOrCsvBody`] whose bytes have arrived but are not parsed yet, and
+/// that holds no body slot: a handler may answer from the bytes alone (a
+/// resubmission it knows, a client past its share) before it pays for the
+/// parse with [`RawDesignBody::parse`].
+pub struct RawDesignBody {
+    bytes: Bytes,
+    csv: bool,
+    policy: BodyPolicy,
+    client: ClientId,
+}
+
+impl RawDesignBody {
+    /// The body's bytes when it is JSON (`None` for CSV text).
+    pub fn json_bytes(&self) -> Option<Bytes> {
+        (!self.csv).then(|| self.bytes.clone())
+    }
+
+    /// Takes a body slot and parses: JSON syntax, or CSV text checked to be
+    /// UTF-8.
+    pub async fn parse(self) -> Result<(DesignPayload, BodySlot), Problem> {
+        let slot = parse_slot(&self.policy, &self.client, self.bytes.len()).await?;
+        let bytes = self.bytes;
+        if !self.csv {
+            let value = parse_json(bytes.clone()).await?;
+            return Ok((DesignPayload::Json(value, bytes), slot));
+        }
+        match String::from_utf8(bytes.into()) {
+            Ok(text) => Ok((DesignPayload::Csv(text), slot)),
+            Err(e) => {
+                let at = e.utf8_error().valid_up_to();
+                let bytes = e.as_bytes();
+                let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+                Err(Problem::invalid_input(InputError::one(
+                    format!("csv line {line}"),
+                    format!("is not UTF-8 text (a bad byte at offset {at} of the body)"),
+                )))
+            }
+        }
+    }
+}
+
+impl<S: Send + Sync> FromRequest<S> for RawDesignBody {
+    type Rejection = Problem;
+
+    async fn from_request(req: Request, _state: &S) -> Result<Self, Problem> {
         const ACCEPTED: &str = "application/json or text/csv";
         let ct = content_type(&req);
         let csv = match ct.as_deref() {
@@ -294,23 +363,13 @@ impl<S: Send + Sync> FromRequest<S> for JsonOrCsvBody {
             },
             None => return Err(Problem::unsupported_media_type_of(None, ACCEPTED)),
         };
-        let (bytes, permit) = read_body(req, state).await?;
-        if !csv {
-            let value = parse_json(bytes.clone()).await?;
-            return Ok(JsonOrCsvBody(DesignPayload::Json(value, bytes), permit));
-        }
-        match String::from_utf8(bytes.into()) {
-            Ok(text) => Ok(JsonOrCsvBody(DesignPayload::Csv(text), permit)),
-            Err(e) => {
-                let at = e.utf8_error().valid_up_to();
-                let bytes = e.as_bytes();
-                let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
-                Err(Problem::invalid_input(InputError::one(
-                    format!("csv line {line}"),
-                    format!("is not UTF-8 text (a bad byte at offset {at} of the body)"),
-                )))
-            }
-        }
+        let (bytes, policy, client) = read_bytes(req).await?;
+        Ok(RawDesignBody {
+            bytes,
+            csv,
+            policy,
+            client,
+        })
     }
 }
 

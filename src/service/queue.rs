@@ -202,6 +202,12 @@ impl JobQueue {
         self.state.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// Whether `client` holds its share of the places already (a
+    /// submission of new work from it would be refused).
+    pub fn share_full(&self, client: &str) -> bool {
+        self.lock().held_by(client) >= self.share
+    }
+
     /// A place in the queue for `client`, or why not.
     pub fn try_reserve(&self, client: &str) -> Result<Slot<'_>, Full> {
         let mut s = self.lock();

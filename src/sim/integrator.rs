@@ -61,6 +61,10 @@ pub struct Simulator<'a> {
     friction: Option<f64>,
     dt: f64,
     t: f64,
+    /// The time before the latest step, for [`Simulator::undo`].
+    t_before: f64,
+    /// Steps taken (those undone not counted).
+    taken: usize,
     /// The latest state with its force evaluation, and the one before, in
     /// turn: a step writes the older slot, so the previous state is there
     /// to read without a copy.
@@ -97,6 +101,8 @@ impl<'a> Simulator<'a> {
             friction,
             dt,
             t: 0.0,
+            t_before: 0.0,
+            taken: 0,
             states: [(body, eval); 2],
             cur: 0,
             hints,
@@ -213,7 +219,51 @@ impl<'a> Simulator<'a> {
         };
         self.cur = (self.cur + 1) & 1;
         self.states[self.cur] = (next, e1);
+        self.t_before = self.t;
         self.t += dt;
+        self.taken += 1;
+    }
+
+    /// Steps taken so far (those undone not counted).
+    pub fn steps_taken(&self) -> usize {
+        self.taken
+    }
+
+    /// Sets the step the next [`Simulator::step`] takes (s): the adaptive
+    /// step of the full model's ride loop.
+    #[inline]
+    pub fn set_dt(&mut self, dt: f64) {
+        self.dt = dt;
+    }
+
+    /// Takes back the latest step: the state before it is the latest again,
+    /// with the warm starts `hints` it had (from [`Simulator::hints`] before
+    /// the step). The state before that one is gone: undo once at most
+    /// between steps.
+    #[inline]
+    pub fn undo(&mut self, hints: &Hints) {
+        self.cur = (self.cur + 1) & 1;
+        self.t = self.t_before;
+        self.taken -= 1;
+        self.hints = *hints;
+        (self.air_work_j, self.water_work_j) = self.prev_work_j;
+    }
+
+    /// The latest step's local error estimate: how far its velocities
+    /// (m/s) and angular velocities (rad/s, body frame) moved from the
+    /// first-order prediction they were evaluated at, `|a₁ - a₀| dt / 2`.
+    /// It is the error of the Euler step embedded in the scheme, so it
+    /// bounds the scheme's own; it grows where the forces change within a
+    /// step (contact transients, landings, a bend's entry) and is nearly
+    /// zero on smooth stretches.
+    #[inline]
+    pub fn step_error(&self) -> (f64, f64) {
+        let (e0, e1) = (self.prev_eval(), self.eval());
+        let half = 0.5 * self.dt;
+        (
+            (e1.linacc - e0.linacc).norm() * half,
+            (e1.angacc - e0.angacc).norm() * half,
+        )
     }
 
     #[inline]

@@ -91,6 +91,11 @@ pub struct SimOptions {
     /// it is a knob for fitting the model to the validation set
     /// ([`crate::validation`]) without recompiling.
     pub planing_factor: f64,
+    /// Whether the full model steps at `dt_s` throughout (`options.step`
+    /// `"fixed"`) instead of by its error (`"adaptive"`, the default); the
+    /// seed model always does. The fixed step is the reference the adaptive
+    /// step's error is stated against (docs/model.md, "The time step").
+    pub fixed_step: bool,
 }
 
 impl Default for SimOptions {
@@ -108,6 +113,7 @@ impl Default for SimOptions {
             stall_window_s: STALL_WINDOW_S,
             stall_min_advance_m: STALL_MIN_ADVANCE_M,
             planing_factor: super::water::PLANING_FACTOR,
+            fixed_step: false,
         }
     }
 }
@@ -123,7 +129,11 @@ pub const OPTION_FIELDS: &[&str] = &[
     "max_time_s",
     "friction",
     "sample_interval_s",
+    "step",
 ];
+
+/// The values of `options.step`.
+pub const STEPS: [&str; 2] = ["adaptive", "fixed"];
 
 impl SimOptions {
     /// Reads an `options` object (absent fields take their defaults), then
@@ -153,6 +163,24 @@ impl SimOptions {
                     format!("unknown model \"{m}\"; expected \"full\" or \"seed\""),
                 ),
             }
+        }
+        if let Some(step) = r.opt_str(obj, "", "step") {
+            match step {
+                "fixed" => o.fixed_step = true,
+                "adaptive" if o.model == Model::Seed => r.error(
+                    "step",
+                    "the seed model steps at dt_s throughout: \"fixed\" or absent".to_string(),
+                ),
+                "adaptive" => o.fixed_step = false,
+                other => r.error(
+                    "step",
+                    format!("unknown step \"{other}\"; expected \"adaptive\" or \"fixed\""),
+                ),
+            }
+        }
+        // The seed model's steps are fixed whatever was asked: one request.
+        if o.model == Model::Seed {
+            o.fixed_step = true;
         }
         let big = Num::NonNegative { max: f64::MAX };
         if let Some(x) = r.opt_num(obj, "", "g_filter_hz", big) {

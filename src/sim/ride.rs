@@ -61,6 +61,9 @@ pub struct Ride {
     pub exit_speed_mps: Option<f64>,
     pub max_speed_mps: f64,
     pub dt_s: f64,
+    /// The integrator's steps (in the seed model and with a fixed step, one
+    /// per recorded step; with the adaptive step, fewer).
+    pub integration_steps: usize,
     pub steps: Steps,
     pub series: Series,
     /// From the centre of mass rising above the rim to leaving the section.
@@ -151,7 +154,19 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
     let mut max_speed = sim.body().linvel.norm();
     // The loop compiled for each model (the seed model's is the loop it
     // always was).
-    let (ended, last) = if sim.is_full() {
+    let (ended, last) = if sim.is_full() && !opts.fixed_step {
+        let control = StepControl::for_options(opts);
+        let t_end = n_max as f64 * dt;
+        adaptive_steps(
+            &mut sim,
+            &mut rec,
+            &mut watch,
+            &mut max_speed,
+            t_end,
+            control,
+            obs,
+        )?
+    } else if sim.is_full() {
         steps::<true>(&mut sim, &mut rec, &mut watch, &mut max_speed, n_max, obs)?
     } else {
         steps::<false>(&mut sim, &mut rec, &mut watch, &mut max_speed, n_max, obs)?
@@ -182,6 +197,7 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
         exit_speed_mps: end.exit_speed_mps,
         max_speed_mps: max_speed,
         dt_s: dt,
+        integration_steps: sim.steps_taken(),
         steps: rec.steps,
         series: rec.series,
         ejection: end.ejection,
@@ -226,6 +242,136 @@ fn steps<const FULL: bool>(
     Ok((None, last))
 }
 
+/// The full model's step control: the step the integrator takes, chosen
+/// by its local error ([`Simulator::step_error`]) between `min_s` and
+/// `max_s`. The recorded steps stay on the grid of `dt_s`, interpolated.
+#[derive(Debug, Clone, Copy)]
+struct StepControl {
+    min_s: f64,
+    max_s: f64,
+    /// The local error a step may make in the velocity (m/s) and the
+    /// angular velocity (rad/s).
+    tol_v: f64,
+    tol_w: f64,
+}
+
+impl StepControl {
+    fn for_options(opts: &SimOptions) -> StepControl {
+        let dt = opts.dt_s;
+        // The G filter keeps what changes slower than its cut-off: 20 steps
+        // per period of the cut-off resolve it (10 ms at 5 Hz), and the
+        // step stays within 5 recording intervals.
+        let by_filter = if opts.g_filter_hz > 0.0 {
+            1.0 / (20.0 * opts.g_filter_hz)
+        } else {
+            f64::INFINITY
+        };
+        StepControl {
+            min_s: dt / 8.0,
+            max_s: (5.0 * dt).min(by_filter).max(dt),
+            tol_v: STEP_TOL_MPS,
+            tol_w: STEP_TOL_RADPS,
+        }
+    }
+
+    /// The step's error over the tolerance (accept at most 1).
+    #[inline(always)]
+    fn ratio(&self, sim: &Simulator) -> f64 {
+        let (ev, ew) = sim.step_error();
+        (ev / self.tol_v).max(ew / self.tol_w)
+    }
+
+    /// The next step after one of `h` with error ratio `r`: the
+    /// second-order controller's `h (0.9 / sqrt(r))`, grown at most 1.5
+    /// times and shrunk at most 4 times at once.
+    #[inline(always)]
+    fn next(&self, h: f64, r: f64) -> f64 {
+        let f = if r > 0.0 { 0.9 / r.sqrt() } else { 1.5 };
+        (h * f.clamp(0.25, 1.5)).clamp(self.min_s, self.max_s)
+    }
+}
+
+/// The local error the full model's adaptive step allows in the velocity
+/// per step (m/s). Chosen by measurement, not from a source (docs/model.md,
+/// "The time step"): at 2 mm/s the figures of every example and real slide
+/// stay within 0.15 % of the fixed 2 ms step's; at 4 mm/s the steps are about
+/// 5 % fewer and the peaks of G up to 0.2 % lower.
+const STEP_TOL_MPS: f64 = 2e-3;
+/// The same for the angular velocity (rad/s), chosen with it by the same
+/// measurement.
+const STEP_TOL_RADPS: f64 = 2e-2;
+
+/// [`steps`] with the step chosen by its error ([`StepControl`]) until the
+/// ride ends or `t_end`; the steps recorded on the grid of the options' `dt_s`.
+fn adaptive_steps(
+    sim: &mut Simulator,
+    rec: &mut Recorder,
+    watch: &mut Watch,
+    max_speed: &mut f64,
+    t_end: f64,
+    control: StepControl,
+    obs: &mut dyn Observer,
+) -> Result<(Option<End>, (f64, f64)), RunError> {
+    let axis = rec.axis;
+    let length = axis.length_m();
+    let mut last = (0.0, sim.eval().com.s);
+    let mut h = rec.dt.min(control.max_s);
+    let mut n = 0usize;
+    let mut retrying = false;
+    loop {
+        let t_prev = sim.time_s();
+        let left = t_end - t_prev;
+        if left <= 1e-9 * rec.dt {
+            return Ok((None, last));
+        }
+        // A step that would end within a quarter of itself of the next
+        // sample, or pass it, ends on it (within the largest step): the
+        // sample is then the step's state, not an interpolation.
+        let mut h_try = h.min(left);
+        let to_sample = rec.next_sample_t - t_prev;
+        // The slack absorbs the rounding of the time's running sum.
+        // A step taken again after its error was too large is not stretched
+        // (it would be refused again, at the smallest step for ever).
+        let slack = 1e-6 * rec.dt;
+        let reach = if retrying {
+            h_try
+        } else {
+            (1.25 * h_try).min(control.max_s)
+        };
+        if to_sample > 1e-9 * rec.dt && to_sample >= 0.5 * h_try && to_sample <= reach + slack {
+            h_try = to_sample.min(left);
+        }
+        let hints = *sim.hints();
+        sim.set_dt(h_try);
+        sim.step_as::<true>();
+        let r = control.ratio(sim);
+        if r > 1.0 && h_try > control.min_s && sim.body().is_finite() {
+            sim.undo(&hints);
+            h = control.next(h_try, r).min(0.5 * h_try).max(control.min_s);
+            retrying = true;
+            continue;
+        }
+        retrying = false;
+        n += 1;
+        let t = sim.time_s();
+        let (body, eval) = (sim.body(), sim.eval());
+        let g = rec.record_on_grid(n, t_prev, t, sim);
+        *max_speed = max_speed.max(body.linvel.norm());
+        let s = eval.com.s;
+        watch.max_s = watch.max_s.max(s);
+        let ended = watch.ended(axis, sim, t_prev, t, g);
+        if ended.is_some() {
+            return Ok((ended, last));
+        }
+        last = (t, s);
+        if n.is_multiple_of(OBSERVE_EVERY) && !obs.progress((watch.max_s / length).clamp(0.0, 1.0))
+        {
+            return Err(RunError::Interrupted);
+        }
+        h = control.next(h_try, r);
+    }
+}
+
 /// Every step's G and chute position, and the series sampled at a fixed
 /// interval whatever the step.
 struct Recorder<'a> {
@@ -239,6 +385,9 @@ struct Recorder<'a> {
     series: Series,
     next_sample: usize,
     next_sample_t: f64,
+    /// The next point of the steps' grid (adaptive steps only).
+    next_step: usize,
+    next_step_t: f64,
     /// The snapshot of the previous step, when one was taken.
     prev_snap: Option<(usize, Snapshot)>,
     /// The full model's energy budget: the start's height and kinetic energy.
@@ -281,6 +430,8 @@ impl<'a> Recorder<'a> {
             series,
             next_sample: 1,
             next_sample_t: opts.sample_interval_s,
+            next_step: 1,
+            next_step_t: opts.dt_s,
             prev_snap: Some((0, first)),
         }
     }
@@ -289,12 +440,49 @@ impl<'a> Recorder<'a> {
     /// samples due since; the step's G.
     #[inline(always)]
     fn record(&mut self, n: usize, t_prev: f64, t: f64, sim: &Simulator) -> f64 {
-        // The latest state and the one before, borrowed from the simulator.
+        let eval = sim.eval();
+        let g = eval.contact_force.norm() / self.weight;
+        self.steps.push(eval.com.s, g, eval.contacts);
+        self.samples(n, t_prev, t, self.dt, sim);
+        g
+    }
+
+    /// Records an adaptive step `n` of `t - t_prev`: the points of the
+    /// steps' grid (every `dt`) it passed, interpolated between its two
+    /// states (the contacts of the nearer), and the samples due; the step's G.
+    #[inline(always)]
+    fn record_on_grid(&mut self, n: usize, t_prev: f64, t: f64, sim: &Simulator) -> f64 {
+        let (e0, e1) = (sim.prev_eval(), sim.eval());
+        let g = e1.contact_force.norm() / self.weight;
+        let h = t - t_prev;
+        if self.next_step_t <= t + 1e-9 * self.dt {
+            let g0 = e0.contact_force.norm() / self.weight;
+            while self.next_step_t <= t + 1e-9 * self.dt {
+                let lam = ((self.next_step_t - t_prev) / h).clamp(0.0, 1.0);
+                if lam > 1.0 - 1e-9 {
+                    self.steps.push(e1.com.s, g, e1.contacts);
+                } else {
+                    let contacts = if lam < 0.5 { e0.contacts } else { e1.contacts };
+                    self.steps.push(
+                        e0.com.s + (e1.com.s - e0.com.s) * lam,
+                        g0 + (g - g0) * lam,
+                        contacts,
+                    );
+                }
+                self.next_step += 1;
+                self.next_step_t = self.next_step as f64 * self.dt;
+            }
+        }
+        self.samples(n, t_prev, t, h, sim);
+        g
+    }
+
+    /// The samples due in `(t_prev, t]` after step `n` of `dt`, interpolated
+    /// between the two states.
+    #[inline(always)]
+    fn samples(&mut self, n: usize, t_prev: f64, t: f64, dt: f64, sim: &Simulator) {
         let (body, eval) = (sim.body(), sim.eval());
         let ap = &eval.com;
-        let g = eval.contact_force.norm() / self.weight;
-        self.steps.push(ap.s, g, eval.contacts);
-        let dt = self.dt;
         // Samples due in (t_prev, t], interpolated between the two steps.
         while self.next_sample_t <= t + 1e-9 * dt {
             let ts = self.next_sample_t;
@@ -334,7 +522,6 @@ impl<'a> Recorder<'a> {
             self.next_sample += 1;
             self.next_sample_t = self.next_sample as f64 * self.interval;
         }
-        g
     }
 }
 

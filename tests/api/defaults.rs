@@ -57,6 +57,8 @@ fn the_defaults_are_the_librarys_constants_and_rule_sets() {
             "g_filter_hz": options::DEFAULT_G_FILTER_HZ,
             "max_time_s": options::DEFAULT_MAX_TIME_S,
             "sample_interval_s": options::DEFAULT_SAMPLE_INTERVAL_S,
+            "step": "adaptive",
+            "steps": options::STEPS,
         })
     );
     let riders: Vec<Value> = PRESETS

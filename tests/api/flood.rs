@@ -339,6 +339,58 @@ fn clients_share_the_queue_and_a_ride_never_waits_behind_checks() {
     }
 }
 
+/// A client holding its share of the queue is refused from the bytes of
+/// its body alone: a body that is not even JSON gets the share's 429, not a
+/// syntax error (it was never parsed), while the bytes of a job it has
+/// waiting still get that job, and another client's bad body is parsed and
+/// refused for its syntax as ever.
+#[test]
+fn a_client_past_its_share_is_refused_before_its_body_is_parsed() {
+    let s = Server::start(|c| {
+        c.workers = 1;
+        c.check_jobs = 1;
+        c.client_checks = 1;
+        c.queue_capacity = 8;
+    });
+    let from = |n: u8, body: &serde_json::Value| {
+        http::request_from(n, s.addr, "POST", "/api/v1/checks", Some(body))
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let bad = |n: u8| {
+        let json = [("Content-Type", "application/json")];
+        http::request_bytes_from(n, s.addr, "POST", "/api/v1/checks", &json, b"{not json")
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    // One check running, then the share of half the 8 places waiting.
+    let running = id_of(&from(2, &slow_check(90)));
+    let started = crate::harness::poll_job(
+        s.addr,
+        &format!("/api/v1/checks/{running}"),
+        Duration::from_secs(60),
+        |st| st != "queued",
+    );
+    assert_eq!(started["status"], "running", "{started}");
+    let waiting: Vec<String> = (0..4)
+        .map(|k| id_of(&from(2, &slow_check(91 + k))))
+        .collect();
+    let r = bad(2);
+    assert_eq!(r.status, 429, "{}", r.text());
+    assert!(r.text().contains("queue_share"), "{}", r.text());
+    assert!(r.header("retry-after").is_some(), "{:?}", r.headers);
+    // The bytes of a waiting job: that job, past the share or not.
+    let again = from(2, &slow_check(93));
+    assert_eq!(again.status, 202, "{}", again.text());
+    assert_eq!(again.json()["id"], waiting[2].as_str());
+    assert_eq!(again.json()["reused"], true);
+    // New work from it is refused; another client's body is parsed.
+    assert_eq!(from(2, &slow_check(99)).status, 429);
+    let other = bad(3);
+    assert_eq!(other.status, 400, "{}", other.text());
+    for id in waiting.iter().chain([&running]) {
+        s.send("DELETE", &format!("/api/v1/checks/{id}"), &[], None);
+    }
+}
+
 #[test]
 fn a_small_check_takes_turns_with_big_ones_ride_by_ride() {
     let s = Server::start(|c| c.workers = 2);

@@ -81,6 +81,25 @@ pub fn request_from(
     )
 }
 
+/// [`request`] of `body`'s bytes as they are, from 127.0.0.`n`.
+pub fn request_bytes_from(
+    n: u8,
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    headers: &[(&str, &str)],
+    body: &[u8],
+) -> io::Result<Response> {
+    request_on(
+        connect_from(n, addr)?,
+        addr,
+        method,
+        path,
+        headers,
+        Some(body),
+    )
+}
+
 fn request_on(
     mut s: TcpStream,
     addr: SocketAddr,

@@ -90,6 +90,7 @@ fn option_flag_defaults() -> BTreeMap<&'static str, String> {
             "--rider",
             o["rider"].as_str().unwrap_or_default().to_string(),
         ),
+        ("--step", o["step"].as_str().unwrap_or_default().to_string()),
         ("--start-speed", num(&o["start_speed_mps"])),
         ("--dt", num(&o["dt_s"])),
         ("--max-time", num(&o["max_time_s"])),

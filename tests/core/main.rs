@@ -16,6 +16,8 @@ mod projection;
 mod real_slides;
 /// The model revision raised whenever results change.
 mod revision;
+/// The full model's adaptive step against its fixed step.
+mod step;
 /// The test helpers every binary shares.
 #[path = "../support/mod.rs"]
 mod support;

@@ -21,8 +21,8 @@ use slidecheck::sim::NoObserver;
 
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
-    13,
-    "a4828ee6f3e566792e7337c7394624b200372941c6118a64af109ec0cacaa736",
+    14,
+    "f27bda9c47312cf13b3452f1fde6c7ebe3d7a26586e9f4ccc44a79a38c21851d",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");

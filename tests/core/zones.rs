@@ -26,6 +26,7 @@ fn synthetic(g: Vec<f64>, contacts: Vec<u8>) -> Ride {
         exit_speed_mps: Some(1.0),
         max_speed_mps: 1.0,
         dt_s: dt,
+        integration_steps: n - 1,
         steps: Steps {
             s_m: (0..n).map(|i| i as f64 * dt).collect(),
             g,

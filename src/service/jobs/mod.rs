@@ -108,6 +108,43 @@ pub struct Shared {
     unstored: Mutex<HashMap<String, (String, i64)>>,
     /// Wake-ups of the idle job threads.
     turns: claims::Turns,
+    /// JSON bodies this process accepted lately, by their bytes.
+    known: Mutex<KnownBodies>,
+}
+
+/// The JSON bodies this process accepted lately: the SHA-256 of a body's
+/// kind and bytes -> the content hash of the request it holds. A body sent
+/// again byte for byte is found here before it is parsed, and so answered
+/// with its job, or refused, for the cost of hashing its bytes.
+#[derive(Default)]
+struct KnownBodies {
+    hashes: HashMap<[u8; 32], String>,
+    /// The keys in the order they came, the oldest forgotten first.
+    order: std::collections::VecDeque<[u8; 32]>,
+}
+
+/// Bodies remembered: a few hundred KiB of keys and hashes.
+const KNOWN_BODIES: usize = 4096;
+
+impl KnownBodies {
+    fn key(kind: JobKind, bytes: &[u8]) -> [u8; 32] {
+        let mut h = Sha256::new();
+        h.update(kind.as_str().as_bytes());
+        h.update([0]);
+        h.update(bytes);
+        h.finalize().into()
+    }
+
+    fn remember(&mut self, key: [u8; 32], hash: &str) {
+        if self.hashes.insert(key, hash.to_string()).is_none() {
+            self.order.push_back(key);
+            while self.order.len() > KNOWN_BODIES {
+                if let Some(old) = self.order.pop_front() {
+                    self.hashes.remove(&old);
+                }
+            }
+        }
+    }
 }
 
 /// Ends remembered for slow listeners; beyond it they are told they lagged.
@@ -211,6 +248,7 @@ impl Jobs {
             finished: broadcast::channel(ENDED_BACKLOG).0,
             unstored: Mutex::new(HashMap::new()),
             turns: claims::Turns::default(),
+            known: Mutex::new(KnownBodies::default()),
         });
         let workers = config.workers.max(1);
         // `workers` threads for single rides, `check_jobs` for checks.
@@ -275,6 +313,8 @@ impl Jobs {
             return Err(Problem::storage_full());
         }
         let id = new_id(&hash);
+        // Only a body kept as sent is known by its bytes.
+        let as_sent = text.is_some();
         let input = text.unwrap_or_else(|| body.to_string());
         let design_sha256 = store::packed::design_sha256(body);
         let new = NewJob {
@@ -289,7 +329,16 @@ impl Jobs {
         };
         let caps = self.shared.caps;
         let held = |id: &str| self.shared.lock_running().contains_key(id);
-        match store.enqueue(&new, caps, &held)? {
+        let enqueued = store.enqueue(&new, caps, &held)?;
+        if as_sent && matches!(enqueued, Enqueued::New(_) | Enqueued::Existing(_)) {
+            let key = KnownBodies::key(kind, input.as_bytes());
+            self.shared
+                .known
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .remember(key, &hash);
+        }
+        match enqueued {
             Enqueued::New(job) => {
                 self.shared.turns.wake(Some(kind.lane()));
                 Ok(Submitted { job, reused: false })
@@ -303,6 +352,45 @@ impl Jobs {
                 self.retry_after_s(kind),
             )),
         }
+    }
+
+    /// What a JSON body sent as `bytes` gets before it is parsed, if that can
+    /// be told from its bytes: the live job of the same owner when this
+    /// process accepted these very bytes before (the same answer
+    /// [`Jobs::submit`] would give), else a 429 when `client` holds its share
+    /// of the queue already. `None`: parse it and [`Jobs::submit`]. Blocking
+    /// (storage); call it off the async threads.
+    pub fn answer_unparsed(
+        &self,
+        kind: JobKind,
+        bytes: &[u8],
+        client: &str,
+        owner: Option<&str>,
+    ) -> Result<Option<Submitted>, Problem> {
+        let key = KnownBodies::key(kind, bytes);
+        let known = self
+            .shared
+            .known
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .hashes
+            .get(&key)
+            .cloned();
+        let store = &self.shared.store;
+        if let Some(hash) = known {
+            let held = |id: &str| self.shared.lock_running().contains_key(id);
+            if let Some(job) = store.reusable(kind, &hash, owner, &held)? {
+                return Ok(Some(Submitted { job, reused: true }));
+            }
+        }
+        let caps = self.shared.caps;
+        if store.share_full(client, caps)? {
+            return Err(Problem::queue_share_full(
+                caps.share,
+                self.retry_after_s(kind),
+            ));
+        }
+        Ok(None)
     }
 
     /// When to submit again (s) while the queue is full: it drains at the

@@ -93,6 +93,10 @@ pub struct OptionDefaults {
     pub g_filter_hz: f64,
     pub max_time_s: f64,
     pub sample_interval_s: f64,
+    /// The full model's time step, and the steps there are (the seed model
+    /// always steps at `dt_s`).
+    pub step: &'static str,
+    pub steps: Vec<&'static str>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -190,6 +194,8 @@ pub fn build() -> Result<Defaults, String> {
             g_filter_hz: sim.g_filter_hz,
             max_time_s: sim.max_time_s,
             sample_interval_s: sim.sample_interval_s,
+            step: if sim.fixed_step { "fixed" } else { "adaptive" },
+            steps: crate::sim::options::STEPS.to_vec(),
         },
         riders,
         check: CheckDefaults {

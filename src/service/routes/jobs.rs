@@ -10,7 +10,7 @@ use super::{AppState, blocking, large_answer};
 use crate::geometry::csv;
 use crate::service::auth::{Caller, JobId, WriteAccess};
 use crate::service::clients::Peer;
-use crate::service::extract::{Client, DesignPayload, JsonOrCsvBody, Params, Query, client_id};
+use crate::service::extract::{Client, DesignPayload, Params, Query, RawDesignBody, client_id};
 use crate::service::fair::ClientId;
 use crate::service::jobs::JobKind;
 use crate::service::problem::Problem;
@@ -147,7 +147,7 @@ async fn submit(
     Extension(caller): Extension<Caller>,
     q: Params,
     peer: Option<Extension<Peer>>,
-    JsonOrCsvBody(body, slot): JsonOrCsvBody,
+    raw: RawDesignBody,
 ) -> Result<Response, Problem> {
     if *st.stopping.borrow() {
         return Err(Problem::unavailable("the service is shutting down".into()));
@@ -155,24 +155,42 @@ async fn submit(
     let mut allowed = vec!["wait"];
     allowed.extend(CSV_OPTIONS);
     q.deny_unknown(&allowed)?;
-    if let DesignPayload::Json(..) = &body {
+    if raw.json_bytes().is_some() {
         q.deny_csv_only(&CSV_OPTIONS)?;
     }
     let wait = WaitQuery {
         wait: q.number("wait", 0.0, f64::MAX)?,
     }
     .duration(st.config.max_wait_s)?;
-    let jobs = st.jobs.clone();
     // Whom the queue is fair to: the client's API key, else its address.
     let client_id = client_id(Some(&caller), peer.as_ref().map(|p| &p.0));
     let client = client_id.to_string();
-    let sub = blocking(move || {
-        let (request, text) = request_of(kind, body, &q)?;
-        jobs.submit(kind, &request, text, &client, caller.owner())
-    })
-    .await?;
-    // The body is stored and gone: free its slot before any `?wait`.
-    drop(slot);
+    // Before the parse: a body this process knows by its bytes gets its
+    // job, and a client holding its share of the queue is refused, at the
+    // cost of hashing the bytes (a CSV body's request depends on the query
+    // too, and is always parsed).
+    let known = match raw.json_bytes() {
+        Some(bytes) => {
+            let (jobs, client, caller) = (st.jobs.clone(), client.clone(), caller.clone());
+            blocking(move || jobs.answer_unparsed(kind, &bytes, &client, caller.owner())).await?
+        }
+        None => None,
+    };
+    let sub = match known {
+        Some(sub) => sub,
+        None => {
+            let (body, slot) = raw.parse().await?;
+            let jobs = st.jobs.clone();
+            let sub = blocking(move || {
+                let (request, text) = request_of(kind, body, &q)?;
+                jobs.submit(kind, &request, text, &client, caller.owner())
+            })
+            .await?;
+            // The body is stored and gone: free its slot before any `?wait`.
+            drop(slot);
+            sub
+        }
+    };
     let reused = sub.reused;
     let job = match wait {
         Some(w) if !sub.job.status.is_final() => {

@@ -7,7 +7,7 @@
 //! ([`super::pg::queue`]). The engine ([`crate::service::jobs`]) does not ask
 //! which.
 
-use super::{JobRow, Store, StoreError};
+use super::{JobRow, JobStatus, Store, StoreError};
 use crate::service::jobs::JobKind;
 use crate::service::queue::{Lane, Lease};
 use std::time::Duration;
@@ -111,6 +111,22 @@ impl Store {
         }
     }
 
+    /// The live job of the same kind, input and owner that
+    /// [`Store::enqueue`] would answer with (`held` as there), or `None`.
+    pub fn reusable(
+        &self,
+        kind: JobKind,
+        content_hash: &str,
+        owner: Option<&str>,
+        held: &dyn Fn(&str) -> bool,
+    ) -> Result<Option<JobRow>, StoreError> {
+        let row = self.find_reusable_owned(kind, content_hash, owner)?;
+        Ok(match self {
+            Store::Sqlite(_) => row.filter(|r| r.status != JobStatus::Running || held(&r.id)),
+            Store::Postgres(_) => row,
+        })
+    }
+
     /// The next job of `lane` in the queue's turn, marked running (on a
     /// shared queue under this instance's lease); `None` when there is none.
     pub fn claim_next(&self, lane: Lane, caps: Caps) -> Result<Option<Claimed>, ClaimError> {
@@ -167,6 +183,16 @@ impl Store {
         match self {
             Store::Sqlite(_) => Ok(None),
             Store::Postgres(p) => p.listen().map(Some),
+        }
+    }
+
+    /// Whether `client` holds its share of the queue's places already (on a
+    /// shared queue, counted across instances): new work from it would be
+    /// refused.
+    pub fn share_full(&self, client: &str, caps: Caps) -> Result<bool, StoreError> {
+        match self {
+            Store::Sqlite(s) => Ok(s.share_full(client)),
+            Store::Postgres(p) => Ok(p.queued_by(client)? >= caps.share),
         }
     }
 

@@ -157,6 +157,19 @@ impl PgStore {
         })
     }
 
+    /// Jobs of `client` queued, across all instances.
+    pub fn queued_by(&self, client: &str) -> Result<usize, StoreError> {
+        self.with(|c| {
+            let n: i64 = c
+                .query_one(
+                    "SELECT COUNT(*) FROM jobs WHERE status = 'queued' AND client = $1",
+                    &[&client],
+                )?
+                .get(0);
+            Ok(n as usize)
+        })
+    }
+
     /// A connection listening to the queue's channels.
     pub fn listen(&self) -> Result<Listener, StoreError> {
         let mut client = self.pool.connect()?;

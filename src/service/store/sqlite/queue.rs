@@ -62,6 +62,11 @@ impl SqliteStore {
         Ok(Enqueued::New(row))
     }
 
+    /// Whether `client` holds its share of the queue's places already.
+    pub fn share_full(&self, client: &str) -> bool {
+        self.job_queue().is_some_and(|q| q.share_full(client))
+    }
+
     /// The next job of `lane` in the queue's turn, marked running; a job
     /// cancelled while it waited is passed over. A job whose start cannot
     /// be stored goes back in the queue, but on a full disk it is given to
