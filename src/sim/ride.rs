@@ -219,27 +219,48 @@ fn steps<const FULL: bool>(
     obs: &mut dyn Observer,
 ) -> Result<(Option<End>, (f64, f64)), RunError> {
     let axis = rec.axis;
-    let (dt, length) = (sim.dt_s(), axis.length_m());
+    let dt = sim.dt_s();
     let mut last = (0.0, sim.eval().com.s);
     for n in 1..=n_max {
         let t_prev = sim.time_s();
         sim.step_as::<FULL>();
         let t = n as f64 * dt;
-        let (body, eval) = (sim.body(), sim.eval());
         let g = rec.record(n, t_prev, t, sim);
-        *max_speed = max_speed.max(body.linvel.norm());
-        let s = eval.com.s;
-        watch.max_s = watch.max_s.max(s);
-        let ended = watch.ended(axis, sim, t_prev, t, g);
-        if ended.is_some() {
-            return Ok((ended, last));
-        }
-        last = (t, s);
-        if n % OBSERVE_EVERY == 0 && !obs.progress((watch.max_s / length).clamp(0.0, 1.0)) {
-            return Err(RunError::Interrupted);
+        let step = (n, t_prev, t, g);
+        if let Some(end) = after_step(axis, sim, watch, max_speed, &mut last, step, obs)? {
+            return Ok((Some(end), last));
         }
     }
     Ok((None, last))
+}
+
+/// What follows every step, fixed or adaptive, once step `n` from `t_prev`
+/// to `t` is recorded with G `g`: the top speed, the farthest point, the end
+/// tests, `last` (the time and chute position of the latest step that did not
+/// end the ride) and, now and then, the observer. `Some`: the ride ended.
+#[inline(always)]
+fn after_step(
+    axis: &Axis,
+    sim: &Simulator,
+    watch: &mut Watch,
+    max_speed: &mut f64,
+    last: &mut (f64, f64),
+    (n, t_prev, t, g): (usize, f64, f64, f64),
+    obs: &mut dyn Observer,
+) -> Result<Option<End>, RunError> {
+    *max_speed = max_speed.max(sim.body().linvel.norm());
+    let s = sim.eval().com.s;
+    watch.max_s = watch.max_s.max(s);
+    if let Some(end) = watch.ended(axis, sim, t_prev, t, g) {
+        return Ok(Some(end));
+    }
+    *last = (t, s);
+    if n.is_multiple_of(OBSERVE_EVERY)
+        && !obs.progress((watch.max_s / axis.length_m()).clamp(0.0, 1.0))
+    {
+        return Err(RunError::Interrupted);
+    }
+    Ok(None)
 }
 
 /// The full model's step control: the step the integrator takes, chosen
@@ -313,7 +334,6 @@ fn adaptive_steps(
     obs: &mut dyn Observer,
 ) -> Result<(Option<End>, (f64, f64)), RunError> {
     let axis = rec.axis;
-    let length = axis.length_m();
     let mut last = (0.0, sim.eval().com.s);
     let mut h = rec.dt.min(control.max_s);
     let mut n = 0usize;
@@ -326,12 +346,12 @@ fn adaptive_steps(
         }
         // A step that would end within a quarter of itself of the next
         // sample, or pass it, ends on it (within the largest step): the
-        // sample is then the step's state, not an interpolation.
+        // sample is then the step's state, not an interpolation. A step taken
+        // again after its error was too large is not stretched (it would be
+        // refused again, at the smallest step for ever). The slack absorbs
+        // the rounding of the time's running sum.
         let mut h_try = h.min(left);
         let to_sample = rec.next_sample_t - t_prev;
-        // The slack absorbs the rounding of the time's running sum.
-        // A step taken again after its error was too large is not stretched
-        // (it would be refused again, at the smallest step for ever).
         let slack = 1e-6 * rec.dt;
         let reach = if retrying {
             h_try
@@ -354,19 +374,10 @@ fn adaptive_steps(
         retrying = false;
         n += 1;
         let t = sim.time_s();
-        let (body, eval) = (sim.body(), sim.eval());
         let g = rec.record_on_grid(n, t_prev, t, sim);
-        *max_speed = max_speed.max(body.linvel.norm());
-        let s = eval.com.s;
-        watch.max_s = watch.max_s.max(s);
-        let ended = watch.ended(axis, sim, t_prev, t, g);
-        if ended.is_some() {
-            return Ok((ended, last));
-        }
-        last = (t, s);
-        if n.is_multiple_of(OBSERVE_EVERY) && !obs.progress((watch.max_s / length).clamp(0.0, 1.0))
-        {
-            return Err(RunError::Interrupted);
+        let step = (n, t_prev, t, g);
+        if let Some(end) = after_step(axis, sim, watch, max_speed, &mut last, step, obs)? {
+            return Ok((Some(end), last));
         }
         h = control.next(h_try, r);
     }

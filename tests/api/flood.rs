@@ -358,8 +358,15 @@ fn a_client_past_its_share_is_refused_before_its_body_is_parsed() {
     };
     let bad = |n: u8| {
         let json = [("Content-Type", "application/json")];
-        http::request_bytes_from(n, s.addr, "POST", "/api/v1/checks", &json, b"{not json")
-            .unwrap_or_else(|e| panic!("{e}"))
+        http::request_bytes_from(
+            n,
+            s.addr,
+            "POST",
+            "/api/v1/checks",
+            &json,
+            Some(b"{not json"),
+        )
+        .unwrap_or_else(|e| panic!("{e}"))
     };
     // One check running, then the share of half the 8 places waiting.
     let running = id_of(&from(2, &slow_check(90)));

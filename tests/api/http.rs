@@ -71,33 +71,20 @@ pub fn request_from(
     } else {
         &[]
     };
-    request_on(
-        connect_from(n, addr)?,
-        addr,
-        method,
-        path,
-        headers,
-        bytes.as_deref(),
-    )
+    request_bytes_from(n, addr, method, path, headers, bytes.as_deref())
 }
 
-/// [`request`] of `body`'s bytes as they are, from 127.0.0.`n`.
+/// [`request`] from the loopback address 127.0.0.`n`, of `body`'s bytes as
+/// they are.
 pub fn request_bytes_from(
     n: u8,
     addr: SocketAddr,
     method: &str,
     path: &str,
     headers: &[(&str, &str)],
-    body: &[u8],
+    body: Option<&[u8]>,
 ) -> io::Result<Response> {
-    request_on(
-        connect_from(n, addr)?,
-        addr,
-        method,
-        path,
-        headers,
-        Some(body),
-    )
+    request_on(connect_from(n, addr)?, addr, method, path, headers, body)
 }
 
 fn request_on(

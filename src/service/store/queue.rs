@@ -7,7 +7,7 @@
 //! ([`super::pg::queue`]). The engine ([`crate::service::jobs`]) does not ask
 //! which.
 
-use super::{JobRow, JobStatus, Store, StoreError};
+use super::{JobRow, Store, StoreError};
 use crate::service::jobs::JobKind;
 use crate::service::queue::{Lane, Lease};
 use std::time::Duration;
@@ -120,11 +120,10 @@ impl Store {
         owner: Option<&str>,
         held: &dyn Fn(&str) -> bool,
     ) -> Result<Option<JobRow>, StoreError> {
-        let row = self.find_reusable_owned(kind, content_hash, owner)?;
-        Ok(match self {
-            Store::Sqlite(_) => row.filter(|r| r.status != JobStatus::Running || held(&r.id)),
-            Store::Postgres(_) => row,
-        })
+        match self {
+            Store::Sqlite(s) => s.reusable(kind.as_str(), content_hash, owner, held),
+            Store::Postgres(p) => p.find_reusable_owned(kind.as_str(), content_hash, owner),
+        }
     }
 
     /// The next job of `lane` in the queue's turn, marked running (on a

@@ -6,7 +6,7 @@
 use super::SqliteStore;
 use crate::service::queue::{Full, JobQueue, Lane};
 use crate::service::store::queue::{Caps, ClaimError, Claimed, Enqueued, NewJob};
-use crate::service::store::{JobStatus, StoreError};
+use crate::service::store::{JobRow, JobStatus, StoreError};
 use std::sync::Arc;
 
 impl SqliteStore {
@@ -40,10 +40,7 @@ impl SqliteStore {
         job: &NewJob<'_>,
         held: &dyn Fn(&str) -> bool,
     ) -> Result<Enqueued, StoreError> {
-        if let Some(row) =
-            self.find_reusable_owned(job.kind.as_str(), job.content_hash, job.owner)?
-            && (row.status != JobStatus::Running || held(&row.id))
-        {
+        if let Some(row) = self.reusable(job.kind.as_str(), job.content_hash, job.owner, held)? {
             return Ok(Enqueued::Existing(row));
         }
         let Some(queue) = self.job_queue() else {
@@ -60,6 +57,21 @@ impl SqliteStore {
         }
         slot.push(job.id.to_string(), job.kind.lane());
         Ok(Enqueued::New(row))
+    }
+
+    /// The owner's live job of this kind and input: queued, done, or
+    /// running and `held` by a worker of this process (a running row no
+    /// worker holds has no stored end: it runs again after a restart).
+    pub fn reusable(
+        &self,
+        kind: &str,
+        content_hash: &str,
+        owner: Option<&str>,
+        held: &dyn Fn(&str) -> bool,
+    ) -> Result<Option<JobRow>, StoreError> {
+        Ok(self
+            .find_reusable_owned(kind, content_hash, owner)?
+            .filter(|r| r.status != JobStatus::Running || held(&r.id)))
     }
 
     /// Whether `client` holds its share of the queue's places already.
