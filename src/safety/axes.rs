@@ -130,7 +130,17 @@ impl Envelope {
 impl AxisRuleSet {
     /// Reads and checks a body-axis rule set.
     pub fn from_toml(text: &str) -> Result<AxisRuleSet, RuleSetError> {
-        let rs: AxisRuleSet = toml::from_str(text).map_err(RuleSetError::document)?;
+        Self::checked(toml::from_str(text).map_err(RuleSetError::document)?)
+    }
+
+    /// Reads and checks a body-axis rule set from the JSON form of its TOML,
+    /// as the build writes it for the built-in sets.
+    pub fn from_json(text: &str) -> Result<AxisRuleSet, RuleSetError> {
+        Self::checked(serde_json::from_str(text).map_err(RuleSetError::document)?)
+    }
+
+    /// `rs` if its limits, envelopes and citations are sound.
+    fn checked(rs: AxisRuleSet) -> Result<AxisRuleSet, RuleSetError> {
         if !(rs.filter.cutoff_hz.is_finite() && rs.filter.cutoff_hz >= 0.0) {
             return Err(RuleSetError::at(
                 "filter.cutoff_hz",

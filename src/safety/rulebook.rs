@@ -13,6 +13,13 @@ use serde::Serialize;
 /// The built-in rule sets: id and TOML.
 pub const BUILT_IN: &[(&str, &str)] = &[("en1069-1", EN1069_TOML), ("astm-f2291", ASTM_F2291_TOML)];
 
+/// The built-in rule sets as JSON, in the order of [`BUILT_IN`]: each TOML
+/// file converted by `build.rs`.
+const BUILT_IN_JSON: [&str; 2] = [
+    include_str!(concat!(env!("OUT_DIR"), "/rules/en1069-1.json")),
+    include_str!(concat!(env!("OUT_DIR"), "/rules/astm-f2291.json")),
+];
+
 /// The id of the default rule set.
 pub const DEFAULT_ID: &str = "en1069-1";
 
@@ -70,8 +77,21 @@ impl RuleBook {
         static BOOKS: [Slot; BUILT_IN.len()] = [const { Slot::new() }; BUILT_IN.len()];
         let k = BUILT_IN.iter().position(|(i, _)| *i == id)?;
         BOOKS[k]
-            .get_or_init(|| RuleBook::from_toml(BUILT_IN[k].1, &[]).ok().map(|(b, _)| b))
+            .get_or_init(|| RuleBook::from_built_in_json(BUILT_IN_JSON[k]).ok())
             .as_ref()
+    }
+
+    /// A built-in set from the JSON the build wrote from its TOML: the
+    /// same set (a test holds them equal) for a tenth of a TOML parse, which
+    /// every process that judges a ride pays once.
+    fn from_built_in_json(text: &str) -> Result<RuleBook, RuleSetError> {
+        let keys: std::collections::BTreeMap<String, serde::de::IgnoredAny> =
+            serde_json::from_str(text).map_err(RuleSetError::document)?;
+        Ok(if keys.contains_key("envelope") {
+            RuleBook::BodyAxes(Box::new(AxisRuleSet::from_json(text)?))
+        } else {
+            RuleBook::Limits(Box::new(RuleSet::from_json(text)?))
+        })
     }
 
     /// The TOML of a built-in set.
@@ -201,6 +221,16 @@ impl RuleBook {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_built_in_json_is_the_toml() {
+        for (k, (id, text)) in BUILT_IN.iter().enumerate() {
+            let from_toml = RuleBook::from_toml(text, &[]).unwrap().0;
+            let from_json = RuleBook::from_built_in_json(BUILT_IN_JSON[k]).unwrap();
+            assert_eq!(from_json, from_toml, "{id}");
+            assert_eq!(RuleBook::built_in_unchanged(id), Some(&from_toml), "{id}");
+        }
+    }
 
     #[test]
     fn both_built_in_sets_read_as_their_kind() {

@@ -218,7 +218,17 @@ impl RuleSet {
 
     /// Reads and checks a rule set.
     pub fn from_toml(text: &str) -> Result<RuleSet, RuleSetError> {
-        let rs: RuleSet = toml::from_str(text).map_err(RuleSetError::document)?;
+        Self::checked(toml::from_str(text).map_err(RuleSetError::document)?)
+    }
+
+    /// Reads and checks a rule set from the JSON form of its TOML, as the
+    /// build writes it for the built-in sets (a tenth of the TOML parse).
+    pub fn from_json(text: &str) -> Result<RuleSet, RuleSetError> {
+        Self::checked(serde_json::from_str(text).map_err(RuleSetError::document)?)
+    }
+
+    /// `rs` if its limits and citations are sound.
+    fn checked(rs: RuleSet) -> Result<RuleSet, RuleSetError> {
         let positive = [
             ("g_safe.limit_g", rs.g_safe.limit_g),
             ("g_brief.limit_g", rs.g_brief.limit_g),

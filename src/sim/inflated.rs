@@ -933,8 +933,11 @@ mod tests {
     /// hull store what they take: the ring down a frictionless chute (3°,
     /// so that it climbs the bend's wall to about 60°, its halves folding
     /// and unfolding as it rocks) keeps its energy to 1e-3 of what the drop
-    /// releases. The error shrinks with the step, by less than Verlet's
-    /// fourfold: the patch's `√u` has no slope at touch-down.
+    /// releases. The error does not come from the step: it is about 1.2 J
+    /// (4e-4) at every step from 2 ms to 0.25 ms, and moves by a third either
+    /// way with a change of the start pose in its ninth digit (the rocking is
+    /// chaotic). What the 2 ms step may add is bounded against a step four
+    /// times finer.
     #[test]
     fn a_ring_keeps_its_energy_without_friction_or_damping() {
         let axis = straight_and_bend(3.0, 0.0, 0.0);
@@ -973,14 +976,18 @@ mod tests {
             (worst, most_fold)
         };
         let (w1, fold) = worst(0.002);
-        let (w2, _) = worst(0.001);
+        let (w2, _) = worst(0.0005);
         eprintln!(
-            "ring down a frictionless chute: energy off by at most {w1:.3} J at dt 0.002, {w2:.3} J at 0.001, of {release:.0} J released ({:.1e}); folds up to {:.0}°",
+            "ring down a frictionless chute: energy off by at most {w1:.3} J at dt 0.002, {w2:.3} J at 0.0005, of {release:.0} J released ({:.1e}); folds up to {:.0}°",
             w1 / release,
             fold.to_degrees()
         );
         assert!(w1 / release < 1e-3, "energy drifts by {w1} J");
-        assert!(w2 < w1, "the error shrinks with the step: {w1} J, {w2} J");
+        assert!(w2 / release < 1e-3, "energy drifts by {w2} J at dt 0.0005");
+        assert!(
+            w1 < 1.5 * w2,
+            "the 2 ms step adds to the error: {w1} J against {w2} J"
+        );
     }
 
     fn inf_of(sim: &Simulator) -> InflatedConsts {

@@ -136,7 +136,8 @@ impl<'a> Placement<'a> {
     }
 
     /// The pose with every sphere at the target depth: three unknowns, one
-    /// equation per sphere, by damped Gauss-Newton from lying flat.
+    /// equation per sphere, by damped Gauss-Newton from lying flat; with more
+    /// than three spheres, the least-squares pose.
     fn equal_depths(&self) -> Vec3 {
         let m = self.rc.n_spheres;
         let lowest = self
@@ -177,10 +178,21 @@ impl<'a> Placement<'a> {
             let Some(step) = step else { break };
             let xn = x + step;
             self.residual(&xn, &mut trial[..m]);
-            if norm2(&trial[..m]) < norm2(&res[..m]) {
+            let (before, after) = (norm2(&res[..m]), norm2(&trial[..m]));
+            if after < before {
                 x = xn;
                 res[..m].copy_from_slice(&trial[..m]);
                 lambda = (lambda * 0.3).max(1e-12);
+                // More spheres than unknowns leave a residual that no pose
+                // removes (a head or a hand sits higher than the heels): stop
+                // once a step no longer buys a part in 1e12 of it.
+                if before - after <= 1e-12 * before {
+                    break;
+                }
+            } else if lambda > 1e3 {
+                // Damped to a crawl without progress: the pose is as close as
+                // this start gets.
+                break;
             } else {
                 lambda *= 10.0;
             }

@@ -21,8 +21,8 @@ use slidecheck::sim::NoObserver;
 
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
-    14,
-    "f27bda9c47312cf13b3452f1fde6c7ebe3d7a26586e9f4ccc44a79a38c21851d",
+    15,
+    "214d93529720fa1c172b79af8680792be1029f63e571c2cfc76a7d78031ad2ea",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");
