@@ -20,30 +20,27 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Simulate one rider down a design and print the result JSON.
-    Simulate(Box<cli::simulate::SimulateArgs>),
+    Simulate(Box<cli::Lazy<cli::simulate::SimulateArgs>>),
     /// The acceptance check over the rider population: exit 0 pass, 1 fail,
     /// 2 invalid input; with an informative rule set (astm-f2291) 0 within
     /// its envelopes and 3 outside them, neither an acceptance.
-    Check(Box<cli::check::CheckArgs>),
+    Check(Box<cli::Lazy<cli::check::CheckArgs>>),
     /// Measured runs against the design, the measurement judged, the model
     /// calibrated: exit 0 pass, 1 a measured run fails, 2 invalid input, 4
     /// inconclusive (a recording cannot be of the design).
-    Compare(Box<cli::compare::CompareArgs>),
+    Compare(Box<cli::Lazy<cli::compare::CompareArgs>>),
     /// What changed between two revisions of a design (OLD, then NEW): the
     /// stretches of the chute that changed or moved; with --check both
     /// checked and compared rule by rule, the exit code then the new
     /// design's verdict (0 pass, 1 fail, 3 outside an informative set's
     /// envelopes); 2 invalid input.
-    #[command(mut_arg("design", |a| a
-        .value_name("NEW")
-        .help("The new revision: a JSON design, a CAD centreline CSV or `-` for standard input, read as DESIGN is by `check`")))]
-    Diff(Box<cli::diff::DiffArgs>),
+    Diff(Box<cli::Lazy<cli::diff::DiffArgs>>),
     /// Run the HTTP service (and the review page) until ctrl-c or SIGTERM.
-    Serve(Box<cli::serve::ServeArgs>),
+    Serve(Box<cli::Lazy<cli::serve::ServeArgs>>),
     /// Create, list and revoke the service's API keys (works while it runs).
     Keys(cli::keys::KeysArgs),
     /// Ask a running service's /healthz: exit 0 when it answers 200, 1 otherwise.
-    Healthcheck(cli::healthcheck::HealthcheckArgs),
+    Healthcheck(cli::Lazy<cli::healthcheck::HealthcheckArgs>),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions { shell: clap_complete::Shell },
     /// Print a man page (roff): the top one, or a command's (`slidecheck man
@@ -58,12 +55,12 @@ fn main() -> ExitCode {
         cli::die_quietly_on_a_closed_pipe();
     }
     let run = match command {
-        Command::Simulate(a) => cli::simulate::simulate(&a),
-        Command::Check(a) => cli::check::check(&a),
-        Command::Compare(a) => cli::compare::compare(&a),
-        Command::Diff(a) => cli::diff::diff(&a),
-        Command::Serve(a) => cli::serve::serve(*a),
-        Command::Healthcheck(a) => cli::healthcheck::healthcheck(&a),
+        Command::Simulate(a) => cli::simulate::simulate(&a.0),
+        Command::Check(a) => cli::check::check(&a.0),
+        Command::Compare(a) => cli::compare::compare(&a.0),
+        Command::Diff(a) => cli::diff::diff(&a.0),
+        Command::Serve(a) => cli::serve::serve(a.0),
+        Command::Healthcheck(a) => cli::healthcheck::healthcheck(&a.0),
         Command::Keys(a) => cli::keys::keys(&a),
         Command::Completions { shell } => {
             cli::flags::show_help_defaults(true);

@@ -25,7 +25,10 @@ impl Bins {
 
     /// The bin holding chute length `s` (clamped to the chute).
     pub fn of(&self, s_m: f64) -> usize {
-        ((s_m / self.bin_m).floor().max(0.0) as usize).min(self.count - 1)
+        // The cast truncates, which is the floor for the non-negative values
+        // left after `max`; `floor` itself is a libm call on baseline x86-64
+        // and was a third of binning a ride.
+        ((s_m / self.bin_m).max(0.0) as usize).min(self.count - 1)
     }
 }
 

@@ -176,3 +176,5 @@ fn summary(r: &check::CheckResult) -> String {
     }
     s
 }
+
+impl super::Deferred for CheckArgs {}

@@ -428,3 +428,5 @@ fn write_design(
 /// for anything else (0-2 the verdicts and bad input, 3 `serve`'s damaged
 /// database).
 pub const INCONCLUSIVE: u8 = 4;
+
+impl super::Deferred for CompareArgs {}

@@ -16,6 +16,17 @@ use slidecheck::sim::{NoObserver, RunError};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+impl super::Deferred for DiffArgs {
+    /// The request's `design` is the new revision here.
+    fn after(cmd: clap::Command) -> clap::Command {
+        cmd.mut_arg("design", |a| {
+            a.value_name("NEW").help(
+                "The new revision: a JSON design, a CAD centreline CSV or `-` for standard input, read as DESIGN is by `check`",
+            )
+        })
+    }
+}
+
 #[derive(Args)]
 pub struct DiffArgs {
     /// The old revision: a JSON design or a CSV centreline (the CSV flags

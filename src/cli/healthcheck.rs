@@ -71,3 +71,5 @@ fn ask(addr: &str, timeout: Duration) -> std::io::Result<String> {
     let text = String::from_utf8_lossy(&head);
     Ok(text.lines().next().unwrap_or("").trim().to_string())
 }
+
+impl super::Deferred for HealthcheckArgs {}

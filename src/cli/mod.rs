@@ -310,3 +310,66 @@ pub fn print_json(value: &impl Serialize, pretty: bool) -> Result<(), Invalid> {
     println!("{json}");
     Ok(())
 }
+
+/// A subcommand's flags, added to its clap command only when that command
+/// is parsed or shown ([`clap::Command::defer`]): a run builds the flags of
+/// the one command it names, not those of all nine (about 0.4 M of the 0.6
+/// M instructions clap spent building the whole tree at every start).
+/// Help, completion scripts and manual pages build the whole tree as
+/// before (`Command::build` runs every deferred part).
+pub struct Lazy<T>(pub T);
+
+/// What a deferred command adds after its flags (`diff` renames its design).
+pub trait Deferred: clap::Args {
+    fn after(cmd: clap::Command) -> clap::Command {
+        cmd
+    }
+}
+
+impl<T: Deferred> clap::FromArgMatches for Lazy<T> {
+    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        T::from_arg_matches(m).map(Lazy)
+    }
+    fn from_arg_matches_mut(m: &mut clap::ArgMatches) -> Result<Self, clap::Error> {
+        T::from_arg_matches_mut(m).map(Lazy)
+    }
+    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
+        self.0.update_from_arg_matches(m)
+    }
+    fn update_from_arg_matches_mut(&mut self, m: &mut clap::ArgMatches) -> Result<(), clap::Error> {
+        self.0.update_from_arg_matches_mut(m)
+    }
+}
+
+impl<T: Deferred> clap::Args for Lazy<T> {
+    fn group_id() -> Option<clap::Id> {
+        T::group_id()
+    }
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        cmd.defer(|c| keep_about(c, |c| T::after(T::augment_args(c))))
+    }
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        cmd.defer(|c| keep_about(c, |c| T::after(T::augment_args_for_update(c))))
+    }
+}
+
+/// `add(cmd)` with the about texts `cmd` had: the derive gives a command
+/// its variant's doc comment after its flags, and the flags' struct's own
+/// doc comment, which `augment_args` sets, must not replace it when the
+/// flags come later.
+fn keep_about(
+    cmd: clap::Command,
+    add: impl FnOnce(clap::Command) -> clap::Command,
+) -> clap::Command {
+    let about = cmd.get_about().cloned();
+    let long_about = cmd.get_long_about().cloned();
+    let cmd = add(cmd);
+    let cmd = match about {
+        Some(a) => cmd.about(a),
+        None => cmd.about(None::<&str>),
+    };
+    match long_about {
+        Some(a) => cmd.long_about(a),
+        None => cmd.long_about(None::<&str>),
+    }
+}

@@ -219,3 +219,5 @@ pub fn serve(a: ServeArgs) -> Result<ExitCode, Invalid> {
         Err(e) => Err(Invalid(e.to_string())),
     }
 }
+
+impl super::Deferred for ServeArgs {}

@@ -52,3 +52,5 @@ pub fn simulate(a: &SimulateArgs) -> Result<ExitCode, Invalid> {
         ExitCode::SUCCESS
     })
 }
+
+impl super::Deferred for SimulateArgs {}

@@ -160,9 +160,9 @@ impl Snapshot {
     pub fn lerp(&self, b: &Snapshot, lam: f64) -> Snapshot {
         let l = |x: f64, y: f64| x + (y - x) * lam;
         let ang = |x: f64, y: f64| {
-            let d = (y - x + 540.0).rem_euclid(360.0) - 180.0;
+            let d = rem_360(y - x + 540.0) - 180.0;
             let v = x + d * lam;
-            (v + 540.0).rem_euclid(360.0) - 180.0
+            rem_360(v + 540.0) - 180.0
         };
         Snapshot {
             t_s: l(self.t_s, b.t_s),
@@ -333,5 +333,43 @@ impl Series {
 
     pub fn is_empty(&self) -> bool {
         self.t_s.is_empty()
+    }
+}
+
+/// `z.rem_euclid(360.0)`, bit for bit, without the division for the values
+/// an interpolation of two angles in (-180, 180] gives (0 to 1080): each
+/// subtraction is exact there (Sterbenz), as `fmod` is.
+fn rem_360(z: f64) -> f64 {
+    if (0.0..360.0).contains(&z) {
+        z
+    } else if (360.0..720.0).contains(&z) {
+        z - 360.0
+    } else if (720.0..1080.0).contains(&z) {
+        z - 720.0
+    } else {
+        z.rem_euclid(360.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rem_360;
+
+    /// The shortcut is `rem_euclid` bit for bit, on a dense sweep of the
+    /// range an interpolation gives, its edges and values outside it.
+    #[test]
+    fn rem_360_is_rem_euclid() {
+        let mut z = vec![0.0, -0.0, 360.0, 720.0, 1080.0, -1e-300, 359.99999999999994];
+        z.extend([
+            f64::MIN_POSITIVE,
+            719.9999999999999,
+            1079.9999999999998,
+            -725.5,
+            5000.25,
+        ]);
+        z.extend((0..200_000).map(|k| -100.0 + k as f64 * 0.00637));
+        for x in z {
+            assert_eq!(rem_360(x).to_bits(), x.rem_euclid(360.0).to_bits(), "{x}");
+        }
     }
 }

@@ -387,3 +387,47 @@ fn the_x16_scales_the_help_names_are_the_codes() {
         [("x16-1d", 2048.0), ("x16-5", 2048.0)]
     );
 }
+
+/// Each command's own help opens with the line the top-level help lists it
+/// by (a command's flags are built only when it runs, and its flags'
+/// doc comment must not replace that line), and the commands under `keys`
+/// are reached by `help` as by their own `--help`.
+#[test]
+fn each_commands_help_opens_with_its_line_in_the_list() {
+    let top = slidecheck(&["--help"]);
+    assert!(top.status.success());
+    let top = String::from_utf8_lossy(&top.stdout).to_string();
+    let listed: Vec<(String, String)> = top
+        .lines()
+        .skip_while(|l| *l != "Commands:")
+        .skip(1)
+        .take_while(|l| !l.is_empty())
+        .filter_map(|l| {
+            let (name, about) = l.trim().split_once(' ')?;
+            Some((name.to_string(), about.trim().to_string()))
+        })
+        .filter(|(name, _)| name != "help")
+        .collect();
+    assert!(listed.len() >= 9, "{top}");
+    for (name, about) in &listed {
+        for flag in ["-h", "--help"] {
+            let out = slidecheck(&[name, flag]);
+            assert!(out.status.success(), "{name} {flag}");
+            let text = String::from_utf8_lossy(&out.stdout).to_string();
+            let first = text.lines().next().unwrap_or_default();
+            assert!(
+                about.starts_with(first) && !first.is_empty(),
+                "{name} {flag} opens with {first:?}, listed as {about:?}"
+            );
+        }
+    }
+    for sub in ["create", "list", "revoke"] {
+        let by_help = slidecheck(&["help", "keys", sub]);
+        let own = slidecheck(&["keys", sub, "--help"]);
+        assert!(
+            by_help.status.success() && own.status.success(),
+            "keys {sub}"
+        );
+        assert_eq!(by_help.stdout, own.stdout, "help keys {sub}");
+    }
+}
