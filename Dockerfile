@@ -30,8 +30,10 @@ USER 10001
 VOLUME /data
 EXPOSE 8080
 ENV SLIDECHECK_ADDR=0.0.0.0:8080
-# The slim image has no curl: the binary asks its own /healthz.
+# The slim image has no curl: the binary asks its own /livez. Liveness,
+# not readiness or /healthz: what an unhealthy container gets is a
+# restart, which mends no full disk or lost database.
 HEALTHCHECK --interval=30s --timeout=6s --start-period=10s --retries=3 \
-    CMD ["slidecheck", "healthcheck", "--timeout", "5"]
+    CMD ["slidecheck", "healthcheck", "--probe", "live", "--timeout", "5"]
 ENTRYPOINT ["slidecheck"]
 CMD ["serve", "--data", "/data", "--static-dir", "/app/static"]

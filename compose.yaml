@@ -18,6 +18,18 @@ x-slidecheck: &slidecheck
   environment:
     DATABASE_URL: postgres://slidecheck:slidecheck@postgres:5432/slidecheck
     SLIDECHECK_ADDR: 0.0.0.0:8080
+    # On `docker compose stop`, /readyz fails for 5 s before the instance
+    # stops taking requests: a load balancer probing every 2 s drops it.
+    SLIDECHECK_DRAIN: "5"
+  # Readiness here: this is what a load balancer in front of both (or a
+  # service depending on them) should wait for.
+  healthcheck:
+    test: ["CMD", "slidecheck", "healthcheck", "--probe", "ready", "--timeout", "2"]
+    interval: 2s
+    timeout: 3s
+    retries: 3
+  # The drain (5 s) and the running jobs' grace (20 s) before Docker kills.
+  stop_grace_period: 30s
   depends_on:
     postgres:
       condition: service_healthy

@@ -995,6 +995,48 @@ paths:
               schema: {$ref: '#/components/schemas/Health'}
             application/problem+json:
               schema: {$ref: '#/components/schemas/Problem'}
+  /livez:
+    get:
+      tags: [operations]
+      operationId: live
+      summary: Liveness, for a probe that restarts the service.
+      description: |
+        200 while the process answers, whatever storage does (a restart
+        mends no disk); storage is not asked. 503 `stopping` once the
+        shutdown has begun.
+      responses:
+        '200':
+          description: The process answers.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Live'}
+        '503':
+          description: Shutting down.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Live'}
+  /readyz:
+    get:
+      tags: [operations]
+      operationId: ready
+      summary: Readiness, for a load balancer deciding where to send requests.
+      description: |
+        200 `ready` when storage answers and takes writes (the workers start
+        before the service listens). 503 with `status` and `detail`
+        otherwise: `draining` from SIGTERM on, for `serve --drain` seconds
+        while every other route still answers; `stopping` after that;
+        `storage_full`, `storage_failing` or `storage_unreachable`.
+      responses:
+        '200':
+          description: Ready for requests.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Ready'}
+        '503':
+          description: Not ready; `status` says why.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/NotReady'}
   /metrics:
     get:
       tags: [operations]
@@ -2555,6 +2597,30 @@ components:
             top_min_g: {type: number, description: '... and at least this (g).'}
             airborne: {type: string, description: 'The colour (CSS) of a stretch flown without contact: not a G level, outside the scale.'}
             no_data: {type: string, description: 'The colour (CSS) where there is no G value.'}
+    Live:
+      type: object
+      required: [status]
+      additionalProperties: false
+      properties:
+        status: {type: string, enum: [ok, stopping]}
+    Ready:
+      type: object
+      required: [status, workers, queue_depth, queue_capacity]
+      additionalProperties: false
+      properties:
+        status: {type: string, enum: [ready]}
+        workers: {type: integer}
+        queue_depth: {type: integer}
+        queue_capacity: {type: integer}
+    NotReady:
+      type: object
+      required: [status, detail]
+      additionalProperties: false
+      properties:
+        status:
+          type: string
+          enum: [draining, stopping, storage_full, storage_failing, storage_unreachable]
+        detail: {type: string}
     Health:
       type: object
       required: [status, version, workers, workers_busy, queue_depth, queue_capacity, storage]

@@ -39,7 +39,7 @@ enum Command {
     Serve(Box<cli::Lazy<cli::serve::ServeArgs>>),
     /// Create, list and revoke the service's API keys (works while it runs).
     Keys(cli::keys::KeysArgs),
-    /// Ask a running service's /healthz: exit 0 when it answers 200, 1 otherwise.
+    /// Ask a running service's /healthz (or /livez, /readyz): exit 0 when it answers 200, 1 otherwise.
     Healthcheck(cli::Lazy<cli::healthcheck::HealthcheckArgs>),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions { shell: clap_complete::Shell },

@@ -4,7 +4,7 @@ use super::Invalid;
 use clap::Args;
 use slidecheck::service::config::{
     DEFAULT_BODY_READ_TIMEOUT_S, DEFAULT_CHECK_JOBS, DEFAULT_CHECK_WALL_TIME_S,
-    DEFAULT_CLIENT_CHECKS, DEFAULT_HEADER_READ_TIMEOUT_S, DEFAULT_JOB_WALL_TIME_S,
+    DEFAULT_CLIENT_CHECKS, DEFAULT_DRAIN_S, DEFAULT_HEADER_READ_TIMEOUT_S, DEFAULT_JOB_WALL_TIME_S,
     DEFAULT_MAX_ANSWER_MEMORY_MIB, DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_CHECK_RIDES,
     DEFAULT_MAX_CONNECTIONS, DEFAULT_MAX_CONNECTIONS_PER_ADDR, DEFAULT_MAX_PARALLEL_BODIES,
     DEFAULT_MAX_WAIT_S, DEFAULT_MAX_WAITERS_PER_ADDR, DEFAULT_MIN_BODY_RATE_BPS,
@@ -87,6 +87,11 @@ pub struct ServeArgs {
     /// How long running jobs may take to finish at shutdown (s).
     #[arg(long, env = "SLIDECHECK_SHUTDOWN_GRACE", value_name = "S", default_value_t = DEFAULT_SHUTDOWN_GRACE_S)]
     shutdown_grace: f64,
+    /// After SIGTERM, how long /readyz answers 503 while every other route
+    /// still answers, so that a load balancer stops sending requests before
+    /// the shutdown begins (s, at most 3600; a second signal ends it).
+    #[arg(long, env = "SLIDECHECK_DRAIN", value_name = "S", default_value_t = DEFAULT_DRAIN_S)]
+    drain: f64,
     /// Time a client has to send a request's headers, and the longest a
     /// keep-alive connection may idle (s).
     #[arg(long, env = "SLIDECHECK_HEADER_READ_TIMEOUT", value_name = "S", default_value_t = DEFAULT_HEADER_READ_TIMEOUT_S)]
@@ -191,6 +196,7 @@ pub fn serve(a: ServeArgs) -> Result<ExitCode, Invalid> {
         check_wall_time_s: a.check_wall_time,
         max_check_rides: a.max_check_rides,
         shutdown_grace_s: a.shutdown_grace,
+        drain_s: a.drain,
         header_read_timeout_s: a.header_read_timeout,
         body_read_timeout_s: a.body_read_timeout,
         min_body_rate_bps: a.min_body_rate,

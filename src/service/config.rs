@@ -78,6 +78,12 @@ pub const DEFAULT_LEASE_S: f64 = 10.0;
 /// How long running jobs may take to finish at shutdown (s) before they are
 /// stopped and put back in the queue.
 pub const DEFAULT_SHUTDOWN_GRACE_S: f64 = 20.0;
+/// How long `/readyz` answers 503 after SIGTERM before the service stops
+/// taking requests (s): none by default, as a service with no load balancer
+/// in front of it has nobody to tell.
+pub const DEFAULT_DRAIN_S: f64 = 0.0;
+/// The longest drain a configuration may ask for (s).
+pub const MAX_DRAIN_S: f64 = 3600.0;
 
 /// Everything `serve` needs.
 #[derive(Debug, Clone)]
@@ -119,6 +125,9 @@ pub struct Config {
     pub max_sim_time_s: f64,
     /// Bound on waiting for running jobs at shutdown (s).
     pub shutdown_grace_s: f64,
+    /// After SIGTERM, how long `/readyz` fails while everything else still
+    /// answers, before the shutdown begins (s).
+    pub drain_s: f64,
     /// Time to send a request's headers, and the longest idle keep-alive (s).
     pub header_read_timeout_s: f64,
     /// Time to send a whole body after the headers (s); else 408.
@@ -170,6 +179,7 @@ impl Default for Config {
             max_check_rides: DEFAULT_MAX_CHECK_RIDES,
             max_sim_time_s: DEFAULT_MAX_SIM_TIME_S,
             shutdown_grace_s: DEFAULT_SHUTDOWN_GRACE_S,
+            drain_s: DEFAULT_DRAIN_S,
             header_read_timeout_s: DEFAULT_HEADER_READ_TIMEOUT_S,
             body_read_timeout_s: DEFAULT_BODY_READ_TIMEOUT_S,
             min_body_rate_bps: DEFAULT_MIN_BODY_RATE_BPS,
@@ -230,6 +240,12 @@ impl Config {
             return Err(format!(
                 "shutdown_grace_s must be zero or more seconds, got {}",
                 self.shutdown_grace_s
+            ));
+        }
+        if !(self.drain_s.is_finite() && (0.0..=MAX_DRAIN_S).contains(&self.drain_s)) {
+            return Err(format!(
+                "drain_s must be 0 to {MAX_DRAIN_S} seconds, got {}",
+                self.drain_s
             ));
         }
         if !(self.queue_share > 0.0 && self.queue_share <= 1.0) {
@@ -302,6 +318,14 @@ mod tests {
             },
             Config {
                 shutdown_grace_s: f64::INFINITY,
+                ..Config::default()
+            },
+            Config {
+                drain_s: -1.0,
+                ..Config::default()
+            },
+            Config {
+                drain_s: MAX_DRAIN_S + 1.0,
                 ..Config::default()
             },
             Config {

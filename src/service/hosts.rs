@@ -102,9 +102,9 @@ pub async fn check_host(
     req: Request,
     next: Next,
 ) -> Response {
-    // A container's health probe asks on 127.0.0.1 whatever the list;
-    // /healthz shows no job.
-    if req.uri().path() == "/healthz" {
+    // A container's or an orchestrator's probe asks on 127.0.0.1 or the
+    // pod's address whatever the list; the probes show no job.
+    if matches!(req.uri().path(), "/healthz" | "/livez" | "/readyz") {
         return next.run(req).await;
     }
     let hosts: Vec<String> = req

@@ -53,9 +53,11 @@ pub struct Running {
     /// The address actually bound.
     pub addr: SocketAddr,
     stop: watch::Sender<bool>,
+    draining: watch::Sender<bool>,
     server: tokio::task::JoinHandle<()>,
     jobs: Arc<Jobs>,
     grace: Duration,
+    drain: Duration,
 }
 
 /// Connections the kernel completes and queues for the accept loop (capped
@@ -187,7 +189,9 @@ pub async fn start(config: Config) -> Result<Running, ServeError> {
         source,
     })?;
     let (stop, stopping) = watch::channel(false);
+    let (draining_tx, draining) = watch::channel(false);
     let grace = Duration::from_secs_f64(config.shutdown_grace_s.max(0.0));
+    let drain = Duration::from_secs_f64(config.drain_s.max(0.0));
     let clients = Clients::new(ClientLimits {
         connections_per_addr: config.max_connections_per_addr,
         waiters_per_addr: config.max_waiters_per_addr,
@@ -205,6 +209,7 @@ pub async fn start(config: Config) -> Result<Running, ServeError> {
         clients: clients.clone(),
         answers: Answers::new(config_answer_mib, Duration::from_secs(10)),
         stopping: stopping.clone(),
+        draining,
     };
     let limits = ConnLimits {
         header_read_timeout: Duration::from_secs_f64(state.config.header_read_timeout_s),
@@ -222,13 +227,33 @@ pub async fn start(config: Config) -> Result<Running, ServeError> {
     Ok(Running {
         addr,
         stop,
+        draining: draining_tx,
         server,
         jobs,
         grace,
+        drain,
     })
 }
 
 impl Running {
+    /// The drain before a shutdown: `/readyz` answers 503 `draining` from
+    /// now on, every other route as before, for the configured drain time
+    /// or until `cut` resolves (a second signal), whichever comes first.
+    pub async fn drain(&self, cut: impl std::future::Future<Output = ()>) {
+        let _ = self.draining.send(true);
+        if self.drain.is_zero() {
+            return;
+        }
+        tracing::info!(
+            drain_s = self.drain.as_secs_f64(),
+            "draining: /readyz answers 503, requests are still served"
+        );
+        tokio::select! {
+            _ = tokio::time::sleep(self.drain) => {}
+            _ = cut => tracing::info!("a second signal: the drain ends early"),
+        }
+    }
+
     /// Graceful shutdown; returns when the workers have ended.
     pub async fn shutdown(self) {
         tracing::info!("shutting down: no new requests, running jobs may finish");
@@ -248,27 +273,51 @@ impl Running {
     }
 }
 
-/// Resolves on ctrl-c or SIGTERM.
-async fn signal() {
-    let ctrl_c = async {
+/// Ctrl-c and SIGTERM, caught from when this is made: made before the
+/// service says it listens, so that a signal sent as soon as it does is
+/// caught, not the default end of the process.
+struct Signals {
+    #[cfg(unix)]
+    term: Option<tokio::signal::unix::Signal>,
+    #[cfg(unix)]
+    int: Option<tokio::signal::unix::Signal>,
+}
+
+impl Signals {
+    fn new() -> Signals {
+        #[cfg(unix)]
+        {
+            use tokio::signal::unix::{SignalKind, signal};
+            Signals {
+                term: signal(SignalKind::terminate()).ok(),
+                int: signal(SignalKind::interrupt()).ok(),
+            }
+        }
+        #[cfg(not(unix))]
+        Signals {}
+    }
+
+    /// Resolves on the next ctrl-c or SIGTERM.
+    async fn next(&mut self) {
+        #[cfg(unix)]
+        {
+            async fn on(s: &mut Option<tokio::signal::unix::Signal>) {
+                match s {
+                    Some(s) => {
+                        s.recv().await;
+                    }
+                    None => std::future::pending::<()>().await,
+                }
+            }
+            tokio::select! {
+                _ = on(&mut self.term) => {},
+                _ = on(&mut self.int) => {},
+            }
+        }
+        #[cfg(not(unix))]
         if tokio::signal::ctrl_c().await.is_err() {
             std::future::pending::<()>().await;
         }
-    };
-    #[cfg(unix)]
-    let term = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
-        }
-    };
-    #[cfg(not(unix))]
-    let term = std::future::pending::<()>();
-    tokio::select! {
-        _ = ctrl_c => {},
-        _ = term => {},
     }
 }
 
@@ -329,11 +378,13 @@ pub fn serve(config: Config) -> Result<(), ServeError> {
         .build()
         .map_err(ServeError::Runtime)?;
     rt.block_on(async {
+        let mut signals = Signals::new();
         let running = start(config).await?;
         println!("listening on http://{}", running.addr);
         use std::io::Write;
         let _ = std::io::stdout().flush();
-        signal().await;
+        signals.next().await;
+        running.drain(signals.next()).await;
         running.shutdown().await;
         Ok(())
     })

@@ -115,11 +115,21 @@ fn on_a_full_disk_every_accepted_job_ends_and_healthz_says_degraded_until_space_
     assert_eq!(h.status, 503, "{}", h.text());
     assert_eq!(h.json()["status"], "degraded");
     assert_eq!(h.json()["storage"], "full");
+    // Not ready for requests, but alive: a restart would mend no disk.
+    let ready = s.get("/readyz");
+    assert_eq!(ready.status, 503, "{}", ready.text());
+    assert_eq!(ready.json()["status"], "storage_full");
+    assert_eq!(s.get("/livez").status, 200);
 
     // Space returns: health recovers, and a failed job's input runs anew.
     disk.resize("64m");
     let h = s.get("/healthz");
     assert_eq!((h.status, h.json()["storage"].clone()), (200, json!("ok")));
+    let ready = s.get("/readyz");
+    assert_eq!(
+        (ready.status, ready.json()["status"].clone()),
+        (200, json!("ready"))
+    );
     // The ends kept in memory reach storage: nothing is left `running`.
     let start = Instant::now();
     let settled = |m: String| {

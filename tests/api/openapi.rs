@@ -409,6 +409,8 @@ fn every_documented_operation_answers_as_documented() {
         &s.get("/api/v1/examples/nope"),
     );
     c.check("get", "/healthz", &s.get("/healthz"));
+    c.check("get", "/livez", &s.get("/livez"));
+    c.check("get", "/readyz", &s.get("/readyz"));
     c.check("get", "/metrics", &s.get("/metrics"));
     c.check("get", "/openapi.yaml", &s.get("/openapi.yaml"));
     c.check("get", "/", &s.get("/"));

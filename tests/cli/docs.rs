@@ -200,6 +200,7 @@ fn every_default_the_help_shows_is_the_codes() {
         ("--max-check-rides", c.max_check_rides.to_string()),
         ("--max-wait", c.max_wait_s.to_string()),
         ("--shutdown-grace", c.shutdown_grace_s.to_string()),
+        ("--drain", c.drain_s.to_string()),
         ("--header-read-timeout", c.header_read_timeout_s.to_string()),
         ("--body-read-timeout", c.body_read_timeout_s.to_string()),
         ("--min-body-rate", c.min_body_rate_bps.to_string()),
@@ -220,7 +221,12 @@ fn every_default_the_help_shows_is_the_codes() {
     }
     assert_flags(
         &["healthcheck"],
-        &BTreeMap::from([("--addr", c.addr.clone()), ("--timeout", "5".into())]),
+        &BTreeMap::from([
+            ("--addr", c.addr.clone()),
+            ("--timeout", "5".into()),
+            // `/healthz`, as before the other probes existed.
+            ("--probe", "health".into()),
+        ]),
     );
 }
 

@@ -106,9 +106,22 @@ fn healthcheck_says_by_its_exit_code_whether_the_service_answers() {
     let addr = served.addr.clone();
     let up = slidecheck_with(&["healthcheck", "--addr", &addr], &[], None);
     let up_env = slidecheck_with(&["healthcheck"], &[("SLIDECHECK_ADDR", &addr)], None);
+    // The probes the Dockerfile and compose.yaml run, as they write them.
+    let probes = [dockerfile_probe(), compose_probe()].map(|args| {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        (
+            args.join(" "),
+            slidecheck_with(&[&args[..], &["--addr", &addr]].concat(), &[], None),
+        )
+    });
     drop(served);
     assert_eq!(up.status.code(), Some(0), "{}", text(&up.stderr));
     assert_eq!(up_env.status.code(), Some(0), "{}", text(&up_env.stderr));
+    for (args, out) in &probes {
+        assert_eq!(out.status.code(), Some(0), "{args}: {}", text(&out.stderr));
+    }
+    assert!(probes[0].0.contains("--probe live"), "{}", probes[0].0);
+    assert!(probes[1].0.contains("--probe ready"), "{}", probes[1].0);
     let down = slidecheck_with(
         &["healthcheck", "--addr", &addr, "--timeout", "2"],
         &[],
@@ -245,4 +258,141 @@ fn a_service_started_elsewhere_finds_its_page_or_says_how() {
     let note = Served::start(&args, &elsewhere, &[("SLIDECHECK_STATIC_DIR", &empty)]).get("/");
     assert!(note.starts_with("HTTP/1.1 200"), "{note}");
     assert!(note.contains("--static-dir"), "{note}");
+}
+
+/// Polls GET `path` until its status line starts with `want`, for at most
+/// a minute (an event, not a clock: the wait ends as soon as it is seen).
+fn until_status(served: &Served, path: &str, want: &str) -> String {
+    let start = std::time::Instant::now();
+    loop {
+        let answer = served.get(path);
+        if answer.starts_with(want) {
+            return answer;
+        }
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(60),
+            "{path} never answered {want}: {answer}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
+
+/// Waits for the served process to exit, for at most a minute.
+fn exit_of(served: &mut Served) -> std::process::ExitStatus {
+    let start = std::time::Instant::now();
+    loop {
+        if let Some(status) = served.child.try_wait().expect("the child") {
+            return status;
+        }
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(60),
+            "still running a minute after the signal"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
+
+fn sigterm(served: &Served) {
+    let pid = served.child.id() as libc::pid_t;
+    // SAFETY: signalling a child this test started and has not reaped.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+}
+
+/// `/livez` and `/readyz` answer 200 on a running service. After SIGTERM
+/// with `--drain 3`, `/readyz` answers 503 `draining` while `/livez`,
+/// `/healthz` and the API still answer, and `healthcheck --probe ready`
+/// exits 1 where `--probe live` exits 0; the process ends once the drain
+/// is over, not before, and exits 0.
+#[test]
+fn sigterm_fails_readiness_for_the_drain_time_before_the_service_stops() {
+    let data = scratch("serve-drain-data");
+    let mut served = Served::start(
+        &["--addr", "127.0.0.1:0", "--data", &data, "--drain", "3"],
+        env!("CARGO_MANIFEST_DIR"),
+        &[],
+    );
+    let addr = served.addr.clone();
+    let probe = |p: &str| {
+        slidecheck_with(&["healthcheck", "--addr", &addr, "--probe", p], &[], None)
+            .status
+            .code()
+    };
+    let live = served.get("/livez");
+    assert!(
+        live.starts_with("HTTP/1.1 200") && live.contains(r#""status":"ok""#),
+        "{live}"
+    );
+    let ready = served.get("/readyz");
+    assert!(
+        ready.starts_with("HTTP/1.1 200") && ready.contains(r#""status":"ready""#),
+        "{ready}"
+    );
+    assert_eq!(
+        (probe("live"), probe("ready"), probe("health")),
+        (Some(0), Some(0), Some(0))
+    );
+
+    let signalled = std::time::Instant::now();
+    sigterm(&served);
+    let draining = until_status(&served, "/readyz", "HTTP/1.1 503");
+    assert!(draining.contains(r#""status":"draining""#), "{draining}");
+    assert!(served.get("/livez").starts_with("HTTP/1.1 200"));
+    assert!(served.get("/healthz").starts_with("HTTP/1.1 200"));
+    assert!(served.get("/api/v1/examples").starts_with("HTTP/1.1 200"));
+    assert_eq!((probe("ready"), probe("live")), (Some(1), Some(0)));
+
+    let status = exit_of(&mut served);
+    assert!(
+        signalled.elapsed() >= std::time::Duration::from_secs(3),
+        "stopped {:.2} s after SIGTERM, within its 3 s drain",
+        signalled.elapsed().as_secs_f64()
+    );
+    assert!(status.success(), "{status:?}");
+}
+
+/// A second SIGTERM ends a long drain at once: the service stops.
+#[test]
+fn a_second_sigterm_ends_the_drain() {
+    let data = scratch("serve-drain-cut-data");
+    let mut served = Served::start(
+        &["--addr", "127.0.0.1:0", "--data", &data, "--drain", "600"],
+        env!("CARGO_MANIFEST_DIR"),
+        &[],
+    );
+    sigterm(&served);
+    until_status(&served, "/readyz", "HTTP/1.1 503");
+    sigterm(&served);
+    let status = exit_of(&mut served);
+    assert!(status.success(), "{status:?}");
+}
+
+/// The Dockerfile's `HEALTHCHECK ... CMD [..]`, after the program name.
+fn dockerfile_probe() -> Vec<String> {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/Dockerfile"))
+        .expect("the Dockerfile");
+    let from = text.find("HEALTHCHECK").expect("a HEALTHCHECK");
+    let rest = &text[from..];
+    let cmd = &rest[rest.find("CMD [").expect("its CMD") + 4..];
+    let array = &cmd[..=cmd.find(']').expect("the array's end")];
+    let args: Vec<String> = serde_json::from_str(array).expect("a JSON array");
+    assert_eq!(args.first().map(String::as_str), Some("slidecheck"));
+    args[1..].to_vec()
+}
+
+/// compose.yaml's health check of the slidecheck instances, after `CMD` and
+/// the program name.
+fn compose_probe() -> Vec<String> {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/compose.yaml"))
+        .expect("compose.yaml");
+    let mut doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).expect("YAML");
+    doc.apply_merge().expect("merge keys");
+    let test = &doc["services"]["slidecheck-a"]["healthcheck"]["test"];
+    let args: Vec<String> = test
+        .as_sequence()
+        .expect("a list")
+        .iter()
+        .map(|v| v.as_str().expect("text").to_string())
+        .collect();
+    assert_eq!(&args[..2], ["CMD", "slidecheck"]);
+    args[2..].to_vec()
 }

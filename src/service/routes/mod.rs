@@ -55,6 +55,9 @@ pub struct AppState {
     pub answers: Arc<crate::service::answer::Answers>,
     /// Becomes true when the service starts shutting down.
     pub stopping: watch::Receiver<bool>,
+    /// Becomes true on SIGTERM, before the drain time and the shutdown:
+    /// `/readyz` then fails.
+    pub draining: watch::Receiver<bool>,
     /// Whether API keys are required (docs/security.md).
     pub keys_mode: Arc<crate::service::auth::KeysMode>,
     /// The `Host` values answered; `None` = no check.

@@ -1,4 +1,4 @@
-//! Operations: `/healthz`, `/metrics`, `/openapi.yaml`, and the review page
+//! Operations: `/healthz`, `/livez`, `/readyz`, `/metrics`, `/openapi.yaml`, and the review page
 //! from the static directory at `/` (a short placeholder when there is none).
 
 use super::{AppState, blocking};
@@ -24,6 +24,8 @@ example designs are at <a href=\"/api/v1/examples\">/api/v1/examples</a>.</p></b
 pub fn router(static_dir: &Path) -> Router<AppState> {
     let r = Router::new()
         .route("/healthz", get(healthz))
+        .route("/livez", get(livez))
+        .route("/readyz", get(readyz))
         .route("/metrics", get(metrics))
         .route("/openapi.yaml", get(openapi));
     if static_dir.join("index.html").is_file() {
@@ -87,6 +89,70 @@ async fn healthz(State(st): State<AppState>) -> Response {
         Err(p) => {
             Problem::unavailable(format!("storage is not answering ({})", p.title)).into_response()
         }
+    }
+}
+
+/// The process answers: 200 whatever storage does, without asking it (a
+/// liveness probe restarts a service that fails it, and a restart mends no
+/// disk); 503 `stopping` once the shutdown has begun.
+async fn livez(State(st): State<AppState>) -> Response {
+    let stopping = *st.stopping.borrow();
+    let (code, status) = if stopping {
+        (StatusCode::SERVICE_UNAVAILABLE, "stopping")
+    } else {
+        (StatusCode::OK, "ok")
+    };
+    (code, Json(json!({"status": status}))).into_response()
+}
+
+/// Whether to send this instance requests: 200 `ready` when storage answers
+/// and takes writes (the workers start before the service listens); 503
+/// with the reason otherwise:
+/// `draining` from SIGTERM on (for the drain time, while every other route
+/// still answers), `stopping`, `storage_full`, `storage_failing` or
+/// `storage_unreachable`, with `detail`.
+async fn readyz(State(st): State<AppState>) -> Response {
+    let not_ready = |status: &str, detail: String| {
+        (
+            StatusCode::SERVICE_UNAVAILABLE,
+            Json(json!({"status": status, "detail": detail})),
+        )
+            .into_response()
+    };
+    if *st.stopping.borrow() {
+        return not_ready("stopping", "the service is shutting down".into());
+    }
+    if *st.draining.borrow() {
+        return not_ready(
+            "draining",
+            "the service was asked to stop and takes requests only until its drain time is over"
+                .into(),
+        );
+    }
+    let jobs = st.jobs.clone();
+    match blocking(move || Ok((jobs.gauges()?, jobs.storage_fault()))).await {
+        Ok((_, Some(f))) => {
+            let status = if f.full {
+                "storage_full"
+            } else {
+                "storage_failing"
+            };
+            not_ready(status, f.detail)
+        }
+        Ok((g, None)) => (
+            StatusCode::OK,
+            Json(json!({
+                "status": "ready",
+                "workers": g.workers,
+                "queue_depth": g.queue_depth,
+                "queue_capacity": g.queue_capacity,
+            })),
+        )
+            .into_response(),
+        Err(p) => not_ready(
+            "storage_unreachable",
+            format!("storage is not answering ({})", p.title),
+        ),
     }
 }
 
