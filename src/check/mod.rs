@@ -91,12 +91,16 @@ fn ride_case(
     cancel: &AtomicBool,
 ) -> Result<Digest, RunError> {
     let opts = req.options.ride_options(case);
-    let ride = sim::run(&req.design.axis, &opts, &mut Cancel(cancel))?;
+    // The energy budget is read from one case; the others' series go
+    // without it (nothing else of the check reads those columns).
+    let shown = case.index == representative(req.options.population.len());
+    let recording = sim::Recording {
+        energy_series: shown,
+    };
+    let ride = sim::run_recording(&req.design.axis, &opts, &mut Cancel(cancel), recording)?;
     let judged = req.options.rules.judge(&ride, &opts);
     let stopped = !matches!(ride.outcome, Outcome::Exited | Outcome::Ejected);
-    let budget = (case.index == representative(req.options.population.len()))
-        .then(|| Budget::of(case, &ride, bins))
-        .flatten();
+    let budget = shown.then(|| Budget::of(case, &ride, bins)).flatten();
     Ok(Digest {
         reached: Reached::of(&req.options.rules, &ride, &judged.g_filtered, &opts),
         budget,

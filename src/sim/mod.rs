@@ -26,5 +26,7 @@ pub mod water;
 
 pub use integrator::Simulator;
 pub use options::SimOptions;
-pub use ride::{NoObserver, Observer, Outcome, Ride, RunError, Share, Stretch, run};
+pub use ride::{
+    NoObserver, Observer, Outcome, Recording, Ride, RunError, Share, Stretch, run, run_recording,
+};
 pub use series::Series;

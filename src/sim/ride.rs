@@ -132,6 +132,34 @@ const OBSERVE_EVERY: usize = 512;
 /// time, each recorded (and the series sampled), until one of the ends in
 /// [`Watch::ended`] or `max_time_s`.
 pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Ride, RunError> {
+    run_recording(axis, opts, obs, Recording::ALL)
+}
+
+/// What a ride's series records besides the motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Recording {
+    /// The full model's water and energy budget at every sample (the
+    /// series' `water_*`, `energy_*` and `loss_*` columns). A check reads
+    /// them from one case only; without them a sample costs a water lookup
+    /// and the rider's kinetic energy less. Nothing else of the ride
+    /// changes, the summary's energy included.
+    pub energy_series: bool,
+}
+
+impl Recording {
+    /// Everything.
+    pub const ALL: Recording = Recording {
+        energy_series: true,
+    };
+}
+
+/// [`run`], recording what `recording` asks for.
+pub fn run_recording(
+    axis: &Axis,
+    opts: &SimOptions,
+    obs: &mut dyn Observer,
+    recording: Recording,
+) -> Result<Ride, RunError> {
     opts.validate()?;
     opts.validate_for(axis)?;
     let rc = RiderConsts::for_options(opts);
@@ -149,7 +177,7 @@ pub fn run(axis: &Axis, opts: &SimOptions, obs: &mut dyn Observer) -> Result<Rid
     let mut sim = Simulator::new(axis, &water, rc, opts.friction, dt, rest.body, rest.hints);
 
     let n_max = (opts.max_time_s / dt).ceil() as usize;
-    let mut rec = Recorder::new(axis, opts, n_max, &sim);
+    let mut rec = Recorder::new(axis, opts, n_max, &sim, recording);
     let mut watch = Watch::new(sim.eval().com.s, opts);
     let mut max_speed = sim.body().linvel.norm();
     // The loop compiled for each model (the seed model's is the loop it
@@ -401,6 +429,8 @@ struct Recorder<'a> {
     next_step_t: f64,
     /// The snapshot of the previous step, when one was taken.
     prev_snap: Option<(usize, Snapshot)>,
+    /// Whether samples carry the water and the energy budget.
+    energy: bool,
     /// The full model's energy budget: the start's height and kinetic energy.
     z0: f64,
     kinetic0: f64,
@@ -408,13 +438,20 @@ struct Recorder<'a> {
 
 impl<'a> Recorder<'a> {
     /// Room for the whole ride, and the start recorded.
-    fn new(axis: &'a Axis, opts: &SimOptions, n_max: usize, sim: &Simulator) -> Self {
+    fn new(
+        axis: &'a Axis,
+        opts: &SimOptions,
+        n_max: usize,
+        sim: &Simulator,
+        recording: Recording,
+    ) -> Self {
         let mass = sim.rider().mass_kg;
         let weight = mass * crate::math::G;
+        let energy = sim.is_full() && recording.energy_series;
         let mut steps = Steps::with_capacity(n_max + 2);
         let mut series = Series::with_capacity(
             (opts.max_time_s / opts.sample_interval_s).ceil() as usize + 2,
-            sim.is_full(),
+            energy,
         );
         let ap0 = sim.eval().com;
         steps.push(
@@ -425,11 +462,12 @@ impl<'a> Recorder<'a> {
         let z0 = sim.body().pos.z;
         let kinetic0 = sim.kinetic_j(sim.body());
         let mut first = Snapshot::of(axis, 0.0, sim.body(), sim.eval(), &ap0, mass);
-        if sim.is_full() {
+        if energy {
             first.full = Some(full_snap(sim, sim.body(), ap0.s, (0.0, 0.0), z0, kinetic0));
         }
         series.push(&first);
         Recorder {
+            energy,
             z0,
             kinetic0,
             axis,
@@ -498,7 +536,7 @@ impl<'a> Recorder<'a> {
         while self.next_sample_t <= t + 1e-9 * dt {
             let ts = self.next_sample_t;
             let mut b = Snapshot::of(self.axis, t, body, eval, ap, self.mass);
-            if sim.is_full() {
+            if self.energy {
                 b.full = Some(full_snap(
                     sim,
                     body,
@@ -518,7 +556,7 @@ impl<'a> Recorder<'a> {
                     _ => {
                         let (pb, pe) = (sim.prev_body(), sim.prev_eval());
                         let mut a = Snapshot::of(self.axis, t_prev, pb, pe, &pe.com, self.mass);
-                        if sim.is_full() {
+                        if self.energy {
                             let w = sim.prev_work_j();
                             a.full = Some(full_snap(sim, pb, pe.com.s, w, self.z0, self.kinetic0));
                         }
