@@ -2300,6 +2300,8 @@ components:
         max_g_at_m: {type: number}
         max_g_raw: {type: number}
         max_g_raw_at_m: {type: number}
+        max_jerk_g_per_s: {type: number, description: 'Largest rate of change of the filtered G, either way (g/s): jerk, informative, no rule set limits it.'}
+        max_jerk_at_m: {type: number}
         slide_length_m: {type: number}
         drop_m: {type: number}
         airborne_time_s: {type: number}
@@ -2366,6 +2368,7 @@ components:
         speed_mps: {$ref: '#/components/schemas/Column'}
         g: {$ref: '#/components/schemas/Column'}
         g_filtered: {$ref: '#/components/schemas/Column'}
+        jerk_g_per_s: {$ref: '#/components/schemas/Column'}
         contacts:
           type: array
           items: {type: integer, minimum: 0}

@@ -15,4 +15,4 @@
 //! raised and the new digest recorded beside it.
 
 /// The current model revision.
-pub const MODEL_REVISION: u32 = 15;
+pub const MODEL_REVISION: u32 = 16;

@@ -29,6 +29,12 @@ pub struct Summary {
     pub max_g_raw: f64,
     #[serde(serialize_with = "round6")]
     pub max_g_raw_at_m: f64,
+    /// Largest rate of change of the filtered G, either way (g/s), and
+    /// where: jerk, informative (no rule set carries a limit for it).
+    #[serde(serialize_with = "round6")]
+    pub max_jerk_g_per_s: f64,
+    #[serde(serialize_with = "round6")]
+    pub max_jerk_at_m: f64,
     #[serde(serialize_with = "round6")]
     pub slide_length_m: f64,
     /// Height of the start above the end (m).
@@ -101,7 +107,7 @@ pub struct SimulationResult {
 }
 
 /// The headline numbers of `ride`, G filtered as `gf` (one value per step).
-pub fn summarise(ride: &Ride, gf: &[f64], opts: &SimOptions) -> Summary {
+pub fn summarise(ride: &Ride, gf: &[f64], jerk: &[f64], opts: &SimOptions) -> Summary {
     let s = &ride.steps.s_m;
     let argmax = |v: &[f64]| {
         v.iter().enumerate().fold(
@@ -111,6 +117,8 @@ pub fn summarise(ride: &Ride, gf: &[f64], opts: &SimOptions) -> Summary {
     };
     let (i_f, max_g) = argmax(gf);
     let (i_r, max_g_raw) = argmax(&ride.steps.g);
+    let steepest: Vec<f64> = jerk.iter().map(|j| j.abs()).collect();
+    let (i_j, max_jerk) = argmax(&steepest);
     let airborne = ride.steps.contacts.iter().filter(|&&c| c == 0).count() as f64 * ride.dt_s;
     let max_wall = ride
         .series
@@ -126,6 +134,8 @@ pub fn summarise(ride: &Ride, gf: &[f64], opts: &SimOptions) -> Summary {
         max_g_at_m: s[i_f],
         max_g_raw,
         max_g_raw_at_m: s[i_r],
+        max_jerk_g_per_s: max_jerk.max(0.0),
+        max_jerk_at_m: s[i_j.min(s.len() - 1)],
         slide_length_m: ride.slide_length_m,
         drop_m: ride.drop_m,
         airborne_time_s: airborne,
@@ -261,6 +271,10 @@ impl Serialize for SeriesOut {
             if !v.is_empty() {
                 m.serialize_entry(name, &Rounded(v, 1e4))?;
             }
+        }
+        // Last, so that a reader by column position meets the columns it knew.
+        if !s.jerk_g_per_s.is_empty() {
+            m.serialize_entry("jerk_g_per_s", &Rounded(&s.jerk_g_per_s, 1e4))?;
         }
         m.end()
     }

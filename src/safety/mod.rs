@@ -7,6 +7,8 @@ pub mod axes;
 pub mod choice;
 /// The zero-phase accelerometer low-pass.
 pub mod filter;
+/// The rate of change of the filtered G (informative).
+pub mod jerk;
 /// Limit overrides applied to a rule set's TOML before it is read.
 pub mod overrides;
 /// Either kind of rule set, chosen by name or read from TOML, judging a ride.

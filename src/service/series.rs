@@ -31,6 +31,7 @@ pub const COLUMN_ORDER: &[&str] = &[
     "loss_air_j",
     "loss_water_j",
     "loss_friction_j",
+    "jerk_g_per_s",
 ];
 
 /// Named columns of equal length.

@@ -211,6 +211,8 @@ pub struct Series {
     pub g: Vec<f64>,
     /// `g` after the zero-phase low-pass.
     pub g_filtered: Vec<f64>,
+    /// The rate of change of `g_filtered` (g/s): jerk, informative.
+    pub jerk_g_per_s: Vec<f64>,
     /// Contact spheres touching the wall.
     pub contacts: Vec<u8>,
     /// Rotation about the tangent relative to the section frame (degrees).
@@ -262,6 +264,7 @@ impl Series {
             speed_mps: v(),
             g: v(),
             g_filtered: v(),
+            jerk_g_per_s: v(),
             contacts: Vec::with_capacity(n),
             roll_deg: v(),
             pitch_deg: v(),

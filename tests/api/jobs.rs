@@ -68,7 +68,7 @@ fn submit_poll_result_and_series_as_json_and_csv() {
     assert_eq!(
         lines.next(),
         Some(
-            "t_s,s_m,x_m,y_m,z_m,speed_mps,g,g_filtered,contacts,roll_deg,pitch_deg,yaw_deg,wall_angle_deg,body_tilt_deg,gx,gy,gz,water_speed_mps,water_depth_m,water_angle_deg,energy_kinetic_j,energy_potential_j,loss_air_j,loss_water_j,loss_friction_j"
+            "t_s,s_m,x_m,y_m,z_m,speed_mps,g,g_filtered,contacts,roll_deg,pitch_deg,yaw_deg,wall_angle_deg,body_tilt_deg,gx,gy,gz,water_speed_mps,water_depth_m,water_angle_deg,energy_kinetic_j,energy_potential_j,loss_air_j,loss_water_j,loss_friction_j,jerk_g_per_s"
         )
     );
     assert_eq!(lines.count(), n, "one line per sample");

@@ -365,3 +365,48 @@ fn input_is_read_to_the_api_body_limit_and_no_further() {
     let o = slidecheck(&["simulate", &family, "--summary", "--max-input-bytes", &at]);
     assert!(o.status.success(), "{}", text(&o.stderr));
 }
+
+/// The series' jerk is the rate of change of its filtered G: against the
+/// central difference of the `g_filtered` samples (every 10 ms, whose
+/// error on a 5 Hz-filtered signal is about (2π·5·0.01)²/6 = 1.6 %), within
+/// 5 % of the ride's largest jerk; the summary's largest is at least the
+/// series' (the series samples what the summary reads every step), and
+/// sits on the chute.
+#[test]
+fn jerk_is_the_rate_of_change_of_the_filtered_g() {
+    for model in ["full", "seed"] {
+        let o = slidecheck(&["simulate", &example_path("family-short"), "--model", model]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let col = |name: &str| -> Vec<f64> {
+            r["series"][name]
+                .as_array()
+                .unwrap_or_else(|| panic!("{name}"))
+                .iter()
+                .map(|v| v.as_f64().unwrap_or(f64::NAN))
+                .collect()
+        };
+        let (t, gf, jerk) = (col("t_s"), col("g_filtered"), col("jerk_g_per_s"));
+        assert_eq!(jerk.len(), t.len());
+        let top = jerk.iter().fold(0.0f64, |m, j| m.max(j.abs()));
+        assert!(top > 0.5, "{model}: the ride's G changes: {top} g/s");
+        for i in 1..t.len() - 1 {
+            let diff = (gf[i + 1] - gf[i - 1]) / (t[i + 1] - t[i - 1]);
+            assert!(
+                (diff - jerk[i]).abs() <= 0.05 * top + 1e-3,
+                "{model} at {} s: {} g/s against the difference {diff}",
+                t[i],
+                jerk[i]
+            );
+        }
+        let s = &r["summary"];
+        let max = s["max_jerk_g_per_s"].as_f64().unwrap_or(f64::NAN);
+        assert!(
+            max >= top - 1e-4,
+            "{model}: summary {max} below the series' {top}"
+        );
+        let at = s["max_jerk_at_m"].as_f64().unwrap_or(f64::NAN);
+        let length = s["slide_length_m"].as_f64().unwrap_or(f64::NAN);
+        assert!((0.0..=length + 0.1).contains(&at), "{model}: at {at} m");
+    }
+}

@@ -21,8 +21,8 @@ use slidecheck::sim::NoObserver;
 
 /// The revision and the digest of its results, as the last raise recorded it.
 const RECORDED: (u32, &str) = (
-    15,
-    "214d93529720fa1c172b79af8680792be1029f63e571c2cfc76a7d78031ad2ea",
+    16,
+    "0551a9ef16a3755b2d363c7f94af4a2584933ad66cb9fe31f7eedbd72d62c53d",
 );
 
 const MEASURED: &str = include_str!("../../examples/measured/family-short-phyphox.csv");
