@@ -1051,7 +1051,13 @@ paths:
         `slidecheck_simulation_seconds{kind}` (histogram of job wall time),
         `slidecheck_simulated_ride_seconds_total`,
         `slidecheck_http_requests_total{method,route,status}`,
-        `slidecheck_http_request_duration_seconds{method,route}` (histogram).
+        `slidecheck_http_request_duration_seconds{method,route}` (histogram),
+        `slidecheck_queue_wait_seconds{lane}` (histogram of the time from a
+        job's submission to the start of its run, lane `ride` or `check`),
+        `slidecheck_storage_degraded` (1 while storage writes fail), and on
+        Linux the process collector's `process_cpu_seconds_total`,
+        `process_resident_memory_bytes`, `process_virtual_memory_bytes`,
+        `process_open_fds`, `process_max_fds`, `process_start_time_seconds`.
       responses:
         '421': {$ref: '#/components/responses/HostNotAllowed'}
         '200':

@@ -9,6 +9,13 @@ use std::sync::Mutex;
 const SIM_BUCKETS_S: &[f64] = &[
     0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0, 60.0, 120.0,
 ];
+/// Buckets of the queue-wait histogram (s): from a job's submission to
+/// the start of its run.
+const WAIT_BUCKETS_S: &[f64] = &[
+    0.001, 0.005, 0.01, 0.05, 0.1, 0.5, 1.0, 5.0, 10.0, 30.0, 60.0, 300.0, 900.0, 3600.0,
+];
+/// The lanes every queue-wait histogram is written for.
+const LANES: &[&str] = &["ride", "check"];
 /// Buckets of the HTTP latency histogram (s).
 const HTTP_BUCKETS_S: &[f64] = &[
     0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 10.0, 60.0,
@@ -70,6 +77,8 @@ struct Inner {
     requests: BTreeMap<(String, String, u16), u64>,
     /// (method, route) -> latency.
     latency: BTreeMap<(String, String), Histogram>,
+    /// lane -> time from submission to the start of each run.
+    wait: BTreeMap<String, Histogram>,
 }
 
 /// The job kinds every job-duration histogram is written for.
@@ -91,6 +100,8 @@ pub struct Gauges {
     pub workers_busy: usize,
     /// Quiet connections closed to make room for new ones (`clients.rs`).
     pub connections_closed_for_room: u64,
+    /// Storage writes are failing (a full disk among the causes).
+    pub storage_degraded: bool,
 }
 
 impl Metrics {
@@ -108,6 +119,16 @@ impl Metrics {
                 .or_default()
                 .observe(SIM_BUCKETS_S, wall_s);
             m.ride_s_total += ride_s;
+        });
+    }
+
+    /// A job of `lane` started running `wait_s` after it was submitted.
+    pub fn job_started(&self, lane: &str, wait_s: f64) {
+        self.with(|m| {
+            m.wait
+                .entry(lane.to_string())
+                .or_default()
+                .observe(WAIT_BUCKETS_S, wait_s)
         });
     }
 
@@ -144,6 +165,7 @@ impl Metrics {
     pub fn render(&self, g: &Gauges) -> String {
         let mut out = String::new();
         render_gauges(&mut out, g);
+        render_process(&mut out, &Process::read());
         self.with(|m| {
             m.render_jobs(&mut out);
             m.render_http(&mut out);
@@ -172,8 +194,139 @@ fn render_gauges(out: &mut String, g: &Gauges) {
          # HELP slidecheck_queue_capacity Jobs that may wait before submissions get 429.\n# TYPE slidecheck_queue_capacity gauge\nslidecheck_queue_capacity {}\n\
          # HELP slidecheck_workers Worker threads.\n# TYPE slidecheck_workers gauge\nslidecheck_workers {}\n\
          # HELP slidecheck_workers_busy Worker threads running a job.\n# TYPE slidecheck_workers_busy gauge\nslidecheck_workers_busy {}\n\
-         # HELP slidecheck_connections_closed_for_room_total Quiet connections (idle, or still sending their headers) closed to make room for a new one at a connection cap.\n# TYPE slidecheck_connections_closed_for_room_total counter\nslidecheck_connections_closed_for_room_total {}\n",
-        g.queue_depth, g.queue_capacity, g.workers, g.workers_busy, g.connections_closed_for_room
+         # HELP slidecheck_connections_closed_for_room_total Quiet connections (idle, or still sending their headers) closed to make room for a new one at a connection cap.\n# TYPE slidecheck_connections_closed_for_room_total counter\nslidecheck_connections_closed_for_room_total {}\n\
+         # HELP slidecheck_storage_degraded 1 while storage writes fail (a full disk among the causes; /healthz says why), else 0.\n# TYPE slidecheck_storage_degraded gauge\nslidecheck_storage_degraded {}\n",
+        g.queue_depth,
+        g.queue_capacity,
+        g.workers,
+        g.workers_busy,
+        g.connections_closed_for_room,
+        u8::from(g.storage_degraded)
+    );
+}
+
+/// What the kernel says of this process (Linux; elsewhere nothing): the
+/// figures of the Prometheus client libraries' process collector, under
+/// their names.
+#[derive(Debug, Default, PartialEq)]
+struct Process {
+    cpu_seconds: Option<f64>,
+    resident_bytes: Option<u64>,
+    virtual_bytes: Option<u64>,
+    open_fds: Option<u64>,
+    max_fds: Option<u64>,
+    start_time_seconds: Option<f64>,
+}
+
+impl Process {
+    fn read() -> Process {
+        #[cfg(target_os = "linux")]
+        {
+            Self::from_proc(
+                std::fs::read_to_string("/proc/self/stat").ok().as_deref(),
+                std::fs::read_to_string("/proc/stat").ok().as_deref(),
+                std::fs::read_dir("/proc/self/fd")
+                    .ok()
+                    .map(|d| d.count() as u64),
+            )
+        }
+        #[cfg(not(target_os = "linux"))]
+        Process::default()
+    }
+
+    /// From `/proc/self/stat` (utime, stime, starttime in clock ticks;
+    /// vsize in bytes; rss in pages), `/proc/stat`'s `btime` (the boot,
+    /// Unix seconds) and the count of `/proc/self/fd`.
+    #[cfg(target_os = "linux")]
+    fn from_proc(stat: Option<&str>, system: Option<&str>, fds: Option<u64>) -> Process {
+        // SAFETY: sysconf and getrlimit only read system settings.
+        let (ticks, page, max_fds) = unsafe {
+            let mut lim = libc::rlimit {
+                rlim_cur: 0,
+                rlim_max: 0,
+            };
+            let max = (libc::getrlimit(libc::RLIMIT_NOFILE, &mut lim) == 0).then_some(lim.rlim_cur);
+            (
+                libc::sysconf(libc::_SC_CLK_TCK) as f64,
+                libc::sysconf(libc::_SC_PAGESIZE) as u64,
+                max,
+            )
+        };
+        // The fields after the command name, which is in parentheses and
+        // may hold spaces: field 3 (state) is the first after the last ')'.
+        let fields: Vec<&str> = stat
+            .and_then(|s| s.rsplit_once(')'))
+            .map(|(_, rest)| rest.split_whitespace().collect())
+            .unwrap_or_default();
+        let field = |n: usize| fields.get(n - 3).and_then(|v| v.parse::<u64>().ok());
+        let boot = system.and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("btime "))
+                .and_then(|v| v.trim().parse::<f64>().ok())
+        });
+        let valid = ticks > 0.0;
+        Process {
+            cpu_seconds: field(14)
+                .zip(field(15))
+                .filter(|_| valid)
+                .map(|(u, s)| (u + s) as f64 / ticks),
+            resident_bytes: field(24).map(|p| p * page),
+            virtual_bytes: field(23),
+            open_fds: fds,
+            max_fds,
+            start_time_seconds: boot
+                .zip(field(22))
+                .filter(|_| valid)
+                .map(|(b, t)| b + t as f64 / ticks),
+        }
+    }
+}
+
+/// The process figures that could be read.
+fn render_process(out: &mut String, p: &Process) {
+    let mut one = |name: &str, kind: &str, help: &str, v: Option<String>| {
+        if let Some(v) = v {
+            let _ = write!(
+                out,
+                "# HELP {name} {help}\n# TYPE {name} {kind}\n{name} {v}\n"
+            );
+        }
+    };
+    one(
+        "process_cpu_seconds_total",
+        "counter",
+        "User and system CPU time spent, in seconds.",
+        p.cpu_seconds.map(|v| v.to_string()),
+    );
+    one(
+        "process_resident_memory_bytes",
+        "gauge",
+        "Resident memory size in bytes.",
+        p.resident_bytes.map(|v| v.to_string()),
+    );
+    one(
+        "process_virtual_memory_bytes",
+        "gauge",
+        "Virtual memory size in bytes.",
+        p.virtual_bytes.map(|v| v.to_string()),
+    );
+    one(
+        "process_open_fds",
+        "gauge",
+        "Open file descriptors.",
+        p.open_fds.map(|v| v.to_string()),
+    );
+    one(
+        "process_max_fds",
+        "gauge",
+        "The most file descriptors the process may open.",
+        p.max_fds.map(|v| v.to_string()),
+    );
+    one(
+        "process_start_time_seconds",
+        "gauge",
+        "Start time of the process since the Unix epoch, in seconds.",
+        p.start_time_seconds.map(|v| v.to_string()),
     );
 }
 
@@ -212,6 +365,15 @@ impl Inner {
                 "slidecheck_simulation_seconds",
                 &format!("kind=\"{kind}\""),
                 SIM_BUCKETS_S,
+            );
+        }
+        out.push_str("# HELP slidecheck_queue_wait_seconds Time from a job's submission to the start of its run, by lane (ride or check).\n# TYPE slidecheck_queue_wait_seconds histogram\n");
+        for lane in LANES {
+            self.wait.get(*lane).unwrap_or(&empty).render(
+                out,
+                "slidecheck_queue_wait_seconds",
+                &format!("lane=\"{lane}\""),
+                WAIT_BUCKETS_S,
             );
         }
         let _ = write!(
@@ -258,8 +420,10 @@ mod tests {
             workers: 2,
             workers_busy: 1,
             connections_closed_for_room: 5,
+            storage_degraded: true,
         });
         assert!(text.contains("slidecheck_connections_closed_for_room_total 5"));
+        assert!(text.contains("slidecheck_storage_degraded 1"));
         assert!(text.contains("slidecheck_jobs{status=\"queued\"} 3"));
         assert!(text.contains("slidecheck_http_request_duration_seconds_bucket{method=\"GET\",route=\"/healthz\",le=\"0.0005\"} 0"));
         assert!(text.contains("slidecheck_http_request_duration_seconds_bucket{method=\"GET\",route=\"/healthz\",le=\"0.001\"} 1"));
@@ -267,5 +431,69 @@ mod tests {
         assert!(text.contains(
             "slidecheck_http_requests_total{method=\"GET\",route=\"/healthz\",status=\"200\"} 2"
         ));
+    }
+
+    /// Each lane's wait histogram is written whether or not a job waited
+    /// in it, with its observations where one did.
+    #[test]
+    fn queue_waits_by_lane() {
+        let m = Metrics::default();
+        m.job_started("ride", 0.004);
+        m.job_started("ride", 2.0);
+        let text = m.render(&Gauges {
+            jobs_by_status: vec![],
+            queue_depth: 0,
+            queue_capacity: 8,
+            workers: 2,
+            workers_busy: 0,
+            connections_closed_for_room: 0,
+            storage_degraded: false,
+        });
+        assert!(
+            text.contains("slidecheck_queue_wait_seconds_bucket{lane=\"ride\",le=\"0.005\"} 1")
+        );
+        assert!(text.contains("slidecheck_queue_wait_seconds_bucket{lane=\"ride\",le=\"5\"} 2"));
+        assert!(text.contains("slidecheck_queue_wait_seconds_count{lane=\"ride\"} 2"));
+        assert!(text.contains("slidecheck_queue_wait_seconds_count{lane=\"check\"} 0"));
+        assert!(text.contains("slidecheck_storage_degraded 0"));
+    }
+
+    /// `/proc/self/stat` read by field, a command name with spaces and a
+    /// parenthesis included: CPU from utime + stime, the start from the
+    /// boot time and starttime, the resident size from pages.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn process_figures_from_proc() {
+        let ticks = unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64;
+        let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) } as u64;
+        // Fields 3.. after "(name)": state ppid pgrp session tty tpgid flags
+        // minflt cminflt majflt cmajflt utime(14) stime(15) cutime cstime
+        // priority nice threads itrealvalue starttime(22) vsize(23) rss(24).
+        let stat = "42 (a (b) c) S 1 42 42 0 -1 4194560 100 0 0 0 250 150 0 0 20 0 5 0 1000 123456789 300 18446744073709551615";
+        let p = Process::from_proc(Some(stat), Some("cpu 1 2 3\nbtime 1700000000\n"), Some(9));
+        assert_eq!(p.cpu_seconds, Some(400.0 / ticks));
+        assert_eq!(p.start_time_seconds, Some(1_700_000_000.0 + 1000.0 / ticks));
+        assert_eq!(p.resident_bytes, Some(300 * page));
+        assert_eq!(p.virtual_bytes, Some(123_456_789));
+        assert_eq!(p.open_fds, Some(9));
+        let live = Process::read();
+        assert!(live.resident_bytes.is_some_and(|b| b > 1 << 20), "{live:?}");
+        assert!(live.open_fds.is_some_and(|n| n >= 3), "{live:?}");
+        assert!(
+            live.max_fds
+                .is_some_and(|n| n >= live.open_fds.unwrap_or(0)),
+            "{live:?}"
+        );
+        let mut out = String::new();
+        render_process(&mut out, &live);
+        for name in [
+            "process_cpu_seconds_total",
+            "process_resident_memory_bytes",
+            "process_open_fds",
+            "process_max_fds",
+            "process_start_time_seconds",
+        ] {
+            assert!(out.contains(&format!("# TYPE {name} ")), "{name}: {out}");
+        }
     }
 }

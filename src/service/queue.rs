@@ -42,6 +42,16 @@ pub enum Lane {
     Check,
 }
 
+impl Lane {
+    /// Its name in the metrics (`lane` label).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Lane::Ride => "ride",
+            Lane::Check => "check",
+        }
+    }
+}
+
 #[derive(Debug)]
 struct Item {
     id: String,

@@ -120,6 +120,13 @@ fn on_a_full_disk_every_accepted_job_ends_and_healthz_says_degraded_until_space_
     assert_eq!(ready.status, 503, "{}", ready.text());
     assert_eq!(ready.json()["status"], "storage_full");
     assert_eq!(s.get("/livez").status, 200);
+    assert!(
+        s.get("/metrics")
+            .text()
+            .lines()
+            .any(|l| l == "slidecheck_storage_degraded 1"),
+        "the storage gauge says degraded"
+    );
 
     // Space returns: health recovers, and a failed job's input runs anew.
     disk.resize("64m");
@@ -129,6 +136,13 @@ fn on_a_full_disk_every_accepted_job_ends_and_healthz_says_degraded_until_space_
     assert_eq!(
         (ready.status, ready.json()["status"].clone()),
         (200, json!("ready"))
+    );
+    assert!(
+        s.get("/metrics")
+            .text()
+            .lines()
+            .any(|l| l == "slidecheck_storage_degraded 0"),
+        "the storage gauge says recovered"
     );
     // The ends kept in memory reach storage: nothing is left `running`.
     let start = Instant::now();

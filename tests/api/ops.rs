@@ -55,9 +55,32 @@ fn health_metrics_and_the_openapi_document() {
         ),
         "slidecheck_http_requests_total{method=\"POST\",route=\"/api/v1/simulations\",status=\"200\"} 1",
         "slidecheck_http_request_duration_seconds_count{method=\"GET\",route=\"/healthz\"} 1",
+        "slidecheck_queue_wait_seconds_count{lane=\"ride\"} 1",
+        "slidecheck_queue_wait_seconds_count{lane=\"check\"} 0",
+        "slidecheck_storage_degraded 0",
     ] {
         assert!(text.lines().any(|l| l == line), "{line} missing in\n{text}");
     }
+    // The process collector's figures, of the process serving (here the
+    // test's own).
+    let value = |name: &str| -> f64 {
+        text.lines()
+            .find_map(|l| l.strip_prefix(&format!("{name} ")))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("{name} missing in\n{text}"))
+    };
+    assert!(value("process_cpu_seconds_total") > 0.0);
+    assert!(value("process_resident_memory_bytes") > 1e6);
+    assert!(value("process_open_fds") >= 3.0);
+    assert!(value("process_max_fds") >= value("process_open_fds"));
+    let started = value("process_start_time_seconds");
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64());
+    assert!(
+        started <= now + 2.0 && started > now - 86_400.0,
+        "{started} against {now}"
+    );
 
     let y = s.get("/openapi.yaml");
     assert_eq!(y.status, 200);

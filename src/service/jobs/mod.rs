@@ -549,6 +549,7 @@ impl Jobs {
             workers: self.workers,
             workers_busy: self.shared.busy.load(Ordering::Relaxed),
             connections_closed_for_room: 0,
+            storage_degraded: self.storage_fault().is_some(),
         })
     }
 

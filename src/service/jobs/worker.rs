@@ -248,6 +248,13 @@ pub fn run_claimed(sh: &Shared, row: JobRow, client: &str) {
     if sh.is_closed() {
         ctl.request_stop(Stop::Shutdown);
     }
+    // From the submission to this run's start (a job run again after a
+    // restart counts from its submission).
+    let started_ms = row
+        .started_unix_ms
+        .unwrap_or_else(crate::service::store::now_unix_ms);
+    let wait_s = (started_ms - row.created_unix_ms).max(0) as f64 / 1e3;
+    sh.metrics.job_started(row.kind.lane().as_str(), wait_s);
     run_row(sh, &row.id, &row, &ctl, Instant::now(), client);
 }
 
