@@ -148,9 +148,12 @@ async fn every_run_replaces_the_result_and_a_failure_names_its_field() {
     // held back 2 s so that the test sees it running).
     stub_fetch(c, json!({}), "/api/v1/checks/", 2000).await;
     click(c, "#run-check").await;
+    // Running from the click on ("Submitting ..."), and named once the
+    // service has answered the submission: wait for the second.
     wait_js(
         c,
-        "document.getElementById('verdict').dataset.state === 'running'",
+        "document.getElementById('verdict').dataset.state === 'running' \
+         && document.getElementById('verdict').textContent.includes('Acceptance check')",
     )
     .await;
     let running = text_of(c, "verdict").await;
